@@ -1,0 +1,53 @@
+// What one docking optimal-control problem is made of (PROBLEM.md sections 2-3): the vessel,
+// the convex operating region, the docking pose, the cost weights and the transcription.
+// The initial state is not part of the problem: it is an input of every solve.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "dockmpc/vessel.hpp"
+
+namespace dockmpc {
+
+// Weights of the stage cost
+//   |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + det(T W^-1 T^T)).
+struct CostWeights {
+  Eigen::Vector3d pose{1.0, 1.0, 1000.0};         // Q_eta diagonal [1/m^2, 1/m^2, 1/rad^2] per s
+  Eigen::Vector3d velocity{100.0, 100.0, 1e5};    // Q_nu diagonal
+  // R_f diagonal, one per thruster [1/N^2]; empty means 10 / f_max^2 for each thruster.
+  Eigen::VectorXd force;
+  // W diagonal, one per thruster; empty means all ones.
+  Eigen::VectorXd thruster_weights;
+  double singularity_weight = 100.0;   // rho
+  double singularity_epsilon = 1.0;    // eps > 0
+};
+
+// Where the hull-in-region constraints are imposed.
+enum class SpatialPlacement {
+  kCollocationPointsAndIntervalEnds,  // every collocation point and every interval end after t = 0
+  kIntervalEnds,                      // interval ends only (a quarter of the rows for d = 3)
+};
+
+struct Transcription {
+  double horizon = 300.0;  // T [s]
+  int intervals = 30;      // N
+  int degree = 3;          // d, Gauss-Legendre points per interval (1..9)
+  SpatialPlacement spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
+};
+
+struct DockingProblem {
+  VesselParameters vessel = northern_clipper();
+  std::vector<Eigen::Vector2d> region;             // S_s vertices, NED [m], either orientation
+  Eigen::Vector3d dock_pose = Eigen::Vector3d::Zero();  // eta_d = [x, y, psi]
+  CostWeights weights;
+  Transcription transcription;
+};
+
+// Fills the defaults that depend on the vessel (R_f, W) and checks every field; throws
+// std::invalid_argument naming the field and value.
+CostWeights resolved_weights(const CostWeights& weights, const VesselParameters& vessel);
+void validate(const Transcription& transcription);
+
+}  // namespace dockmpc

@@ -1,0 +1,302 @@
+// The docking NLP of PROBLEM.md sections 2-3 in physical units: direct collocation on Gauss-
+// Legendre points, with its objective and constraints (templates on the scalar, so that tests
+// can differentiate them automatically) and their analytic derivatives.
+//
+// Sparse matrices are written by fill routines that call sink(row, col, value) in one fixed
+// order, every structurally possible entry every time (structural zeros included): a pattern
+// sink records (row, col) once, a value sink writes values in the same order. Each (row, col)
+// appears once. The Hessian of the Lagrangian is the lower triangle (row >= col) of
+//   objective_factor * grad^2 J + sum_i multiplier_i grad^2 g_i.
+// Nothing here allocates after construction.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "collocation.hpp"
+#include "dockmpc/problem.hpp"
+#include "dockmpc/region.hpp"
+#include "dockmpc/vessel.hpp"
+#include "nlp/dynamics_derivatives.hpp"
+#include "nlp/layout.hpp"
+#include "nlp/spatial.hpp"
+#include "nlp/stage_cost.hpp"
+
+namespace dockmpc::internal {
+
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// The heading target on the branch (psi_d + 2 pi k) nearest `heading`, so the vessel turns the short way.
+inline double unwrap_near(double target, double heading) {
+  return target + 2.0 * std::numbers::pi * std::round((heading - target) / (2.0 * std::numbers::pi));
+}
+
+class DockingNlp {
+ public:
+  explicit DockingNlp(const DockingProblem& problem)
+      : model_(problem.vessel),
+        region_(ConvexRegion::from_vertices(problem.region, "region")),
+        scheme_((validate(problem.transcription), problem.transcription.degree)),
+        transcription_(problem.transcription),
+        cost_(model_, resolved_weights(problem.weights, problem.vessel)),
+        dynamics_structure_(model_),
+        layout_(problem.transcription.intervals, problem.transcription.degree, model_.state_size(),
+                model_.control_size(), static_cast<int>(model_.safety_boundary().size()),
+                region_.face_count(), problem.transcription.spatial),
+        dock_pose_(problem.dock_pose),
+        initial_state_(StateVector<double>::Zero(model_.state_size())) {
+    build_hessian_structure();
+    set_initial_state(initial_state_);
+  }
+  // The stage cost keeps a pointer to model_.
+  DockingNlp(const DockingNlp&) = delete;
+  DockingNlp& operator=(const DockingNlp&) = delete;
+
+  const VesselModel& model() const { return model_; }
+  const ConvexRegion& region() const { return region_; }
+  const CollocationScheme& scheme() const { return scheme_; }
+  const NlpLayout& layout() const { return layout_; }
+  const StageCost& cost() const { return cost_; }
+  double interval_length() const { return transcription_.horizon / transcription_.intervals; }
+  const StateVector<double>& initial_state() const { return initial_state_; }
+
+  // The measured state the horizon starts from; the dock heading is re-unwrapped near its heading.
+  void set_initial_state(const StateVector<double>& x0) {
+    initial_state_ = x0;
+    Eigen::Vector3d target = dock_pose_;
+    target(2) = unwrap_near(dock_pose_(2), x0(kHeading));
+    cost_.set_target(target);
+  }
+
+  // Variable bounds: thrust and rate limits on the controls, angle limits on every state node
+  // except X(0,0) (fixed by the initial condition); everything else is free.
+  void variable_bounds(double* lower, double* upper) const {
+    std::fill(lower, lower + layout_.variable_count(), -kInfinity);
+    std::fill(upper, upper + layout_.variable_count(), kInfinity);
+    const auto& thrusters = model_.parameters().thrusters;
+    auto bound_angles = [&](int first) {
+      for (int i = 0; i < model_.thruster_count(); ++i) {
+        if (model_.angle_state(i) < 0) continue;
+        lower[first + model_.angle_state(i)] = thrusters[i].min_angle;
+        upper[first + model_.angle_state(i)] = thrusters[i].max_angle;
+      }
+    };
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      for (int j = (k == 0 ? 1 : 0); j <= layout_.degree(); ++j) bound_angles(layout_.state(k, j));
+      const int u = layout_.control(k);
+      for (int i = 0; i < model_.thruster_count(); ++i) {
+        lower[u + model_.force_control(i)] = thrusters[i].min_force;
+        upper[u + model_.force_control(i)] = thrusters[i].max_force;
+      }
+      for (int a = 0; a < model_.azimuth_count(); ++a) {
+        const double rate = thrusters[model_.azimuth_thruster(a)].max_rate;
+        lower[u + model_.rate_control(a)] = -rate;
+        upper[u + model_.rate_control(a)] = rate;
+      }
+    }
+    bound_angles(layout_.final_state());
+  }
+
+  // Equalities are [0, 0]; spatial rows are (-inf, 0].
+  void constraint_bounds(double* lower, double* upper) const {
+    std::fill(lower, lower + layout_.constraint_count(), 0.0);
+    std::fill(upper, upper + layout_.constraint_count(), 0.0);
+    for_each_spatial_row([&](int row, Node, int, int) { lower[row] = -kInfinity; });
+  }
+
+  // J = sum_k sum_j h B_j L(X(k,j), U(k)): the cost in physical units by the collocation quadrature.
+  template <class Scalar>
+  Scalar objective(const Scalar* z) const {
+    Scalar total(0.0);
+    const double h = interval_length();
+    for (int k = 0; k < layout_.intervals(); ++k)
+      for (int j = 1; j <= layout_.degree(); ++j)
+        total += h * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k));
+    return total;
+  }
+
+  template <class Scalar>
+  void constraints(const Scalar* z, Scalar* g) const {
+    const int nx = layout_.state_size();
+    const double h = interval_length();
+    for (int i = 0; i < nx; ++i) g[layout_.initial_condition() + i] = z[layout_.initial_state() + i] - initial_state_(i);
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      for (int j = 1; j <= layout_.degree(); ++j) {
+        const StateVector<Scalar> f = model_.state_derivative(state_of(z, k, j), control_of(z, k));
+        for (int i = 0; i < nx; ++i) {
+          Scalar defect = h * f(i);
+          for (int r = 0; r <= layout_.degree(); ++r) defect -= scheme_.derivative(r, j) * z[layout_.state(k, r) + i];
+          g[layout_.collocation(k, j) + i] = defect;
+        }
+      }
+      for (int i = 0; i < nx; ++i) {
+        Scalar gap = z[layout_.state(k + 1, 0) + i];
+        for (int r = 0; r <= layout_.degree(); ++r) gap -= scheme_.continuity(r) * z[layout_.state(k, r) + i];
+        g[layout_.continuity(k) + i] = gap;
+      }
+    }
+    const auto& boundary = model_.safety_boundary();
+    for_each_spatial_row([&](int row, Node node, int vertex, int face) {
+      const Scalar* x = z + layout_.state(node);
+      g[row] = spatial_margin(region_normal(face), region_.offsets()(face), boundary[vertex], x[kNorth], x[kEast],
+                              x[kHeading]);
+    });
+  }
+
+  void objective_gradient(const double* z, double* gradient) const {
+    std::fill(gradient, gradient + layout_.variable_count(), 0.0);
+    const double h = interval_length();
+    StateVector<double> gx(layout_.state_size());
+    ControlVector<double> gu(layout_.control_size());
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      gu.setZero();
+      const auto u = control_of(z, k);
+      for (int j = 1; j <= layout_.degree(); ++j) {
+        gx.setZero();
+        cost_.add_gradient(state_of(z, k, j), u, h * scheme_.quadrature(j), gx, gu);
+        for (int i = 0; i < layout_.state_size(); ++i) gradient[layout_.state(k, j) + i] = gx(i);
+      }
+      for (int i = 0; i < layout_.control_size(); ++i) gradient[layout_.control(k) + i] = gu(i);
+    }
+  }
+
+  template <class Sink>
+  void jacobian(const double* z, Sink& sink) const {
+    const int nx = layout_.state_size();
+    const double h = interval_length();
+    for (int i = 0; i < nx; ++i) sink(layout_.initial_condition() + i, layout_.initial_state() + i, 1.0);
+    StateMatrix dfdx;
+    StateByControl dfdu;
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      for (int j = 1; j <= layout_.degree(); ++j) {
+        dynamics_jacobian(model_, state_of(z, k, j), control_of(z, k), dfdx, dfdu);
+        const int row = layout_.collocation(k, j);
+        for (int r = 0; r <= layout_.degree(); ++r) {
+          if (r == j) {
+            for (const auto& [i, c] : dynamics_structure_.state_jacobian)
+              sink(row + i, layout_.state(k, j) + c, h * dfdx(i, c) - (i == c ? scheme_.derivative(j, j) : 0.0));
+          } else {
+            for (int i = 0; i < nx; ++i) sink(row + i, layout_.state(k, r) + i, -scheme_.derivative(r, j));
+          }
+        }
+        for (const auto& [i, c] : dynamics_structure_.control_jacobian)
+          sink(row + i, layout_.control(k) + c, h * dfdu(i, c));
+      }
+      for (int i = 0; i < nx; ++i) {
+        sink(layout_.continuity(k) + i, layout_.state(k + 1, 0) + i, 1.0);
+        for (int r = 0; r <= layout_.degree(); ++r)
+          sink(layout_.continuity(k) + i, layout_.state(k, r) + i, -scheme_.continuity(r));
+      }
+      for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
+        const Node node = layout_.spatial_node(k, s);
+        const int x = layout_.state(node);
+        for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+          for (int f = 0; f < region_.face_count(); ++f) {
+            const int row = layout_.spatial(k, s, v, f);
+            const Eigen::Vector2d normal = region_normal(f);
+            sink(row, x + kNorth, normal.x());
+            sink(row, x + kEast, normal.y());
+            sink(row, x + kHeading, spatial_derivatives(normal, model_.safety_boundary()[v], z[x + kHeading]).heading);
+          }
+        }
+      }
+    }
+  }
+
+  template <class Sink>
+  void hessian(const double* z, double objective_factor, const double* multipliers, Sink& sink) const {
+    const int nx = layout_.state_size(), nu = layout_.control_size();
+    const double h = interval_length();
+    StateMatrix hxx;
+    ControlByState hux;
+    ControlMatrix huu;
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      huu.setZero(nu, nu);
+      const auto u = control_of(z, k);
+      for (int j = 1; j <= layout_.degree(); ++j) {
+        hxx.setZero(nx, nx);
+        hux.setZero(nu, nx);
+        const auto x = state_of(z, k, j);
+        cost_.add_hessian(x, objective_factor * h * scheme_.quadrature(j), hxx, huu);
+        const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + layout_.collocation(k, j), nx);
+        add_dynamics_hessian(model_, x, u, lambda, h, hxx, hux);
+        if (spatial_at_collocation_points()) add_spatial_hessian(z, multipliers, k, j - 1, hxx);
+        const int first = layout_.state(k, j);
+        for (const auto& [r, c] : state_hessian_) sink(first + r, first + c, hxx(r, c));
+        for (const auto& [r, c] : control_state_hessian_) sink(layout_.control(k) + r, first + c, hux(r, c));
+      }
+      for (const auto& [r, c] : control_hessian_) sink(layout_.control(k) + r, layout_.control(k) + c, huu(r, c));
+      hxx.setZero(nx, nx);
+      add_spatial_hessian(z, multipliers, k, layout_.spatial_nodes_per_interval() - 1, hxx);
+      const int end = layout_.state(k + 1, 0) + kHeading;
+      sink(end, end, hxx(kHeading, kHeading));
+    }
+  }
+
+  // Structure of the local Hessian blocks (lower triangle), exposed for tests.
+  const LocalPattern& state_hessian_pattern() const { return state_hessian_; }
+
+ private:
+  template <class Scalar>
+  Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> state_of(const Scalar* z, int k, int j) const {
+    return {z + layout_.state(k, j), layout_.state_size()};
+  }
+  template <class Scalar>
+  Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> control_of(const Scalar* z, int k) const {
+    return {z + layout_.control(k), layout_.control_size()};
+  }
+  Eigen::Vector2d region_normal(int face) const { return region_.normals().row(face).transpose(); }
+  bool spatial_at_collocation_points() const { return layout_.spatial_nodes_per_interval() > 1; }
+
+  template <class Visit>
+  void for_each_spatial_row(Visit&& visit) const {
+    for (int k = 0; k < layout_.intervals(); ++k)
+      for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
+        for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v)
+          for (int f = 0; f < region_.face_count(); ++f) visit(layout_.spatial(k, s, v, f), layout_.spatial_node(k, s), v, f);
+  }
+
+  // Adds sum_rows multiplier * d2g/dpsi2 of spatial node s of interval k into hxx(psi, psi).
+  void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, StateMatrix& hxx) const {
+    const double heading = z[layout_.state(layout_.spatial_node(k, s)) + kHeading];
+    double sum = 0.0;
+    for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v)
+      for (int f = 0; f < region_.face_count(); ++f)
+        sum += multipliers[layout_.spatial(k, s, v, f)] *
+               spatial_derivatives(region_normal(f), model_.safety_boundary()[v], heading).heading_second;
+    hxx(kHeading, kHeading) += sum;
+  }
+
+  // Which entries of a collocation node's Hessian blocks can be nonzero (lower triangle of the
+  // state block): the cost's diagonal and angle block, the rotation terms, the T(alpha) f terms.
+  void build_hessian_structure() {
+    const int nx = model_.state_size();
+    for (int c = 0; c < nx; ++c) {
+      for (int r = c; r < nx; ++r) {
+        const bool diagonal = r == c;
+        const bool rotation = c == kHeading && (r == kSurge || r == kSway);
+        const bool angles = r >= kFirstAngle && c >= kFirstAngle;
+        if (diagonal || rotation || angles) state_hessian_.emplace_back(r, c);
+      }
+    }
+    for (int i = 0; i < model_.thruster_count(); ++i) {
+      if (model_.angle_state(i) >= 0) control_state_hessian_.emplace_back(model_.force_control(i), model_.angle_state(i));
+      control_hessian_.emplace_back(model_.force_control(i), model_.force_control(i));
+    }
+  }
+
+  VesselModel model_;
+  ConvexRegion region_;
+  CollocationScheme scheme_;
+  Transcription transcription_;
+  StageCost cost_;
+  DynamicsStructure dynamics_structure_;
+  NlpLayout layout_;
+  Eigen::Vector3d dock_pose_;
+  StateVector<double> initial_state_;
+  LocalPattern state_hessian_, control_state_hessian_, control_hessian_;
+};
+
+}  // namespace dockmpc::internal

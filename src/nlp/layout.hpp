@@ -1,0 +1,91 @@
+// The one place that knows how the docking NLP's variables and constraints are ordered.
+//
+// Variables, interval by interval: [X(k,0), X(k,1) .. X(k,d), U(k)] for k = 0..N-1, then the
+// final state X(N,0). X(k,0) is the state at the start of interval k, X(k,j) (j = 1..d) at its
+// collocation points; U(k) is the control held over interval k.
+// Constraints: the initial condition X(0,0) = x0 first, then per interval k: the collocation
+// equations at j = 1..d, the continuity equation X(k+1,0) = sum_r D_r X(k,r), and the spatial
+// rows of that interval's spatial nodes (vertex-major, face-minor).
+// Every helper returns the first index of its block and checks its arguments in debug builds.
+#pragma once
+
+#include <cassert>
+#include <vector>
+
+#include "dockmpc/problem.hpp"
+
+namespace dockmpc::internal {
+
+// A state node: X(interval, point), point 0 being the interval start.
+struct Node {
+  int interval;
+  int point;
+};
+
+class NlpLayout {
+ public:
+  NlpLayout(int intervals, int degree, int state_size, int control_size, int hull_vertices,
+            int region_faces, SpatialPlacement placement)
+      : intervals_(intervals),
+        degree_(degree),
+        state_size_(state_size),
+        control_size_(control_size),
+        spatial_rows_per_node_(hull_vertices * region_faces),
+        region_faces_(region_faces),
+        spatial_nodes_per_interval_(placement == SpatialPlacement::kIntervalEnds ? 1 : degree + 1),
+        variable_stride_((degree + 1) * state_size + control_size),
+        constraint_stride_((degree + 1) * state_size +
+                           spatial_nodes_per_interval_ * spatial_rows_per_node_) {}
+
+  int intervals() const { return intervals_; }
+  int degree() const { return degree_; }
+  int state_size() const { return state_size_; }
+  int control_size() const { return control_size_; }
+  int variable_count() const { return intervals_ * variable_stride_ + state_size_; }
+  int constraint_count() const { return state_size_ + intervals_ * constraint_stride_; }
+
+  // Variables.
+  int state(int interval, int point) const {
+    assert((interval >= 0 && interval < intervals_ && point >= 0 && point <= degree_) ||
+           (interval == intervals_ && point == 0));
+    return interval * variable_stride_ + point * state_size_;
+  }
+  int state(Node node) const { return state(node.interval, node.point); }
+  int initial_state() const { return state(0, 0); }
+  int final_state() const { return state(intervals_, 0); }
+  int control(int interval) const {
+    assert(interval >= 0 && interval < intervals_);
+    return interval * variable_stride_ + (degree_ + 1) * state_size_;
+  }
+
+  // Constraints.
+  int initial_condition() const { return 0; }
+  int collocation(int interval, int point) const {
+    assert(interval >= 0 && interval < intervals_ && point >= 1 && point <= degree_);
+    return state_size_ + interval * constraint_stride_ + (point - 1) * state_size_;
+  }
+  int continuity(int interval) const {
+    assert(interval >= 0 && interval < intervals_);
+    return state_size_ + interval * constraint_stride_ + degree_ * state_size_;
+  }
+  int spatial_nodes_per_interval() const { return spatial_nodes_per_interval_; }
+  // The s-th spatial node of interval k: its collocation points first (when imposed there),
+  // then its end X(k+1,0).
+  Node spatial_node(int interval, int s) const {
+    assert(s >= 0 && s < spatial_nodes_per_interval_);
+    if (s == spatial_nodes_per_interval_ - 1) return {interval + 1, 0};
+    return {interval, s + 1};
+  }
+  int spatial(int interval, int s, int vertex, int face) const {
+    assert(interval >= 0 && interval < intervals_);
+    return state_size_ + interval * constraint_stride_ + (degree_ + 1) * state_size_ +
+           s * spatial_rows_per_node_ + vertex * region_faces_ + face;
+  }
+
+ private:
+  int intervals_, degree_, state_size_, control_size_;
+  int spatial_rows_per_node_, region_faces_, spatial_nodes_per_interval_;
+  int variable_stride_, constraint_stride_;
+};
+
+}  // namespace dockmpc::internal

@@ -1,0 +1,131 @@
+// The stage cost of PROBLEM.md section 2 at one node,
+//   L(x, u) = |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + P(alpha)),
+// P = det(T W^-1 T^T) = sum over thruster triples S of det(T_S)^2 / w_S (Cauchy-Binet), with its
+// value as a template (for autodiff tests) and its analytic gradient and Hessian.
+// The dock heading passed in is already unwrapped to the branch nearest the current heading.
+#pragma once
+
+#include "dockmpc/problem.hpp"
+#include "dockmpc/vessel.hpp"
+#include "nlp/dynamics_derivatives.hpp"
+#include "nlp/local_blocks.hpp"
+
+namespace dockmpc::internal {
+
+class StageCost {
+ public:
+  StageCost(const VesselModel& model, const CostWeights& resolved) : model_(&model), weights_(resolved) {}
+
+  const CostWeights& weights() const { return weights_; }
+  void set_target(const Eigen::Vector3d& dock_pose) { target_ = dock_pose; }
+  const Eigen::Vector3d& target() const { return target_; }
+
+  template <class DerivedX, class DerivedU>
+  typename DerivedX::Scalar value(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u) const {
+    using Scalar = typename DerivedX::Scalar;
+    Scalar cost(0.0);
+    for (int i = 0; i < 3; ++i) {
+      const Scalar error = x(kNorth + i) - target_(i);
+      cost += weights_.pose(i) * error * error + weights_.velocity(i) * x(kSurge + i) * x(kSurge + i);
+    }
+    for (int i = 0; i < model_->thruster_count(); ++i) {
+      const Scalar force = u(model_->force_control(i));
+      cost += weights_.force(i) * force * force;
+    }
+    return cost + weights_.singularity_weight /
+                      (weights_.singularity_epsilon + model_->manoeuvrability(x, weights_.thruster_weights));
+  }
+
+  // Adds weight * gradient of L to gx, gu.
+  template <class DerivedX, class DerivedU>
+  void add_gradient(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u, double weight,
+                    StateVector<double>& gx, ControlVector<double>& gu) const {
+    for (int i = 0; i < 3; ++i) {
+      gx(kNorth + i) += weight * 2.0 * weights_.pose(i) * (x(kNorth + i) - target_(i));
+      gx(kSurge + i) += weight * 2.0 * weights_.velocity(i) * x(kSurge + i);
+    }
+    for (int i = 0; i < model_->thruster_count(); ++i)
+      gu(model_->force_control(i)) += weight * 2.0 * weights_.force(i) * u(model_->force_control(i));
+    if (model_->thruster_triples().empty()) return;
+    double p = 0.0;
+    StateVector<double> dp = StateVector<double>::Zero(model_->state_size());
+    StateMatrix ddp = StateMatrix::Zero(model_->state_size(), model_->state_size());
+    manoeuvrability_derivatives(x, p, dp, ddp);
+    const double denominator = weights_.singularity_epsilon + p;
+    gx += (-weight * weights_.singularity_weight / (denominator * denominator)) * dp;
+  }
+
+  // Adds weight * Hessian of L to hxx (full symmetric block) and huu; L has no x-u cross terms.
+  template <class DerivedX>
+  void add_hessian(const Eigen::MatrixBase<DerivedX>& x, double weight, StateMatrix& hxx, ControlMatrix& huu) const {
+    for (int i = 0; i < 3; ++i) {
+      hxx(kNorth + i, kNorth + i) += weight * 2.0 * weights_.pose(i);
+      hxx(kSurge + i, kSurge + i) += weight * 2.0 * weights_.velocity(i);
+    }
+    for (int i = 0; i < model_->thruster_count(); ++i)
+      huu(model_->force_control(i), model_->force_control(i)) += weight * 2.0 * weights_.force(i);
+    if (model_->thruster_triples().empty()) return;
+    double p = 0.0;
+    StateVector<double> dp = StateVector<double>::Zero(model_->state_size());
+    StateMatrix ddp = StateMatrix::Zero(model_->state_size(), model_->state_size());
+    manoeuvrability_derivatives(x, p, dp, ddp);
+    const double denominator = weights_.singularity_epsilon + p;
+    const double rho = weights_.singularity_weight;
+    hxx += weight * (2.0 * rho / (denominator * denominator * denominator)) * dp * dp.transpose() -
+           weight * (rho / (denominator * denominator)) * ddp;
+  }
+
+  // P and its gradient and Hessian with respect to the state (nonzero in the angle block only).
+  // A triple's determinant is trilinear in its columns; each column depends on one angle, and
+  // d2T_i/dalpha_i^2 = -T_i, so every derivative is again a determinant of (differentiated) columns.
+  template <class DerivedX>
+  void manoeuvrability_derivatives(const Eigen::MatrixBase<DerivedX>& x, double& p, StateVector<double>& dp,
+                                   StateMatrix& ddp) const {
+    const auto& thrusters = model_->parameters().thrusters;
+    for (const Eigen::Vector3i& triple : model_->thruster_triples()) {
+      Eigen::Matrix3d columns, slopes;
+      int states[3];
+      double weight_product = 1.0;
+      for (int c = 0; c < 3; ++c) {
+        const int i = triple(c);
+        const double angle = model_->thruster_angle(x, i);
+        columns.col(c) = model_->thrust_column(i, angle);
+        slopes.col(c) = thrust_column_slope(thrusters[i], angle);
+        states[c] = model_->angle_state(i);
+        weight_product *= weights_.thruster_weights(i);
+      }
+      const double det = columns.determinant();
+      double first[3];
+      for (int c = 0; c < 3; ++c) {
+        Eigen::Matrix3d replaced = columns;
+        replaced.col(c) = slopes.col(c);
+        first[c] = states[c] >= 0 ? replaced.determinant() : 0.0;
+      }
+      p += det * det / weight_product;
+      for (int a = 0; a < 3; ++a) {
+        if (states[a] < 0) continue;
+        dp(states[a]) += 2.0 * det * first[a] / weight_product;
+        for (int b = 0; b < 3; ++b) {
+          if (states[b] < 0) continue;
+          double second;
+          if (a == b) {
+            second = -det;
+          } else {
+            Eigen::Matrix3d replaced = columns;
+            replaced.col(a) = slopes.col(a);
+            replaced.col(b) = slopes.col(b);
+            second = replaced.determinant();
+          }
+          ddp(states[a], states[b]) += 2.0 * (first[a] * first[b] + det * second) / weight_product;
+        }
+      }
+    }
+  }
+
+ private:
+  const VesselModel* model_;
+  CostWeights weights_;
+  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace dockmpc::internal

@@ -1,0 +1,54 @@
+#include "dockmpc/problem.hpp"
+
+#include <cmath>
+
+#include "error.hpp"
+
+namespace dockmpc {
+
+CostWeights resolved_weights(const CostWeights& weights, const VesselParameters& vessel) {
+  CostWeights resolved = weights;
+  const int n = static_cast<int>(vessel.thrusters.size());
+  if (resolved.force.size() == 0) {
+    resolved.force.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double limit = std::max(std::abs(vessel.thrusters[i].min_force), std::abs(vessel.thrusters[i].max_force));
+      resolved.force(i) = 10.0 / (limit * limit);
+    }
+  }
+  if (resolved.thruster_weights.size() == 0) resolved.thruster_weights = Eigen::VectorXd::Ones(n);
+  if (resolved.force.size() != n)
+    throw_field_error("weights.force", "needs one weight per thruster (" + std::to_string(n) + "), got " +
+                                           std::to_string(resolved.force.size()));
+  if (resolved.thruster_weights.size() != n)
+    throw_field_error("weights.thruster_weights", "needs one weight per thruster (" + std::to_string(n) +
+                                                      "), got " + std::to_string(resolved.thruster_weights.size()));
+  auto check_nonnegative = [](const std::string& field, const Eigen::VectorXd& values) {
+    for (int i = 0; i < values.size(); ++i)
+      if (!std::isfinite(values(i)) || values(i) < 0.0)
+        throw_field_error(field + "[" + std::to_string(i) + "]", "must be finite and >= 0, got " + format_number(values(i)));
+  };
+  check_nonnegative("weights.pose", resolved.pose);
+  check_nonnegative("weights.velocity", resolved.velocity);
+  check_nonnegative("weights.force", resolved.force);
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(resolved.thruster_weights(i)) || resolved.thruster_weights(i) <= 0.0)
+      throw_field_error("weights.thruster_weights[" + std::to_string(i) + "]",
+                        "must be finite and > 0, got " + format_number(resolved.thruster_weights(i)));
+  if (!std::isfinite(resolved.singularity_weight) || resolved.singularity_weight < 0.0)
+    throw_field_error("weights.singularity_weight", "must be finite and >= 0, got " + format_number(resolved.singularity_weight));
+  if (!std::isfinite(resolved.singularity_epsilon) || resolved.singularity_epsilon <= 0.0)
+    throw_field_error("weights.singularity_epsilon", "must be finite and > 0, got " + format_number(resolved.singularity_epsilon));
+  return resolved;
+}
+
+void validate(const Transcription& t) {
+  if (!std::isfinite(t.horizon) || t.horizon <= 0.0)
+    throw_field_error("transcription.horizon", "must be finite and > 0, got " + format_number(t.horizon));
+  if (t.intervals < 1 || t.intervals > 10000)
+    throw_field_error("transcription.intervals", "must be in 1..10000, got " + std::to_string(t.intervals));
+  if (t.degree < 1 || t.degree > 9)
+    throw_field_error("transcription.degree", "must be in 1..9, got " + std::to_string(t.degree));
+}
+
+}  // namespace dockmpc

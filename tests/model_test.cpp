@@ -1,0 +1,259 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "derivative_check.hpp"
+#include "dockmpc/problem.hpp"
+#include "dockmpc/vessel.hpp"
+#include "nlp/dynamics_derivatives.hpp"
+#include "nlp/spatial.hpp"
+#include "nlp/stage_cost.hpp"
+
+namespace dockmpc {
+namespace {
+
+using namespace dockmpc::testing;
+using internal::ControlByState;
+using internal::ControlMatrix;
+using internal::StateByControl;
+using internal::StateMatrix;
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(NorthernClipper, MassAndDampingByHand) {
+  const VesselParameters p = northern_clipper();
+  const double m = 6000e3, L = 76.2, g = 9.8;
+  // M = m N Mbis N, N = diag(1, 1, L)
+  EXPECT_DOUBLE_EQ(p.mass(0, 0), m * 1.1274);
+  EXPECT_DOUBLE_EQ(p.mass(1, 1), m * 1.8902);
+  EXPECT_DOUBLE_EQ(p.mass(1, 2), m * -0.0744 * L);
+  EXPECT_DOUBLE_EQ(p.mass(2, 1), m * -0.0744 * L);
+  EXPECT_DOUBLE_EQ(p.mass(2, 2), m * 0.1278 * L * L);
+  EXPECT_EQ(p.mass(0, 1), 0.0);
+  // D = m sqrt(g / L) N Dbis N, not symmetric
+  const double scale = m * std::sqrt(g / L);
+  EXPECT_DOUBLE_EQ(p.damping(0, 0), scale * 0.0358);
+  EXPECT_DOUBLE_EQ(p.damping(1, 1), scale * 0.1183);
+  EXPECT_DOUBLE_EQ(p.damping(1, 2), scale * -0.0124 * L);
+  EXPECT_DOUBLE_EQ(p.damping(2, 1), scale * -0.0041 * L);
+  EXPECT_DOUBLE_EQ(p.damping(2, 2), scale * 0.0308 * L * L);
+  EXPECT_NEAR(p.thrusters[0].max_force, m * g / 30.0, 1e-6);
+  EXPECT_NEAR(p.thrusters[2].min_force, -m * g / 60.0, 1e-6);
+  EXPECT_NEAR(p.thrusters[0].max_angle, 170.0 * kPi / 180.0, 1e-15);
+  EXPECT_NEAR(p.thrusters[1].max_rate, 2.0 * kPi / 30.0, 1e-15);
+}
+
+TEST(NorthernClipper, StateDerivativeByHand) {
+  const VesselModel model(northern_clipper());
+  ASSERT_EQ(model.state_size(), 8);
+  ASSERT_EQ(model.control_size(), 5);
+  Eigen::VectorXd x(8), u(5);
+  x << 10, 20, 0.3, 1.5, -0.4, 0.01, 0.2, -0.5;
+  u << 4e5, 6e5, -2e5, 0.05, -0.1;
+  const auto x_dot = model.state_derivative(x, u);
+  EXPECT_NEAR(x_dot(0), std::cos(0.3) * 1.5 + std::sin(0.3) * 0.4, 1e-12);
+  EXPECT_NEAR(x_dot(1), std::sin(0.3) * 1.5 - std::cos(0.3) * 0.4, 1e-12);
+  EXPECT_DOUBLE_EQ(x_dot(2), 0.01);
+  // tau by the table of thrusters, then M nu_dot = tau - D nu solved independently.
+  const double a1 = 0.2, a2 = -0.5;
+  Eigen::Vector3d tau(4e5 * std::cos(a1) + 6e5 * std::cos(a2) - 2e5 * std::cos(kPi / 2),
+                      4e5 * std::sin(a1) + 6e5 * std::sin(a2) - 2e5,
+                      4e5 * (-35 * std::sin(a1) - 7 * std::cos(a1)) + 6e5 * (-35 * std::sin(a2) + 7 * std::cos(a2)) -
+                          2e5 * 35);
+  const VesselParameters p = northern_clipper();
+  const Eigen::Vector3d nu(1.5, -0.4, 0.01);
+  const Eigen::Vector3d expected = p.mass.fullPivLu().solve(tau - p.damping * nu);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(x_dot(3 + i), expected(i), 1e-12 * (1 + std::abs(expected(i))));
+  EXPECT_DOUBLE_EQ(x_dot(6), 0.05);
+  EXPECT_DOUBLE_EQ(x_dot(7), -0.1);
+}
+
+TEST(NorthernClipper, ManoeuvrabilityIsDeterminantOfTWTt) {
+  const VesselModel model(northern_clipper());
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(8);
+  x(6) = 0.7;
+  x(7) = -1.9;
+  Eigen::Matrix3d T;
+  for (int i = 0; i < 3; ++i) T.col(i) = model.thrust_column(i, model.thruster_angle(x, i));
+  const Eigen::Vector3d w(1.0, 2.0, 0.5);
+  const double expected = (T * w.cwiseInverse().asDiagonal() * T.transpose()).determinant();
+  EXPECT_NEAR(model.manoeuvrability(x, Eigen::VectorXd(w)), expected, 1e-9 * std::abs(expected));
+  // At alpha = 0 by hand: T = [[1, 1, 0], [0, 0, 1], [-7, 7, 35]], det T = -14.
+  x(6) = x(7) = 0.0;
+  EXPECT_NEAR(model.manoeuvrability(x, Eigen::VectorXd::Ones(3)), 196.0, 1e-9);
+}
+
+// Points where the derivatives are checked: seeded random ones and the edge cases.
+std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> check_points(const VesselModel& model) {
+  std::mt19937 random(1234);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const auto& t = model.parameters().thrusters;
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> points;
+  for (int n = 0; n < 6; ++n) {
+    Eigen::VectorXd x(8), u(5);
+    x << 300 * uniform(random), 200 * uniform(random), kPi * uniform(random), 3 * uniform(random),
+        uniform(random), 0.05 * uniform(random), 2.9 * uniform(random), 2.9 * uniform(random);
+    u << t[0].max_force * (0.5 + 0.5 * uniform(random)), t[1].max_force * (0.5 + 0.5 * uniform(random)),
+        t[2].max_force * uniform(random), 0.2 * uniform(random), 0.2 * uniform(random);
+    points.emplace_back(x, u);
+  }
+  const double limit = t[0].max_angle;
+  Eigen::VectorXd x(8), u(5);
+  u << t[0].max_force, t[1].max_force, t[2].min_force, t[0].max_rate, -t[1].max_rate;
+  x << 10, -5, kPi, 0, 0, 0, limit, -limit;  // psi = pi, zero speed, angles and forces at their limits
+  points.emplace_back(x, u);
+  x(2) = -kPi;
+  x(6) = -limit + 1e-6;
+  points.emplace_back(x, u);
+  x << 0, 0, 0.1, 1, 0.2, 0.01, kPi / 2, kPi / 2;  // both azimuths sideways: near-singular T
+  points.emplace_back(x, u);
+  x(6) = x(7) = 0.0;  // both azimuths aft-pointing and parallel
+  points.emplace_back(x, Eigen::VectorXd::Zero(5));
+  return points;
+}
+
+TEST(ModelDerivatives, DynamicsJacobianMatchesAutodiffAndFiniteDifferences) {
+  const VesselModel model(northern_clipper());
+  for (const auto& [x, u] : check_points(model)) {
+    StateMatrix dfdx;
+    StateByControl dfdu;
+    internal::dynamics_jacobian(model, x, u, dfdx, dfdu);
+    Eigen::VectorXd xu(13);
+    xu << x, u;
+    const Eigen::MatrixXd ad = autodiff_jacobian(
+        [&](const ADVector& z) { return ADVector(model.state_derivative(z.head(8), z.tail(5))); }, xu);
+    const Eigen::MatrixXd fd = finite_difference_jacobian(
+        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd(model.state_derivative(z.head(8), z.tail(5))); }, xu);
+    Eigen::MatrixXd analytic(8, 13);
+    analytic << Eigen::MatrixXd(dfdx), Eigen::MatrixXd(dfdu);
+    expect_matrix_near(analytic, ad, 1e-14, 1e-12, "df/d(x,u) vs autodiff");
+    expect_matrix_near(analytic, fd, 1e-8, 1e-6, "df/d(x,u) vs finite differences");
+  }
+}
+
+TEST(ModelDerivatives, DynamicsHessianMatchesAutodiff) {
+  const VesselModel model(northern_clipper());
+  Eigen::VectorXd lambda(8);
+  lambda << 0.3, -1.2, 0.7, 2.0, -0.5, 1.1, 0.9, -0.4;
+  for (const auto& [x, u] : check_points(model)) {
+    StateMatrix hxx = StateMatrix::Zero(8, 8);
+    ControlByState hux = ControlByState::Zero(5, 8);
+    internal::add_dynamics_hessian(model, x, u, lambda, 1.0, hxx, hux);
+    Eigen::VectorXd xu(13);
+    xu << x, u;
+    const Eigen::MatrixXd ad = autodiff_hessian(
+        [&](const AD2Vector& z) {
+          const auto f = model.state_derivative(z.head(8), z.tail(5));
+          AD2 sum(0.0);
+          for (int i = 0; i < 8; ++i) sum += lambda(i) * f(i);
+          return sum;
+        },
+        xu);
+    Eigen::MatrixXd analytic = Eigen::MatrixXd::Zero(13, 13);
+    analytic.topLeftCorner(8, 8) = hxx;
+    analytic.bottomLeftCorner(5, 8) = hux;
+    analytic.topRightCorner(8, 5) = Eigen::MatrixXd(hux).transpose();
+    expect_matrix_near(analytic, ad, 1e-14, 1e-12, "d2(lambda . f) vs autodiff");
+    // Finite differences of the analytic Jacobian's contraction lambda^T df/d(x,u).
+    const Eigen::MatrixXd fd = finite_difference_jacobian(
+        [&](const Eigen::VectorXd& z) {
+          StateMatrix a;
+          StateByControl b;
+          internal::dynamics_jacobian(model, z.head(8), z.tail(5), a, b);
+          Eigen::VectorXd gradient(13);
+          gradient << Eigen::MatrixXd(a).transpose() * lambda, Eigen::MatrixXd(b).transpose() * lambda;
+          return gradient;
+        },
+        xu);
+    expect_matrix_near(analytic, fd, 1e-8, 1e-6, "d2(lambda . f) vs finite differences");
+  }
+}
+
+TEST(ModelDerivatives, StageCostGradientAndHessianMatchAutodiff) {
+  const VesselModel model(northern_clipper());
+  CostWeights weights = resolved_weights(CostWeights{}, model.parameters());
+  weights.thruster_weights << 1.0, 2.0, 0.5;  // exercise W != I
+  internal::StageCost cost(model, weights);
+  cost.set_target(Eigen::Vector3d(5.0, -3.0, kPi / 2));
+  for (const auto& [x, u] : check_points(model)) {
+    Eigen::VectorXd xu(13);
+    xu << x, u;
+    StateVector<double> gx = StateVector<double>::Zero(8);
+    ControlVector<double> gu = ControlVector<double>::Zero(5);
+    cost.add_gradient(x, u, 1.0, gx, gu);
+    Eigen::VectorXd analytic_gradient(13);
+    analytic_gradient << Eigen::VectorXd(gx), Eigen::VectorXd(gu);
+    const Eigen::MatrixXd ad_gradient = autodiff_jacobian(
+        [&](const ADVector& z) {
+          ADVector value(1);
+          value(0) = cost.value(z.head(8), z.tail(5));
+          return value;
+        },
+        xu);
+    expect_matrix_near(analytic_gradient.transpose(), ad_gradient, 1e-12, 1e-12, "dL vs autodiff");
+    const Eigen::MatrixXd fd_gradient = finite_difference_jacobian(
+        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd::Constant(1, cost.value(z.head(8), z.tail(5))); }, xu);
+    expect_matrix_near(analytic_gradient.transpose(), fd_gradient, 1e-6, 1e-6, "dL vs finite differences");
+
+    StateMatrix hxx = StateMatrix::Zero(8, 8);
+    ControlMatrix huu = ControlMatrix::Zero(5, 5);
+    cost.add_hessian(x, 1.0, hxx, huu);
+    Eigen::MatrixXd analytic = Eigen::MatrixXd::Zero(13, 13);
+    analytic.topLeftCorner(8, 8) = hxx;
+    analytic.bottomRightCorner(5, 5) = huu;
+    const Eigen::MatrixXd ad = autodiff_hessian([&](const AD2Vector& z) { return cost.value(z.head(8), z.tail(5)); }, xu);
+    expect_matrix_near(analytic, ad, 1e-14, 1e-11, "d2L vs autodiff");
+  }
+}
+
+TEST(ModelDerivatives, SpatialConstraintMatchesAutodiff) {
+  const Eigen::Vector2d normal = Eigen::Vector2d(0.6, -0.8);
+  const Eigen::Vector2d vertex(41.91, -9.9);
+  for (double heading : {-kPi, -1.0, 0.0, 0.4, kPi / 2, kPi}) {
+    Eigen::VectorXd z(3);
+    z << 12.0, -7.0, heading;
+    const internal::SpatialDerivatives d = internal::spatial_derivatives(normal, vertex, heading);
+    const Eigen::MatrixXd ad = autodiff_jacobian(
+        [&](const ADVector& w) {
+          ADVector g(1);
+          g(0) = internal::spatial_margin(normal, 3.0, vertex, w(0), w(1), w(2));
+          return g;
+        },
+        z);
+    EXPECT_NEAR(ad(0, 0), normal.x(), 1e-15);
+    EXPECT_NEAR(ad(0, 1), normal.y(), 1e-15);
+    EXPECT_NEAR(d.heading, ad(0, 2), 1e-12);
+    const Eigen::MatrixXd ad2 = autodiff_hessian(
+        [&](const AD2Vector& w) { return internal::spatial_margin(normal, 3.0, vertex, w(0), w(1), w(2)); }, z);
+    EXPECT_NEAR(d.heading_second, ad2(2, 2), 1e-12);
+    EXPECT_EQ(ad2(0, 0), 0.0);
+    const double step = 1e-5;
+    const double fd = (internal::spatial_margin(normal, 3.0, vertex, 12.0, -7.0, heading + step) -
+                       internal::spatial_margin(normal, 3.0, vertex, 12.0, -7.0, heading - step)) / (2 * step);
+    EXPECT_NEAR(d.heading, fd, 1e-6);
+  }
+}
+
+TEST(VesselModel, RejectsBadParametersNamingTheField) {
+  VesselParameters p = northern_clipper();
+  p.thrusters[1].max_force = -1.0;
+  try {
+    VesselModel model(p);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("vessel.thrusters[1].max_force"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << e.what();
+  }
+  p = northern_clipper();
+  p.mass.setZero();
+  EXPECT_THROW(VesselModel{p}, std::invalid_argument);
+  p = northern_clipper();
+  p.hull.resize(2);
+  EXPECT_THROW(VesselModel{p}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dockmpc
