@@ -21,9 +21,9 @@ add_library(dockmpc
   src/problem.cpp
   src/region.cpp
   src/vessel.cpp
-  #src/scenario.cpp
-  #src/solver.cpp
-  #src/ipopt/ipopt_adapter.cpp
+  src/scenario.cpp
+  src/solver.cpp
+  src/ipopt/ipopt_adapter.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc
@@ -33,10 +33,10 @@ target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT nloh
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-#add_executable(dockmpc_cli src/cli/main.cpp)
-#target_link_libraries(dockmpc_cli PRIVATE dockmpc nlohmann_json::nlohmann_json)
-#target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-#set_target_properties(dockmpc_cli PROPERTIES OUTPUT_NAME dockmpc)
+add_executable(dockmpc_cli src/cli/main.cpp)
+target_link_libraries(dockmpc_cli PRIVATE dockmpc nlohmann_json::nlohmann_json)
+target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_target_properties(dockmpc_cli PROPERTIES OUTPUT_NAME dockmpc)
 
 if(DOCKMPC_BUILD_TESTS)
   enable_testing()

@@ -5,6 +5,8 @@
 // The dock heading passed in is already unwrapped to the branch nearest the current heading.
 #pragma once
 
+#include <Eigen/LU>
+
 #include "dockmpc/problem.hpp"
 #include "dockmpc/vessel.hpp"
 #include "nlp/dynamics_derivatives.hpp"

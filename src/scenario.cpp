@@ -1,0 +1,292 @@
+#include "dockmpc/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "dockmpc/region.hpp"
+#include "error.hpp"
+
+namespace dockmpc {
+namespace {
+
+using nlohmann::json;
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+// Reads one JSON object, remembering its path for messages and which keys were used, so
+// that a misspelt field is reported instead of silently ignored.
+class ObjectReader {
+ public:
+  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
+    if (!object_.is_object()) throw_field_error(path_or_root(), "must be an object, got " + object_.dump());
+  }
+  ~ObjectReader() noexcept(false) {
+    if (std::uncaught_exceptions() > 0) return;
+    for (const auto& [key, value] : object_.items())
+      if (!used_.count(key)) throw_field_error(field(key), "is not a known field");
+  }
+
+  bool has(const std::string& key) const { return object_.contains(key) && !object_.at(key).is_null(); }
+  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  const json& at(const std::string& key) {
+    used_.insert(key);
+    if (!object_.contains(key)) throw_field_error(field(key), "is missing");
+    return object_.at(key);
+  }
+  void mark_used(const std::string& key) { used_.insert(key); }
+
+  double number(const std::string& key, double fallback) {
+    used_.insert(key);
+    return has(key) ? number(key) : fallback;
+  }
+  double number(const std::string& key) {
+    const json& value = at(key);
+    if (!value.is_number()) throw_field_error(field(key), "must be a number, got " + value.dump());
+    const double result = value.get<double>();
+    if (!std::isfinite(result)) throw_field_error(field(key), "must be finite, got " + value.dump());
+    return result;
+  }
+  int integer(const std::string& key, int fallback) {
+    used_.insert(key);
+    if (!has(key)) return fallback;
+    const json& value = at(key);
+    if (!value.is_number_integer()) throw_field_error(field(key), "must be an integer, got " + value.dump());
+    return value.get<int>();
+  }
+  std::string text(const std::string& key, const std::string& fallback) {
+    used_.insert(key);
+    if (!has(key)) return fallback;
+    const json& value = at(key);
+    if (!value.is_string()) throw_field_error(field(key), "must be a string, got " + value.dump());
+    return value.get<std::string>();
+  }
+  Eigen::VectorXd vector(const std::string& key, int expected_size = -1) {
+    const json& value = at(key);
+    return to_vector(value, field(key), expected_size);
+  }
+  static Eigen::VectorXd to_vector(const json& value, const std::string& where, int expected_size) {
+    if (!value.is_array()) throw_field_error(where, "must be an array of numbers, got " + value.dump());
+    if (expected_size >= 0 && static_cast<int>(value.size()) != expected_size)
+      throw_field_error(where, "must have " + std::to_string(expected_size) + " numbers, got " + value.dump());
+    Eigen::VectorXd result(value.size());
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (!value[i].is_number() || !std::isfinite(value[i].get<double>()))
+        throw_field_error(where + "[" + std::to_string(i) + "]", "must be a finite number, got " + value[i].dump());
+      result(i) = value[i].get<double>();
+    }
+    return result;
+  }
+  std::vector<Eigen::Vector2d> points(const std::string& key) {
+    const json& value = at(key);
+    if (!value.is_array()) throw_field_error(field(key), "must be an array of [x, y] points, got " + value.dump());
+    std::vector<Eigen::Vector2d> result;
+    for (std::size_t i = 0; i < value.size(); ++i)
+      result.push_back(to_vector(value[i], field(key) + "[" + std::to_string(i) + "]", 2));
+    return result;
+  }
+
+ private:
+  std::string path_or_root() const { return path_.empty() ? "(top level)" : path_; }
+  const json& object_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+Thruster read_thruster(const json& value, const std::string& path) {
+  ObjectReader r(value, path);
+  Thruster t;
+  t.name = r.text("name", "");
+  const std::string kind = r.text("kind", "azimuth");
+  if (kind == "azimuth") t.kind = ThrusterKind::kAzimuth;
+  else if (kind == "tunnel") t.kind = ThrusterKind::kTunnel;
+  else if (kind == "fixed") t.kind = ThrusterKind::kFixed;
+  else throw_field_error(r.field("kind"), "must be \"azimuth\", \"tunnel\" or \"fixed\", got \"" + kind + "\"");
+  t.position_x = r.number("x");
+  t.position_y = r.number("y");
+  t.min_force = r.number("min_force");
+  t.max_force = r.number("max_force");
+  if (t.kind == ThrusterKind::kAzimuth) {
+    t.min_angle = r.number("min_angle_deg") * kDegree;
+    t.max_angle = r.number("max_angle_deg") * kDegree;
+    t.max_rate = r.number("max_rate_deg_s") * kDegree;
+  } else {
+    t.fixed_angle = r.number("angle_deg", t.kind == ThrusterKind::kTunnel ? 90.0 : 0.0) * kDegree;
+  }
+  return t;
+}
+
+VesselParameters read_vessel(const json& value) {
+  ObjectReader r(value, "vessel");
+  const std::string preset = r.text("preset", "northern_clipper");
+  if (preset != "northern_clipper" && preset != "none")
+    throw_field_error("vessel.preset", "must be \"northern_clipper\" or \"none\", got \"" + preset + "\"");
+  VesselParameters p = preset == "northern_clipper" ? northern_clipper() : VesselParameters{};
+  p.name = r.text("name", p.name);
+  auto read_matrix = [&](const std::string& key, Eigen::Matrix3d& target) {
+    if (!r.has(key)) {
+      r.mark_used(key);
+      return;
+    }
+    const Eigen::VectorXd entries = r.vector(key, 9);
+    for (int i = 0; i < 9; ++i) target(i / 3, i % 3) = entries(i);
+  };
+  read_matrix("mass", p.mass);
+  read_matrix("damping", p.damping);
+  if (r.has("thrusters")) {
+    const json& list = r.at("thrusters");
+    if (!list.is_array()) throw_field_error("vessel.thrusters", "must be an array, got " + list.dump());
+    p.thrusters.clear();
+    for (std::size_t i = 0; i < list.size(); ++i)
+      p.thrusters.push_back(read_thruster(list[i], "vessel.thrusters[" + std::to_string(i) + "]"));
+  } else {
+    r.mark_used("thrusters");
+  }
+  if (r.has("hull")) p.hull = r.points("hull");
+  else r.mark_used("hull");
+  p.safety_scale = r.number("safety_scale", p.safety_scale);
+  return p;
+}
+
+Eigen::Vector3d read_pose(ObjectReader& parent, const std::string& key) {
+  ObjectReader r(parent.at(key), parent.field(key));
+  return {r.number("x"), r.number("y"), r.number("heading_deg") * kDegree};
+}
+
+Scenario read_scenario(const json& document) {
+  ObjectReader r(document, "");
+  Scenario s;
+  s.name = r.text("name", "scenario");
+  s.description = r.text("description", "");
+  r.mark_used("notes");
+  if (r.has("vessel")) s.problem.vessel = read_vessel(r.at("vessel"));
+  else r.mark_used("vessel");
+  const VesselModel model(s.problem.vessel);  // validates the vessel before anything uses it
+
+  s.problem.region = r.points("region");
+  ConvexRegion::from_vertices(s.problem.region, "region");
+
+  {
+    ObjectReader start(r.at("start"), "start");
+    const Eigen::Vector3d pose = read_pose(start, "pose");
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    if (start.has("velocity")) velocity = start.vector("velocity", 3);
+    else start.mark_used("velocity");
+    Eigen::VectorXd angles = Eigen::VectorXd::Zero(model.azimuth_count());
+    if (start.has("azimuth_angles_deg")) angles = start.vector("azimuth_angles_deg", model.azimuth_count()) * kDegree;
+    else start.mark_used("azimuth_angles_deg");
+    for (int a = 0; a < model.azimuth_count(); ++a) {
+      const Thruster& t = s.problem.vessel.thrusters[model.azimuth_thruster(a)];
+      if (angles(a) < t.min_angle - 1e-12 || angles(a) > t.max_angle + 1e-12)
+        throw_field_error("start.azimuth_angles_deg[" + std::to_string(a) + "]",
+                          "must lie within the thruster's angle limits, got " + format_number(angles(a) / kDegree));
+    }
+    s.initial_state.resize(model.state_size());
+    s.initial_state << pose, velocity, angles;
+  }
+  {
+    ObjectReader dock(r.at("dock"), "dock");
+    s.problem.dock_pose = read_pose(dock, "pose");
+  }
+  if (r.has("weights")) {
+    ObjectReader w(r.at("weights"), "weights");
+    CostWeights& weights = s.problem.weights;
+    if (w.has("pose")) weights.pose = w.vector("pose", 3);
+    else w.mark_used("pose");
+    if (w.has("velocity")) weights.velocity = w.vector("velocity", 3);
+    else w.mark_used("velocity");
+    if (w.has("force")) weights.force = w.vector("force", model.thruster_count());
+    else w.mark_used("force");
+    if (w.has("thruster_weights")) weights.thruster_weights = w.vector("thruster_weights", model.thruster_count());
+    else w.mark_used("thruster_weights");
+    weights.singularity_weight = w.number("singularity_weight", weights.singularity_weight);
+    weights.singularity_epsilon = w.number("singularity_epsilon", weights.singularity_epsilon);
+  } else {
+    r.mark_used("weights");
+  }
+  resolved_weights(s.problem.weights, s.problem.vessel);
+
+  if (r.has("transcription")) {
+    ObjectReader t(r.at("transcription"), "transcription");
+    Transcription& tr = s.problem.transcription;
+    tr.horizon = t.number("horizon_s", tr.horizon);
+    tr.intervals = t.integer("intervals", tr.intervals);
+    tr.degree = t.integer("degree", tr.degree);
+    const std::string spatial = t.text("spatial", "collocation_points_and_interval_ends");
+    if (spatial == "collocation_points_and_interval_ends") tr.spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
+    else if (spatial == "interval_ends") tr.spatial = SpatialPlacement::kIntervalEnds;
+    else
+      throw_field_error("transcription.spatial",
+                        "must be \"collocation_points_and_interval_ends\" or \"interval_ends\", got \"" + spatial + "\"");
+  } else {
+    r.mark_used("transcription");
+  }
+  validate(s.problem.transcription);
+
+  if (r.has("solver")) {
+    ObjectReader o(r.at("solver"), "solver");
+    SolverOptions& so = s.solver;
+    so.tolerance = o.number("tolerance", so.tolerance);
+    so.max_iterations = o.integer("max_iterations", so.max_iterations);
+    so.max_cpu_time = o.number("max_cpu_time_s", so.max_cpu_time);
+    so.print_level = o.integer("print_level", so.print_level);
+    if (o.has("scaling")) {
+      ObjectReader sc(o.at("scaling"), "solver.scaling");
+      so.scaling.position = sc.number("position_m", so.scaling.position);
+      so.scaling.heading = sc.number("heading_rad", so.scaling.heading);
+      so.scaling.speed = sc.number("speed_m_s", so.scaling.speed);
+      so.scaling.yaw_rate = sc.number("yaw_rate_rad_s", so.scaling.yaw_rate);
+      so.scaling.angle = sc.number("angle_rad", so.scaling.angle);
+      so.scaling.objective = sc.number("objective", so.scaling.objective);
+    } else {
+      o.mark_used("scaling");
+    }
+    if (o.has("ipopt")) {
+      const json& ipopt = o.at("ipopt");
+      if (!ipopt.is_object()) throw_field_error("solver.ipopt", "must be an object of Ipopt options, got " + ipopt.dump());
+      for (const auto& [name, value] : ipopt.items()) {
+        if (value.is_string()) so.ipopt_string_options[name] = value.get<std::string>();
+        else if (value.is_number_integer()) so.ipopt_integer_options[name] = value.get<int>();
+        else if (value.is_number()) so.ipopt_numeric_options[name] = value.get<double>();
+        else throw_field_error("solver.ipopt." + name, "must be a string or a number, got " + value.dump());
+      }
+    } else {
+      o.mark_used("ipopt");
+    }
+    std::string error;
+    if (!so.IsValid(&error)) throw std::invalid_argument(error);
+  } else {
+    r.mark_used("solver");
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& json_text, const std::string& source) {
+  json document;
+  try {
+    document = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(source + ": not valid JSON: " + e.what());
+  }
+  try {
+    return read_scenario(document);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(source + ": " + e.what());
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw ScenarioError(path + ": cannot be opened");
+  std::stringstream text;
+  text << file.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace dockmpc

@@ -1,0 +1,208 @@
+#include "dockmpc/solver.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "error.hpp"
+#include "ipopt/ipopt_adapter.hpp"
+#include "nlp/scaled_nlp.hpp"
+
+namespace dockmpc {
+namespace {
+
+std::string status_name(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
+    case Ipopt::Internal_Error: return "Internal_Error";
+  }
+  return "Unknown_Status";
+}
+
+}  // namespace
+
+bool SolverOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) return fail("solver.tolerance: must be > 0, got " + format_number(tolerance));
+  if (max_iterations < 0) return fail("solver.max_iterations: must be >= 0, got " + std::to_string(max_iterations));
+  if (!(max_cpu_time > 0.0)) return fail("solver.max_cpu_time: must be > 0, got " + format_number(max_cpu_time));
+  if (print_level < 0 || print_level > 12) return fail("solver.print_level: must be in 0..12, got " + std::to_string(print_level));
+  const std::pair<const char*, double> scales[] = {{"position", scaling.position}, {"heading", scaling.heading},
+                                                   {"speed", scaling.speed},       {"yaw_rate", scaling.yaw_rate},
+                                                   {"angle", scaling.angle}};
+  for (const auto& [name, value] : scales)
+    if (!(value > 0.0) || !std::isfinite(value))
+      return fail(std::string("solver.scaling.") + name + ": must be finite and > 0, got " + format_number(value));
+  if (!(scaling.objective >= 0.0) || !std::isfinite(scaling.objective))
+    return fail("solver.scaling.objective: must be finite and >= 0, got " + format_number(scaling.objective));
+  return true;
+}
+
+struct DockingSolver::Implementation {
+  Implementation(const DockingProblem& problem, const SolverOptions& options)
+      : nlp(problem, options.scaling), adapter(new internal::IpoptAdapter(nlp)), application(IpoptApplicationFactory()) {
+    auto& o = *application->Options();
+    o.SetStringValue("sb", "yes");
+    o.SetIntegerValue("print_level", options.print_level);
+    o.SetNumericValue("tol", options.tolerance);
+    o.SetIntegerValue("max_iter", options.max_iterations);
+    o.SetNumericValue("max_cpu_time", options.max_cpu_time);
+    o.SetStringValue("linear_solver", "mumps");
+    o.SetStringValue("hessian_approximation", "exact");
+    // The NLP arrives scaled to order one (ScaledNlp); Ipopt's own gradient scaling would undo that.
+    o.SetStringValue("nlp_scaling_method", "none");
+    for (const auto& [name, value] : options.ipopt_string_options) o.SetStringValue(name, value);
+    for (const auto& [name, value] : options.ipopt_integer_options) o.SetIntegerValue(name, value);
+    for (const auto& [name, value] : options.ipopt_numeric_options) o.SetNumericValue(name, value);
+    if (application->Initialize() != Ipopt::Solve_Succeeded)
+      throw std::invalid_argument("solver.ipopt_options: Ipopt rejected the options");
+  }
+
+  internal::ScaledNlp nlp;
+  Ipopt::SmartPtr<internal::IpoptAdapter> adapter;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> application;
+};
+
+DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  implementation_ = std::make_unique<Implementation>(problem, options);
+}
+
+DockingSolver::~DockingSolver() = default;
+
+int DockingSolver::state_size() const { return implementation_->nlp.nlp().layout().state_size(); }
+int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
+
+NlpSize DockingSolver::size() const {
+  const internal::ScaledNlp& nlp = implementation_->nlp;
+  return {nlp.variable_count(), nlp.constraint_count(), nlp.jacobian_pattern().size(), nlp.hessian_pattern().size()};
+}
+
+Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_state) const {
+  const internal::NlpLayout& layout = implementation_->nlp.nlp().layout();
+  Eigen::VectorXd guess = Eigen::VectorXd::Zero(layout.variable_count());
+  for (int k = 0; k <= layout.intervals(); ++k)
+    for (int j = 0; j <= (k == layout.intervals() ? 0 : layout.degree()); ++j)
+      guess.segment(layout.state(k, j), layout.state_size()) = initial_state;
+  return guess;
+}
+
+SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state) {
+  InitialGuess guess;
+  guess.primal = trivial_guess(initial_state.size() == state_size() ? initial_state
+                                                                    : Eigen::VectorXd::Zero(state_size()));
+  return solve(initial_state, guess);
+}
+
+void DockingSolver::set_ipopt_option(const std::string& name, const std::string& value) {
+  implementation_->application->Options()->SetStringValue(name, value);
+}
+void DockingSolver::set_ipopt_option(const std::string& name, int value) {
+  implementation_->application->Options()->SetIntegerValue(name, value);
+}
+void DockingSolver::set_ipopt_option(const std::string& name, double value) {
+  implementation_->application->Options()->SetNumericValue(name, value);
+}
+
+SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const InitialGuess& guess) {
+  Implementation& im = *implementation_;
+  internal::ScaledNlp& nlp = im.nlp;
+  const internal::NlpLayout& layout = nlp.nlp().layout();
+  SolveResult result;
+  if (initial_state.size() != layout.state_size() || !initial_state.allFinite()) {
+    result.status = "Invalid_Initial_State";
+    return result;
+  }
+  if (guess.primal.size() != layout.variable_count() || !guess.primal.allFinite()) {
+    result.status = "Invalid_Initial_Guess";
+    return result;
+  }
+  nlp.nlp().set_initial_state(initial_state);
+  internal::IpoptAdapter& adapter = *im.adapter;
+  adapter.start_primal().resize(layout.variable_count());
+  nlp.to_scaled(guess.primal.data(), adapter.start_primal().data());
+  const bool with_duals = guess.constraint_multipliers.size() == layout.constraint_count() &&
+                          guess.lower_bound_multipliers.size() == layout.variable_count() &&
+                          guess.upper_bound_multipliers.size() == layout.variable_count();
+  if (with_duals) {
+    adapter.start_constraint_multipliers().assign(guess.constraint_multipliers.data(),
+                                                  guess.constraint_multipliers.data() + layout.constraint_count());
+    adapter.start_lower_multipliers().assign(guess.lower_bound_multipliers.data(),
+                                             guess.lower_bound_multipliers.data() + layout.variable_count());
+    adapter.start_upper_multipliers().assign(guess.upper_bound_multipliers.data(),
+                                             guess.upper_bound_multipliers.data() + layout.variable_count());
+  }
+  im.application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
+  adapter.reset_statistics();
+
+  const auto start = std::chrono::steady_clock::now();
+  Ipopt::ApplicationReturnStatus status;
+  try {
+    status = im.application->OptimizeTNLP(im.adapter);
+  } catch (...) {
+    status = Ipopt::NonIpopt_Exception_Thrown;
+  }
+  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.callback_time_s = adapter.callback_seconds();
+  result.status = status_name(status);
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = im.application->Statistics(); Ipopt::IsValid(statistics))
+    result.iterations = statistics->IterationCount();
+  if (adapter.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;
+
+  result.primal.resize(layout.variable_count());
+  nlp.to_physical(adapter.final_primal().data(), result.primal.data());
+  result.objective = nlp.nlp().objective(result.primal.data());
+  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(adapter.final_constraint_multipliers().data(),
+                                                                    layout.constraint_count());
+  result.lower_bound_multipliers =
+      Eigen::Map<const Eigen::VectorXd>(adapter.final_lower_multipliers().data(), layout.variable_count());
+  result.upper_bound_multipliers =
+      Eigen::Map<const Eigen::VectorXd>(adapter.final_upper_multipliers().data(), layout.variable_count());
+
+  const CollocationScheme& scheme = nlp.nlp().scheme();
+  const double h = nlp.nlp().interval_length();
+  const int nodes = layout.intervals() * (layout.degree() + 1) + 1;
+  Trajectory& trajectory = result.trajectory;
+  trajectory.time.resize(nodes);
+  trajectory.states.resize(nodes, layout.state_size());
+  trajectory.controls.resize(nodes, layout.control_size());
+  int row = 0;
+  for (int k = 0; k < layout.intervals(); ++k) {
+    for (int j = 0; j <= layout.degree(); ++j, ++row) {
+      trajectory.time(row) = (k + scheme.point(j)) * h;
+      trajectory.states.row(row) = result.primal.segment(layout.state(k, j), layout.state_size()).transpose();
+      trajectory.controls.row(row) = result.primal.segment(layout.control(k), layout.control_size()).transpose();
+    }
+  }
+  trajectory.time(row) = layout.intervals() * h;
+  trajectory.states.row(row) = result.primal.segment(layout.final_state(), layout.state_size()).transpose();
+  trajectory.controls.row(row) = result.primal.segment(layout.control(layout.intervals() - 1), layout.control_size()).transpose();
+  return result;
+}
+
+}  // namespace dockmpc
