@@ -75,6 +75,10 @@ struct DockingSolver::Implementation {
     o.SetStringValue("hessian_approximation", "exact");
     // The NLP arrives scaled to order one (ScaledNlp); Ipopt's own gradient scaling would undo that.
     o.SetStringValue("nlp_scaling_method", "none");
+    // Measured on the reference case (docs/benchmarks.md): the adaptive barrier update and
+    // MUMPS's AMD ordering need the fewest iterations and the least time per iteration.
+    o.SetStringValue("mu_strategy", "adaptive");
+    o.SetIntegerValue("mumps_pivot_order", 0);
     for (const auto& [name, value] : options.ipopt_string_options) o.SetStringValue(name, value);
     for (const auto& [name, value] : options.ipopt_integer_options) o.SetIntegerValue(name, value);
     for (const auto& [name, value] : options.ipopt_numeric_options) o.SetNumericValue(name, value);

@@ -1,0 +1,263 @@
+// The whole NLP's gradient, constraint Jacobian and Lagrangian Hessian against autodiff of the
+// same templated objective and constraints and against central finite differences, plus the
+// sparsity patterns and the variable/constraint layout.
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <set>
+
+#include "derivative_check.hpp"
+#include "nlp/docking_nlp.hpp"
+#include "nlp/scaled_nlp.hpp"
+#include "nlp_fixtures.hpp"
+
+namespace dockmpc {
+namespace {
+
+using namespace dockmpc::testing;
+using internal::DockingNlp;
+using internal::SparsityPattern;
+
+constexpr double kPi = std::numbers::pi;
+
+struct Derivatives {
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd jacobian, hessian;  // hessian: full symmetric, rebuilt from the lower triangle
+  SparsityPattern jacobian_pattern, hessian_pattern;
+};
+
+Derivatives analytic(const DockingNlp& nlp, const Eigen::VectorXd& z, double sigma, const Eigen::VectorXd& lambda) {
+  const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
+  Derivatives d;
+  d.gradient.resize(n);
+  nlp.objective_gradient(z.data(), d.gradient.data());
+  d.jacobian = dense_from_fill(m, n, [&](auto& sink) { nlp.jacobian(z.data(), sink); }, &d.jacobian_pattern);
+  const Eigen::MatrixXd lower =
+      dense_from_fill(n, n, [&](auto& sink) { nlp.hessian(z.data(), sigma, lambda.data(), sink); }, &d.hessian_pattern);
+  d.hessian = lower + lower.transpose();
+  d.hessian.diagonal() = lower.diagonal();
+  return d;
+}
+
+Eigen::VectorXd constraint_values(const DockingNlp& nlp, const Eigen::VectorXd& z) {
+  Eigen::VectorXd g(nlp.layout().constraint_count());
+  nlp.constraints(z.data(), g.data());
+  return g;
+}
+
+// sigma grad J + J_g^T lambda from the analytic first derivatives (sparse, so that finite
+// differences over the full reference NLP stay cheap).
+Eigen::VectorXd lagrangian_gradient(const DockingNlp& nlp, const Eigen::VectorXd& z, double sigma,
+                                    const Eigen::VectorXd& lambda) {
+  Eigen::VectorXd gradient(nlp.layout().variable_count());
+  nlp.objective_gradient(z.data(), gradient.data());
+  gradient *= sigma;
+  auto accumulate = [&](int row, int col, double value) { gradient(col) += value * lambda(row); };
+  nlp.jacobian(z.data(), accumulate);
+  return gradient;
+}
+
+void expect_pattern_covers(const SparsityPattern& pattern, const Eigen::MatrixXd& reference, bool lower_only,
+                           const std::string& what) {
+  std::set<std::pair<int, int>> declared;
+  for (int i = 0; i < pattern.size(); ++i) {
+    EXPECT_TRUE(declared.emplace(pattern.rows[i], pattern.cols[i]).second)
+        << what << ": duplicate entry (" << pattern.rows[i] << ", " << pattern.cols[i] << ")";
+    if (lower_only) EXPECT_GE(pattern.rows[i], pattern.cols[i]) << what << ": entry above the diagonal";
+  }
+  int outside = 0;
+  for (int r = 0; r < reference.rows(); ++r)
+    for (int c = 0; c < (lower_only ? r + 1 : reference.cols()); ++c)
+      if (reference(r, c) != 0.0 && !declared.count({r, c}))
+        if (++outside <= 5) ADD_FAILURE() << what << ": nonzero (" << r << ", " << c << ") = " << reference(r, c) << " outside the pattern";
+  EXPECT_EQ(outside, 0) << what;
+}
+
+struct Case {
+  const char* name;
+  SpatialPlacement placement;
+  double heading, angle;
+};
+
+class SmallNlpDerivatives : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
+  const Case c = GetParam();
+  const DockingNlp nlp(small_reference_problem(c.placement));
+  const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
+  for (unsigned seed : {1u, 2u}) {
+    const Eigen::VectorXd z = random_point(nlp, seed, c.heading, c.angle);
+    const Eigen::VectorXd lambda = random_multipliers(m, seed + 10);
+    const double sigma = 0.7;
+    const Derivatives d = analytic(nlp, z, sigma, lambda);
+
+    // Autodiff of the same templated objective, constraints and Lagrangian.
+    const Eigen::MatrixXd ad_gradient = autodiff_jacobian(
+        [&](const ADVector& w) { return ADVector::Constant(1, nlp.objective(w.data())); }, z);
+    expect_matrix_near(d.gradient.transpose(), ad_gradient, 1e-12, 1e-12, std::string(c.name) + " gradient vs autodiff");
+    const Eigen::MatrixXd ad_jacobian = autodiff_jacobian(
+        [&](const ADVector& w) {
+          ADVector g(m);
+          nlp.constraints(w.data(), g.data());
+          return g;
+        },
+        z);
+    expect_matrix_near(d.jacobian, ad_jacobian, 1e-12, 1e-12, std::string(c.name) + " Jacobian vs autodiff");
+    const Eigen::MatrixXd ad_hessian = autodiff_hessian(
+        [&](const AD2Vector& w) {
+          AD2Vector g(m);
+          nlp.constraints(w.data(), g.data());
+          AD2 lagrangian = sigma * nlp.objective(w.data());
+          for (int i = 0; i < m; ++i) lagrangian += lambda(i) * g(i);
+          return lagrangian;
+        },
+        z);
+    expect_matrix_near(d.hessian, ad_hessian, 1e-10, 1e-10, std::string(c.name) + " Hessian vs autodiff");
+
+    // Central finite differences.
+    const Eigen::MatrixXd fd_gradient = finite_difference_jacobian(
+        [&](const Eigen::VectorXd& w) { return Eigen::VectorXd::Constant(1, nlp.objective(w.data())); }, z);
+    expect_matrix_near(d.gradient.transpose(), fd_gradient, 1e-4, 1e-6, std::string(c.name) + " gradient vs FD");
+    const Eigen::MatrixXd fd_jacobian =
+        finite_difference_jacobian([&](const Eigen::VectorXd& w) { return constraint_values(nlp, w); }, z);
+    expect_matrix_near(d.jacobian, fd_jacobian, 1e-6, 1e-6, std::string(c.name) + " Jacobian vs FD");
+    const Eigen::MatrixXd fd_hessian = finite_difference_jacobian(
+        [&](const Eigen::VectorXd& w) { return lagrangian_gradient(nlp, w, sigma, lambda); }, z);
+    expect_matrix_near(d.hessian, fd_hessian, 1e-6, 1e-5, std::string(c.name) + " Hessian vs FD");
+
+    // Every nonzero that autodiff or finite differences find lies in the declared pattern.
+    expect_pattern_covers(d.jacobian_pattern, ad_jacobian, false, "Jacobian pattern (autodiff)");
+    expect_pattern_covers(d.jacobian_pattern, fd_jacobian, false, "Jacobian pattern (FD)");
+    expect_pattern_covers(d.hessian_pattern, ad_hessian, true, "Hessian pattern (autodiff)");
+    expect_pattern_covers(d.hessian_pattern, fd_hessian, true, "Hessian pattern (FD)");
+    ASSERT_EQ(d.jacobian.rows(), m);
+    ASSERT_EQ(d.hessian.rows(), n);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Points, SmallNlpDerivatives,
+    ::testing::Values(Case{"random", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN},
+                      Case{"interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN},
+                      Case{"heading_pi", SpatialPlacement::kCollocationPointsAndIntervalEnds, kPi, NAN},
+                      Case{"heading_minus_pi", SpatialPlacement::kCollocationPointsAndIntervalEnds, -kPi, NAN},
+                      Case{"angles_at_limit", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN,
+                           170.0 * kPi / 180.0 - 1e-6},
+                      Case{"near_singular_thrusters", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, kPi / 2}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// The full reference transcription (N = 30, d = 3): gradient and Jacobian against autodiff, and
+// the Hessian against finite differences of the analytic Lagrangian gradient.
+TEST(ReferenceNlpDerivatives, MatchAutodiffAndFiniteDifferences) {
+  const DockingNlp nlp(reference_scenario().problem);
+  const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
+  ASSERT_EQ(n, 1118);
+  ASSERT_EQ(m, 8 + 30 * (3 * 8 + 8 + 4 * 25));
+  const Eigen::VectorXd z = random_point(nlp, 7);
+  const Eigen::VectorXd lambda = random_multipliers(m, 8);
+  const Derivatives d = analytic(nlp, z, 1.3, lambda);
+  const Eigen::MatrixXd ad_gradient =
+      autodiff_jacobian([&](const ADVector& w) { return ADVector::Constant(1, nlp.objective(w.data())); }, z);
+  expect_matrix_near(d.gradient.transpose(), ad_gradient, 1e-12, 1e-12, "gradient vs autodiff");
+  const Eigen::MatrixXd ad_jacobian = autodiff_jacobian(
+      [&](const ADVector& w) {
+        ADVector g(m);
+        nlp.constraints(w.data(), g.data());
+        return g;
+      },
+      z);
+  expect_matrix_near(d.jacobian, ad_jacobian, 1e-12, 1e-12, "Jacobian vs autodiff");
+  expect_pattern_covers(d.jacobian_pattern, ad_jacobian, false, "Jacobian pattern");
+  const Eigen::MatrixXd fd_hessian = finite_difference_jacobian(
+      [&](const Eigen::VectorXd& w) { return lagrangian_gradient(nlp, w, 1.3, lambda); }, z);
+  expect_matrix_near(d.hessian, fd_hessian, 1e-5, 1e-5, "Hessian vs FD");
+  expect_pattern_covers(d.hessian_pattern, fd_hessian, true, "Hessian pattern");
+}
+
+// What Ipopt sees: derivatives of the scaled NLP are the chain rule of the physical ones.
+TEST(ScaledNlp, DerivativesAreThoseOfTheScaledFunctions) {
+  const DockingProblem problem = small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds);
+  internal::ScaledNlp scaled(problem, Scaling{});
+  const int n = scaled.variable_count(), m = scaled.constraint_count();
+  Eigen::VectorXd x = random_point(scaled.nlp(), 3);
+  Eigen::VectorXd z(n);
+  scaled.to_scaled(x.data(), z.data());
+  const Eigen::VectorXd lambda = random_multipliers(m, 4);
+  auto objective = [&](const Eigen::VectorXd& w) {
+    scaled.set_point(w.data());
+    return Eigen::VectorXd::Constant(1, scaled.objective());
+  };
+  auto constraints = [&](const Eigen::VectorXd& w) {
+    scaled.set_point(w.data());
+    Eigen::VectorXd g(m);
+    scaled.constraints(g.data());
+    return g;
+  };
+  auto lagrangian_gradient = [&](const Eigen::VectorXd& w) {
+    scaled.set_point(w.data());
+    Eigen::VectorXd gradient(n);
+    scaled.gradient(gradient.data());
+    std::vector<double> values(scaled.jacobian_pattern().size());
+    EXPECT_TRUE(scaled.jacobian_values(values.data()));
+    Eigen::VectorXd result = 0.5 * gradient;
+    for (int i = 0; i < scaled.jacobian_pattern().size(); ++i)
+      result(scaled.jacobian_pattern().cols[i]) += values[i] * lambda(scaled.jacobian_pattern().rows[i]);
+    return result;
+  };
+  const Eigen::MatrixXd fd_gradient = finite_difference_jacobian(objective, z);
+  const Eigen::MatrixXd fd_jacobian = finite_difference_jacobian(constraints, z);
+  const Eigen::MatrixXd fd_hessian = finite_difference_jacobian(lagrangian_gradient, z);
+
+  scaled.set_point(z.data());
+  Eigen::VectorXd gradient(n);
+  scaled.gradient(gradient.data());
+  expect_matrix_near(gradient.transpose(), fd_gradient, 1e-6, 1e-6, "scaled gradient");
+  std::vector<double> jacobian_values(scaled.jacobian_pattern().size());
+  ASSERT_TRUE(scaled.jacobian_values(jacobian_values.data()));
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(m, n);
+  for (int i = 0; i < scaled.jacobian_pattern().size(); ++i)
+    jacobian(scaled.jacobian_pattern().rows[i], scaled.jacobian_pattern().cols[i]) = jacobian_values[i];
+  expect_matrix_near(jacobian, fd_jacobian, 1e-6, 1e-6, "scaled Jacobian");
+  std::vector<double> hessian_values(scaled.hessian_pattern().size());
+  ASSERT_TRUE(scaled.hessian_values(0.5, lambda.data(), hessian_values.data()));
+  Eigen::MatrixXd hessian = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < scaled.hessian_pattern().size(); ++i) {
+    hessian(scaled.hessian_pattern().rows[i], scaled.hessian_pattern().cols[i]) = hessian_values[i];
+    hessian(scaled.hessian_pattern().cols[i], scaled.hessian_pattern().rows[i]) = hessian_values[i];
+  }
+  expect_matrix_near(hessian, fd_hessian, 1e-6, 1e-5, "scaled Hessian");
+}
+
+// Layout: the named blocks tile the variables and the constraints exactly once.
+TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
+  for (SpatialPlacement placement : {SpatialPlacement::kCollocationPointsAndIntervalEnds, SpatialPlacement::kIntervalEnds}) {
+    const DockingNlp nlp(small_reference_problem(placement));
+    const internal::NlpLayout& layout = nlp.layout();
+    std::vector<int> variable_use(layout.variable_count(), 0), constraint_use(layout.constraint_count(), 0);
+    auto mark = [](std::vector<int>& use, int first, int count) {
+      for (int i = first; i < first + count; ++i) {
+        ASSERT_GE(i, 0);
+        ASSERT_LT(i, static_cast<int>(use.size()));
+        ++use[i];
+      }
+    };
+    const int nx = layout.state_size();
+    for (int k = 0; k < layout.intervals(); ++k) {
+      for (int j = 0; j <= layout.degree(); ++j) mark(variable_use, layout.state(k, j), nx);
+      mark(variable_use, layout.control(k), layout.control_size());
+      for (int j = 1; j <= layout.degree(); ++j) mark(constraint_use, layout.collocation(k, j), nx);
+      mark(constraint_use, layout.continuity(k), nx);
+      const int vertices = static_cast<int>(nlp.model().safety_boundary().size());
+      for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s)
+        for (int v = 0; v < vertices; ++v)
+          for (int f = 0; f < nlp.region().face_count(); ++f) mark(constraint_use, layout.spatial(k, s, v, f), 1);
+    }
+    mark(variable_use, layout.final_state(), nx);
+    mark(constraint_use, layout.initial_condition(), nx);
+    for (int use : variable_use) EXPECT_EQ(use, 1);
+    for (int use : constraint_use) EXPECT_EQ(use, 1);
+  }
+}
+
+}  // namespace
+}  // namespace dockmpc

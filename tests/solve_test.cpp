@@ -1,0 +1,139 @@
+// The reference case of PROBLEM.md section 7 solved by Ipopt, with its solution checked by code
+// independent of the NLP: hull vertices against half-planes built here from the region's raw
+// vertices, bounds against the thruster table, the final node against the dock pose.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "dockmpc/scenario.hpp"
+#include "dockmpc/solver.hpp"
+#include "nlp_fixtures.hpp"
+
+namespace dockmpc {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Largest signed distance of p beyond an edge of a convex polygon given in either orientation.
+double outside_distance(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  double area = 0.0;
+  const int n = static_cast<int>(polygon.size());
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d &a = polygon[i], &b = polygon[(i + 1) % n];
+    area += a.x() * b.y() - a.y() * b.x();
+  }
+  double worst = -1e300;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d &a = polygon[i], &b = polygon[(i + 1) % n];
+    Eigen::Vector2d normal(b.y() - a.y(), a.x() - b.x());  // outward for counter-clockwise
+    if (area < 0) normal = -normal;
+    worst = std::max(worst, normal.normalized().dot(p - a));
+  }
+  return worst;
+}
+
+TEST(ReferenceSolve, SucceedsFromTrivialGuessAndSatisfiesEverythingIndependently) {
+  const Scenario scenario = testing::reference_scenario();
+  DockingSolver solver(scenario.problem, scenario.solver);
+  const SolveResult result = solver.solve(scenario.initial_state);
+  ASSERT_EQ(result.status, "Solve_Succeeded");
+  EXPECT_GT(result.iterations, 0);
+  EXPECT_GT(result.objective, 0.0);
+  EXPECT_TRUE(std::isfinite(result.objective));
+
+  const Trajectory& t = result.trajectory;
+  ASSERT_EQ(t.time.size(), 30 * 4 + 1);
+  EXPECT_NEAR(t.time(t.time.size() - 1), 300.0, 1e-9);
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(t.states(0, i), scenario.initial_state(i), 1e-8);
+
+  const VesselParameters& vessel = scenario.problem.vessel;
+  double worst = -1e300;
+  for (int row = 1; row < t.time.size(); ++row) {
+    const double psi = t.states(row, 2);
+    const Eigen::Matrix2d rotation{{std::cos(psi), -std::sin(psi)}, {std::sin(psi), std::cos(psi)}};
+    for (const Eigen::Vector2d& vertex : vessel.hull) {
+      const Eigen::Vector2d p = rotation * (1.1 * vertex) + t.states.row(row).head<2>().transpose();
+      worst = std::max(worst, outside_distance(scenario.problem.region, p));
+    }
+  }
+  EXPECT_LE(worst, 1e-6) << "a hull vertex leaves the region by " << worst << " m";
+
+  const double weight = 6000e3 * 9.8;
+  for (int row = 0; row < t.time.size(); ++row) {
+    const double tolerance = 1e-6;
+    EXPECT_GE(t.controls(row, 0), -tolerance * weight);
+    EXPECT_LE(t.controls(row, 0), weight / 30.0 * (1 + tolerance));
+    EXPECT_GE(t.controls(row, 1), -tolerance * weight);
+    EXPECT_LE(t.controls(row, 1), weight / 30.0 * (1 + tolerance));
+    EXPECT_LE(std::abs(t.controls(row, 2)), weight / 60.0 * (1 + tolerance));
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_LE(std::abs(t.controls(row, 3 + a)), 2 * kPi / 30.0 + 1e-8);
+      EXPECT_LE(std::abs(t.states(row, 6 + a)), 170.0 * kPi / 180.0 + 1e-8);
+    }
+  }
+  const Eigen::RowVectorXd final_state = t.states.bottomRows(1);
+  EXPECT_LT(std::hypot(final_state(0), final_state(1)), 1.0);
+  EXPECT_LT(std::abs(final_state(2) - kPi / 2) * 180.0 / kPi, 1.0);
+}
+
+// Runs Ipopt's derivative checker from a point with thrust and motion (so that every term is
+// exercised) and returns what it wrote.
+std::string ipopt_derivative_check(const DockingProblem& problem, const SolverOptions& base, const Eigen::VectorXd& x0,
+                                   const std::string& level) {
+  const std::string log =
+      (std::filesystem::temp_directory_path() / ("dockmpc_derivative_test_" + level + ".txt")).string();
+  std::filesystem::remove(log);
+  SolverOptions options = base;
+  options.max_iterations = 0;
+  options.ipopt_string_options["derivative_test"] = level;
+  options.ipopt_string_options["output_file"] = log;
+  options.ipopt_integer_options["file_print_level"] = 5;
+  options.ipopt_numeric_options["point_perturbation_radius"] = 0.5;
+  DockingSolver solver(problem, options);
+  Eigen::VectorXd guess = solver.trivial_guess(x0);
+  for (int i = 0; i < guess.size(); ++i) guess(i) += (i % 7 == 0 ? 0.3 : 0.1) * (1 + (i % 5));
+  InitialGuess start;
+  start.primal = guess;
+  solver.solve(x0, start);
+  std::ifstream file(log);
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+TEST(ReferenceSolve, IpoptDerivativeCheckerFindsNoFirstOrderError) {
+  const Scenario scenario = testing::reference_scenario();
+  const std::string log = ipopt_derivative_check(scenario.problem, scenario.solver, scenario.initial_state, "first-order");
+  EXPECT_NE(log.find("Starting derivative checker for first derivatives"), std::string::npos);
+  EXPECT_NE(log.find("No errors detected by derivative checker."), std::string::npos) << log.substr(0, 4000);
+}
+
+// Ipopt 3.11's second-order checker tests every constraint's Hessian separately, O(n m nnz):
+// about 2 minutes at N = 12 and hours at N = 30. It runs on the reference case's vessel,
+// region, weights and degree with N = 4 intervals of the same length; the full-size Hessian is
+// compared with finite differences in nlp_derivatives_test.
+TEST(ReferenceSolve, IpoptDerivativeCheckerFindsNoSecondOrderError) {
+  const Scenario scenario = testing::reference_scenario();
+  DockingProblem problem = scenario.problem;
+  problem.transcription.intervals = 4;
+  problem.transcription.horizon = 40.0;
+  const std::string log = ipopt_derivative_check(problem, scenario.solver, scenario.initial_state, "second-order");
+  EXPECT_NE(log.find("Starting derivative checker for second derivatives"), std::string::npos);
+  EXPECT_NE(log.find("No errors detected by derivative checker."), std::string::npos) << log.substr(0, 4000);
+}
+
+TEST(ReferenceSolve, RejectsBadInitialStateWithStatus) {
+  const Scenario scenario = testing::reference_scenario();
+  DockingSolver solver(scenario.problem, scenario.solver);
+  Eigen::VectorXd bad = scenario.initial_state;
+  bad(3) = std::nan("");
+  EXPECT_EQ(solver.solve(bad).status, "Invalid_Initial_State");
+  EXPECT_EQ(solver.solve(Eigen::VectorXd::Zero(3)).status, "Invalid_Initial_State");
+}
+
+}  // namespace
+}  // namespace dockmpc
