@@ -31,12 +31,13 @@ ConvexRegion ConvexRegion::from_vertices(std::vector<Eigen::Vector2d> vertices, 
   if (twice_area < 0.0) std::reverse(vertices.begin(), vertices.end());
   // Collinearity is judged relative to the polygon's size so that metres and kilometres behave alike.
   const double tolerance = 1e-9 * std::max(1.0, extent * extent);
+  for (int i = 0; i < n; ++i)
+    if ((vertices[(i + 1) % n] - vertices[i]).norm() <= 1e-9 * std::max(1.0, extent))
+      throw_field_error(field, "has a repeated vertex " + vertex_text(vertices[i]));
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d& a = vertices[i];
     const Eigen::Vector2d& b = vertices[(i + 1) % n];
     const Eigen::Vector2d& c = vertices[(i + 2) % n];
-    if ((b - a).norm() <= 1e-9 * std::max(1.0, extent))
-      throw_field_error(field, "has a repeated vertex " + vertex_text(a));
     const double turn = cross(b - a, c - b);
     if (std::abs(turn) <= tolerance)
       throw_field_error(field, "is degenerate: vertices " + vertex_text(a) + ", " + vertex_text(b) +

@@ -1,0 +1,96 @@
+// Benchmarks of the reference case (PROBLEM.md section 7): the cold solve from the trivial guess
+// and one evaluation each of the NLP's callbacks as Ipopt calls them (scaled).
+// Run: build/tests/benchmarks/dockmpc_benchmarks --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "dockmpc/scenario.hpp"
+#include "dockmpc/solver.hpp"
+#include "nlp/scaled_nlp.hpp"
+
+namespace {
+
+dockmpc::Scenario reference() { return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
+
+void BM_ColdSolveReference(benchmark::State& state) {
+  const dockmpc::Scenario scenario = reference();
+  dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
+  int iterations = 0;
+  double callbacks = 0.0, total = 0.0;
+  for (auto _ : state) {
+    const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
+    if (!result.succeeded()) state.SkipWithError(result.status.c_str());
+    iterations = result.iterations;
+    callbacks += result.callback_time_s;
+    total += result.solve_time_s;
+    benchmark::DoNotOptimize(result.objective);
+  }
+  state.counters["ipopt_iterations"] = iterations;
+  state.counters["callback_share"] = callbacks / total;
+}
+BENCHMARK(BM_ColdSolveReference)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A point near a solution: the trivial guess with motion and thrust everywhere.
+struct Evaluation {
+  Evaluation() : scenario(reference()), nlp(scenario.problem, dockmpc::Scaling{}) {
+    nlp.nlp().set_initial_state(scenario.initial_state);
+    std::mt19937 random(5);
+    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+    z.resize(nlp.variable_count());
+    for (double& v : z) v = uniform(random);
+    lambda.resize(nlp.constraint_count());
+    for (double& v : lambda) v = uniform(random);
+    out.resize(std::max({nlp.variable_count(), nlp.constraint_count(), nlp.jacobian_pattern().size()}));
+  }
+  dockmpc::Scenario scenario;
+  dockmpc::internal::ScaledNlp nlp;
+  std::vector<double> z, lambda, out;
+};
+
+void BM_Objective(benchmark::State& state) {
+  Evaluation e;
+  for (auto _ : state) {
+    e.nlp.set_point(e.z.data());
+    benchmark::DoNotOptimize(e.nlp.objective());
+  }
+}
+void BM_Gradient(benchmark::State& state) {
+  Evaluation e;
+  for (auto _ : state) {
+    e.nlp.set_point(e.z.data());
+    e.nlp.gradient(e.out.data());
+    benchmark::ClobberMemory();
+  }
+}
+void BM_Constraints(benchmark::State& state) {
+  Evaluation e;
+  for (auto _ : state) {
+    e.nlp.set_point(e.z.data());
+    e.nlp.constraints(e.out.data());
+    benchmark::ClobberMemory();
+  }
+}
+void BM_Jacobian(benchmark::State& state) {
+  Evaluation e;
+  for (auto _ : state) {
+    e.nlp.set_point(e.z.data());
+    benchmark::DoNotOptimize(e.nlp.jacobian_values(e.out.data()));
+  }
+}
+void BM_Hessian(benchmark::State& state) {
+  Evaluation e;
+  for (auto _ : state) {
+    e.nlp.set_point(e.z.data());
+    benchmark::DoNotOptimize(e.nlp.hessian_values(1.0, e.lambda.data(), e.out.data()));
+  }
+}
+BENCHMARK(BM_Objective)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Gradient)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Constraints)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Jacobian)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Hessian)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,108 @@
+#include "dockmpc/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+namespace dockmpc {
+namespace {
+
+std::string reference_text() {
+  std::ifstream file(DOCKMPC_SOURCE_DIR "/data/reference.json");
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+TEST(Scenario, ReferenceFileHoldsTheNumbersOfProblemSection7) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json");
+  EXPECT_EQ(s.name, "reference");
+  ASSERT_EQ(s.initial_state.size(), 8);
+  EXPECT_EQ(s.initial_state(0), 350.0);
+  EXPECT_EQ(s.initial_state(1), -150.0);
+  EXPECT_EQ(s.initial_state.tail(6).norm(), 0.0);
+  EXPECT_NEAR(s.problem.dock_pose(2), std::numbers::pi / 2, 1e-15);
+  EXPECT_EQ(s.problem.transcription.horizon, 300.0);
+  EXPECT_EQ(s.problem.transcription.intervals, 30);
+  EXPECT_EQ(s.problem.transcription.degree, 3);
+  EXPECT_EQ(s.problem.weights.pose, Eigen::Vector3d(1, 1, 1000));
+  EXPECT_EQ(s.problem.weights.velocity, Eigen::Vector3d(100, 100, 1e5));
+  EXPECT_EQ(s.problem.weights.singularity_weight, 100.0);
+  EXPECT_EQ(s.problem.weights.singularity_epsilon, 1.0);
+  const CostWeights w = resolved_weights(s.problem.weights, s.problem.vessel);
+  const double f1 = 6000e3 * 9.8 / 30.0, f3 = 6000e3 * 9.8 / 60.0;
+  EXPECT_NEAR(w.force(0), 10.0 / (f1 * f1), 1e-25);
+  EXPECT_NEAR(w.force(2), 10.0 / (f3 * f3), 1e-25);
+  ASSERT_EQ(s.problem.vessel.hull.size(), 5u);
+  EXPECT_EQ(s.problem.vessel.hull[3], Eigen::Vector2d(38.1, 0.0));
+  EXPECT_EQ(s.problem.vessel.safety_scale, 1.1);
+  ASSERT_EQ(s.problem.region.size(), 5u);
+  EXPECT_EQ(s.problem.region[2], Eigen::Vector2d(450, 50));
+}
+
+// Changes one field of the reference file and expects an error naming file, field and value.
+void expect_error(const std::function<void(nlohmann::json&)>& change, const std::string& field,
+                  const std::string& value) {
+  nlohmann::json document = nlohmann::json::parse(reference_text());
+  change(document);
+  try {
+    parse_scenario(document.dump(), "bad.json");
+    ADD_FAILURE() << "accepted a bad file (" << field << ")";
+  } catch (const ScenarioError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind("bad.json: ", 0), 0u) << message;
+    EXPECT_NE(message.find(field), std::string::npos) << message;
+    EXPECT_NE(message.find(value), std::string::npos) << message;
+  }
+}
+
+TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
+  expect_error([](auto& d) { d["transcription"]["intervals"] = 0; }, "transcription.intervals", "0");
+  expect_error([](auto& d) { d["transcription"]["degree"] = 12; }, "transcription.degree", "12");
+  expect_error([](auto& d) { d["transcription"]["horizon_s"] = "long"; }, "transcription.horizon_s", "\"long\"");
+  expect_error([](auto& d) { d["weights"]["pose"] = {1, 1}; }, "weights.pose", "[1,1]");
+  expect_error([](auto& d) { d["weights"]["singularity_epsilon"] = -1; }, "weights.singularity_epsilon", "-1");
+  expect_error([](auto& d) { d["start"]["pose"].erase("x"); }, "start.pose.x", "missing");
+  expect_error([](auto& d) { d["start"]["azimuth_angles_deg"] = {175, 0}; }, "start.azimuth_angles_deg[0]", "175");
+  expect_error([](auto& d) { d["region"] = {{0, 0}, {1, 1}}; }, "region", "got 2");
+  expect_error([](auto& d) { d["region"][2] = {200, -100}; }, "region", "not convex");
+  expect_error([](auto& d) { d["vessel"]["safety_scale"] = 0.5; }, "vessel.safety_scale", "0.5");
+  expect_error([](auto& d) { d["weigths"] = nlohmann::json::object(); }, "weigths", "not a known field");
+  expect_error([](auto& d) { d["transcription"]["spatial"] = "everywhere"; }, "transcription.spatial", "everywhere");
+  expect_error([](auto& d) { d["solver"] = {{"tolerance", -1.0}}; }, "solver.tolerance", "-1");
+}
+
+TEST(Scenario, NotJsonAndMissingFilesAreNamed) {
+  EXPECT_THROW(parse_scenario("{ not json", "broken.json"), ScenarioError);
+  try {
+    load_scenario("/nonexistent/scenario.json");
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.json"), std::string::npos);
+  }
+}
+
+TEST(Scenario, ThrustersAsData) {
+  nlohmann::json document = nlohmann::json::parse(reference_text());
+  document["vessel"]["thrusters"] = {
+      {{"name", "a"}, {"kind", "azimuth"}, {"x", -30}, {"y", 5}, {"min_force", 0}, {"max_force", 1e6},
+       {"min_angle_deg", -160}, {"max_angle_deg", 160}, {"max_rate_deg_s", 10}},
+      {{"name", "b"}, {"kind", "azimuth"}, {"x", -30}, {"y", -5}, {"min_force", 0}, {"max_force", 1e6},
+       {"min_angle_deg", -160}, {"max_angle_deg", 160}, {"max_rate_deg_s", 10}},
+      {{"name", "bow"}, {"kind", "tunnel"}, {"x", 30}, {"y", 0}, {"min_force", -5e5}, {"max_force", 5e5}},
+      {{"name", "main"}, {"kind", "fixed"}, {"x", -35}, {"y", 0}, {"min_force", -1e6}, {"max_force", 2e6}}};
+  document["weights"].erase("thruster_weights");
+  const Scenario s = parse_scenario(document.dump(), "four.json");
+  const VesselModel model(s.problem.vessel);
+  EXPECT_EQ(model.thruster_count(), 4);
+  EXPECT_EQ(model.azimuth_count(), 2);
+  EXPECT_EQ(model.control_size(), 6);
+  EXPECT_EQ(model.thruster_triples().size(), 4u);
+  EXPECT_NEAR(s.problem.vessel.thrusters[2].fixed_angle, std::numbers::pi / 2, 1e-15);
+}
+
+}  // namespace
+}  // namespace dockmpc
