@@ -216,6 +216,7 @@ Scenario read_scenario(const json& document) {
     tr.horizon = t.number("horizon_s", tr.horizon);
     tr.intervals = t.integer("intervals", tr.intervals);
     tr.degree = t.integer("degree", tr.degree);
+    tr.spatial_slack_penalty = t.number("spatial_slack_penalty", tr.spatial_slack_penalty);
     const std::string spatial = t.text("spatial", "collocation_points_and_interval_ends");
     if (spatial == "collocation_points_and_interval_ends") tr.spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
     else if (spatial == "interval_ends") tr.spatial = SpatialPlacement::kIntervalEnds;

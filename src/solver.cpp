@@ -113,6 +113,7 @@ Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_stat
   for (int k = 0; k <= layout.intervals(); ++k)
     for (int j = 0; j <= (k == layout.intervals() ? 0 : layout.degree()); ++j)
       guess.segment(layout.state(k, j), layout.state_size()) = initial_state;
+  implementation_->nlp.nlp().initialise_slacks(guess.data());
   return guess;
 }
 

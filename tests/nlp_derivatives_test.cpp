@@ -77,13 +77,14 @@ struct Case {
   const char* name;
   SpatialPlacement placement;
   double heading, angle;
+  double slack_penalty = 0.0;
 };
 
 class SmallNlpDerivatives : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   const Case c = GetParam();
-  const DockingNlp nlp(small_reference_problem(c.placement));
+  const DockingNlp nlp(small_reference_problem(c.placement, c.slack_penalty));
   const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
   for (unsigned seed : {1u, 2u}) {
     const Eigen::VectorXd z = random_point(nlp, seed, c.heading, c.angle);
@@ -143,7 +144,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"heading_minus_pi", SpatialPlacement::kCollocationPointsAndIntervalEnds, -kPi, NAN},
                       Case{"angles_at_limit", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN,
                            170.0 * kPi / 180.0 - 1e-6},
-                      Case{"near_singular_thrusters", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, kPi / 2}),
+                      Case{"near_singular_thrusters", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, kPi / 2},
+                      Case{"soft_spatial", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4},
+                      Case{"soft_spatial_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 1e4}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The full reference transcription (N = 30, d = 3): gradient and Jacobian against autodiff, and
@@ -230,8 +233,11 @@ TEST(ScaledNlp, DerivativesAreThoseOfTheScaledFunctions) {
 
 // Layout: the named blocks tile the variables and the constraints exactly once.
 TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
-  for (SpatialPlacement placement : {SpatialPlacement::kCollocationPointsAndIntervalEnds, SpatialPlacement::kIntervalEnds}) {
-    const DockingNlp nlp(small_reference_problem(placement));
+  for (const auto& [placement, penalty] : {std::pair{SpatialPlacement::kCollocationPointsAndIntervalEnds, 0.0},
+                                           std::pair{SpatialPlacement::kIntervalEnds, 0.0},
+                                           std::pair{SpatialPlacement::kCollocationPointsAndIntervalEnds, 1e4},
+                                           std::pair{SpatialPlacement::kIntervalEnds, 1e4}}) {
+    const DockingNlp nlp(small_reference_problem(placement, penalty));
     const internal::NlpLayout& layout = nlp.layout();
     std::vector<int> variable_use(layout.variable_count(), 0), constraint_use(layout.constraint_count(), 0);
     auto mark = [](std::vector<int>& use, int first, int count) {
@@ -253,6 +259,9 @@ TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
           for (int f = 0; f < nlp.region().face_count(); ++f) mark(constraint_use, layout.spatial(k, s, v, f), 1);
     }
     mark(variable_use, layout.final_state(), nx);
+    if (layout.soft_spatial())
+      for (int k = 0; k < layout.intervals(); ++k)
+        for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) mark(variable_use, layout.slack(k, s), 1);
     mark(constraint_use, layout.initial_condition(), nx);
     for (int use : variable_use) EXPECT_EQ(use, 1);
     for (int use : constraint_use) EXPECT_EQ(use, 1);

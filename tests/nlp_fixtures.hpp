@@ -13,8 +13,9 @@ namespace dockmpc::testing {
 
 inline Scenario reference_scenario() { return load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
 
-inline DockingProblem small_reference_problem(SpatialPlacement placement) {
+inline DockingProblem small_reference_problem(SpatialPlacement placement, double slack_penalty = 0.0) {
   DockingProblem problem = reference_scenario().problem;
+  problem.transcription.spatial_slack_penalty = slack_penalty;
   problem.transcription.intervals = 3;
   problem.transcription.degree = 2;
   problem.transcription.horizon = 30.0;
@@ -48,6 +49,9 @@ inline Eigen::VectorXd random_point(const internal::DockingNlp& nlp, unsigned se
       z.segment(layout.control(k), layout.control_size()) = u;
     }
   }
+  if (layout.soft_spatial())
+    for (int i = layout.final_state() + layout.state_size(); i < layout.variable_count(); ++i)
+      z(i) = 2.0 + uniform(random);
   return z;
 }
 

@@ -35,6 +35,10 @@ struct Transcription {
   int intervals = 30;      // N
   int degree = 3;          // d, Gauss-Legendre points per interval (1..9)
   SpatialPlacement spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
+  // 0: hard spatial constraints. > 0: soft ones, each spatial node's rows relaxed by one slack
+  // s >= 0 [m] with the exact L1 penalty spatial_slack_penalty * s in the cost [cost units per m];
+  // large enough, the slacks stay zero whenever the hard problem is feasible.
+  double spatial_slack_penalty = 0.0;
 };
 
 struct DockingProblem {

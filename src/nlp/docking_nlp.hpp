@@ -44,7 +44,7 @@ class DockingNlp {
         dynamics_structure_(model_),
         layout_(problem.transcription.intervals, problem.transcription.degree, model_.state_size(),
                 model_.control_size(), static_cast<int>(model_.safety_boundary().size()),
-                region_.face_count(), problem.transcription.spatial),
+                region_.face_count(), problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0),
         dock_pose_(problem.dock_pose),
         initial_state_(StateVector<double>::Zero(model_.state_size())) {
     build_hessian_structure();
@@ -97,6 +97,26 @@ class DockingNlp {
       }
     }
     bound_angles(layout_.final_state());
+    if (layout_.soft_spatial())
+      for (int k = 0; k < layout_.intervals(); ++k)
+        for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) lower[layout_.slack(k, s)] = 0.0;
+  }
+
+  // Sets every slack to the largest violation of its node's rows at z (zero when inside).
+  void initialise_slacks(double* z) const {
+    if (!layout_.soft_spatial()) return;
+    const auto& boundary = model_.safety_boundary();
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
+        const double* x = z + layout_.state(layout_.spatial_node(k, s));
+        double worst = 0.0;
+        for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
+          for (int f = 0; f < region_.face_count(); ++f)
+            worst = std::max(worst, spatial_margin(region_normal(f), region_.offsets()(f), boundary[v], x[kNorth],
+                                                   x[kEast], x[kHeading]));
+        z[layout_.slack(k, s)] = worst;
+      }
+    }
   }
 
   // Equalities are [0, 0]; spatial rows are (-inf, 0].
@@ -114,6 +134,10 @@ class DockingNlp {
     for (int k = 0; k < layout_.intervals(); ++k)
       for (int j = 1; j <= layout_.degree(); ++j)
         total += h * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k));
+    if (layout_.soft_spatial())
+      for (int k = 0; k < layout_.intervals(); ++k)
+        for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
+          total += transcription_.spatial_slack_penalty * z[layout_.slack(k, s)];
     return total;
   }
 
@@ -138,11 +162,19 @@ class DockingNlp {
       }
     }
     const auto& boundary = model_.safety_boundary();
-    for_each_spatial_row([&](int row, Node node, int vertex, int face) {
-      const Scalar* x = z + layout_.state(node);
-      g[row] = spatial_margin(region_normal(face), region_.offsets()(face), boundary[vertex], x[kNorth], x[kEast],
-                              x[kHeading]);
-    });
+    for (int k = 0; k < layout_.intervals(); ++k) {
+      for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
+        const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
+        for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
+          for (int f = 0; f < region_.face_count(); ++f) {
+            Scalar margin = spatial_margin(region_normal(f), region_.offsets()(f), boundary[v], x[kNorth], x[kEast],
+                                           x[kHeading]);
+            if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
+            g[layout_.spatial(k, s, v, f)] = margin;
+          }
+        }
+      }
+    }
   }
 
   void objective_gradient(const double* z, double* gradient) const {
@@ -159,6 +191,9 @@ class DockingNlp {
         for (int i = 0; i < layout_.state_size(); ++i) gradient[layout_.state(k, j) + i] = gx(i);
       }
       for (int i = 0; i < layout_.control_size(); ++i) gradient[layout_.control(k) + i] = gu(i);
+      if (layout_.soft_spatial())
+        for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
+          gradient[layout_.slack(k, s)] = transcription_.spatial_slack_penalty;
     }
   }
 
@@ -199,6 +234,7 @@ class DockingNlp {
             sink(row, x + kNorth, normal.x());
             sink(row, x + kEast, normal.y());
             sink(row, x + kHeading, spatial_derivatives(normal, model_.safety_boundary()[v], z[x + kHeading]).heading);
+            if (layout_.soft_spatial()) sink(row, layout_.slack(k, s), -1.0);
           }
         }
       }

@@ -2,7 +2,8 @@
 //
 // Variables, interval by interval: [X(k,0), X(k,1) .. X(k,d), U(k)] for k = 0..N-1, then the
 // final state X(N,0). X(k,0) is the state at the start of interval k, X(k,j) (j = 1..d) at its
-// collocation points; U(k) is the control held over interval k.
+// collocation points; U(k) is the control held over interval k. With soft spatial constraints,
+// one slack per spatial node follows (interval-major), shared by all rows of that node.
 // Constraints: the initial condition X(0,0) = x0 first, then per interval k: the collocation
 // equations at j = 1..d, the continuity equation X(k+1,0) = sum_r D_r X(k,r), and the spatial
 // rows of that interval's spatial nodes (vertex-major, face-minor).
@@ -25,8 +26,9 @@ struct Node {
 class NlpLayout {
  public:
   NlpLayout(int intervals, int degree, int state_size, int control_size, int hull_vertices,
-            int region_faces, SpatialPlacement placement)
-      : intervals_(intervals),
+            int region_faces, SpatialPlacement placement, bool soft_spatial = false)
+      : soft_spatial_(soft_spatial),
+        intervals_(intervals),
         degree_(degree),
         state_size_(state_size),
         control_size_(control_size),
@@ -41,7 +43,7 @@ class NlpLayout {
   int degree() const { return degree_; }
   int state_size() const { return state_size_; }
   int control_size() const { return control_size_; }
-  int variable_count() const { return intervals_ * variable_stride_ + state_size_; }
+  int variable_count() const { return first_slack() + (soft_spatial_ ? slack_count() : 0); }
   int constraint_count() const { return state_size_ + intervals_ * constraint_stride_; }
 
   // Variables.
@@ -56,6 +58,14 @@ class NlpLayout {
   int control(int interval) const {
     assert(interval >= 0 && interval < intervals_);
     return interval * variable_stride_ + (degree_ + 1) * state_size_;
+  }
+
+  bool soft_spatial() const { return soft_spatial_; }
+  int slack_count() const { return intervals_ * spatial_nodes_per_interval_; }
+  // The slack of spatial node s of interval k (soft spatial constraints only).
+  int slack(int interval, int s) const {
+    assert(soft_spatial_ && interval >= 0 && interval < intervals_ && s >= 0 && s < spatial_nodes_per_interval_);
+    return first_slack() + interval * spatial_nodes_per_interval_ + s;
   }
 
   // Constraints.
@@ -83,6 +93,9 @@ class NlpLayout {
   }
 
  private:
+  int first_slack() const { return intervals_ * variable_stride_ + state_size_; }
+
+  bool soft_spatial_;
   int intervals_, degree_, state_size_, control_size_;
   int spatial_rows_per_node_, region_faces_, spatial_nodes_per_interval_;
   int variable_stride_, constraint_stride_;

@@ -37,6 +37,9 @@ class ScaledNlp {
       if (k < layout.intervals())
         for (int i = 0; i < layout.control_size(); ++i) variable_scale_[layout.control(k) + i] = control_scale(i);
     }
+    if (layout.soft_spatial())
+      for (int k = 0; k < layout.intervals(); ++k)
+        for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) variable_scale_[layout.slack(k, s)] = scaling.position;
     // Equality rows carry the units of the state they constrain; spatial rows are metres.
     constraint_scale_.assign(layout.constraint_count(), 1.0 / scaling.position);
     for (int i = 0; i < nx; ++i) constraint_scale_[layout.initial_condition() + i] = 1.0 / state_scale(i);
