@@ -17,12 +17,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 add_library(dockmpc
+  src/closed_loop.cpp
   src/collocation.cpp
+  src/controller.cpp
   src/problem.cpp
   src/region.cpp
   src/vessel.cpp
   src/scenario.cpp
+  src/simulator.cpp
   src/solver.cpp
+  src/warm_start.cpp
   src/ipopt/ipopt_adapter.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)

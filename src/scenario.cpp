@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "dockmpc/region.hpp"
+#include "dockmpc/simulator.hpp"
 #include "error.hpp"
 
 namespace dockmpc {
@@ -262,6 +263,55 @@ Scenario read_scenario(const json& document) {
     if (!so.IsValid(&error)) throw std::invalid_argument(error);
   } else {
     r.mark_used("solver");
+  }
+
+  if (r.has("closed_loop")) {
+    ObjectReader c(r.at("closed_loop"), "closed_loop");
+    ControllerOptions& co = s.controller;
+    co.sample_period = c.number("sample_period_s", co.sample_period);
+    co.max_solve_time = c.number("max_solve_time_s", co.max_solve_time);
+    co.max_iterations = c.integer("max_iterations", co.max_iterations);
+    co.cold_solve_time = c.number("cold_solve_time_s", co.cold_solve_time);
+    co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
+    co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);
+    co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
+    co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
+    const std::string warm = c.text("warm_start", "primal_dual");
+    if (warm == "primal_dual") co.warm_start = WarmStart::kShiftedPrimalDual;
+    else if (warm == "primal") co.warm_start = WarmStart::kShiftedPrimal;
+    else if (warm == "previous_primal_dual") co.warm_start = WarmStart::kPreviousPrimalDual;
+    else if (warm == "cold") co.warm_start = WarmStart::kCold;
+    else throw_field_error("closed_loop.warm_start", "must be \"primal_dual\", \"primal\", \"previous_primal_dual\" or \"cold\", got \"" + warm + "\"");
+    s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
+    s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
+    if (!(s.simulation.time_limit > 0.0))
+      throw_field_error("closed_loop.time_limit_s", "must be > 0, got " + format_number(s.simulation.time_limit));
+    if (!(s.simulation.max_substep > 0.0) || s.simulation.max_substep > 0.1)
+      throw_field_error("closed_loop.max_substep_s", "must be in (0, 0.1], got " + format_number(s.simulation.max_substep));
+    std::string error;
+    if (!co.IsValid(&error)) throw std::invalid_argument(error);
+  } else {
+    r.mark_used("closed_loop");
+  }
+  if (r.has("disturbances")) {
+    ObjectReader d(r.at("disturbances"), "disturbances");
+    Disturbances& di = s.simulation.disturbances;
+    if (d.has("current_m_s")) di.current = d.vector("current_m_s", 2);
+    else d.mark_used("current_m_s");
+    di.current_turn_rate = d.number("current_turn_rate_deg_s", 0.0) * kDegree;
+    if (d.has("wind_force_n")) di.wind_force = d.vector("wind_force_n", 2);
+    else d.mark_used("wind_force_n");
+    di.mass_scale = d.number("mass_scale", di.mass_scale);
+    di.damping_scale = d.number("damping_scale", di.damping_scale);
+    di.thrust_time_constant = d.number("thrust_time_constant_s", di.thrust_time_constant);
+    if (d.has("measurement_noise")) di.measurement_noise = d.vector("measurement_noise", model.state_size());
+    else d.mark_used("measurement_noise");
+    const int seed = d.integer("seed", 1);
+    if (seed < 0) throw_field_error("disturbances.seed", "must be >= 0, got " + std::to_string(seed));
+    di.seed = static_cast<unsigned>(seed);
+    PlantSimulator check(s.problem.vessel, di, s.simulation.max_substep);  // validates the disturbances
+  } else {
+    r.mark_used("disturbances");
   }
   return s;
 }

@@ -11,6 +11,7 @@
 #include "error.hpp"
 #include "ipopt/ipopt_adapter.hpp"
 #include "nlp/scaled_nlp.hpp"
+#include "warm_start.hpp"
 
 namespace dockmpc {
 namespace {
@@ -114,6 +115,29 @@ Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_stat
     for (int j = 0; j <= (k == layout.intervals() ? 0 : layout.degree()); ++j)
       guess.segment(layout.state(k, j), layout.state_size()) = initial_state;
   implementation_->nlp.nlp().initialise_slacks(guess.data());
+  return guess;
+}
+
+double DockingSolver::interval_length() const { return implementation_->nlp.nlp().interval_length(); }
+
+InitialGuess DockingSolver::shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
+                                          bool with_duals) const {
+  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  const internal::NlpLayout& layout = nlp.layout();
+  InitialGuess guess;
+  if (previous.primal.size() != layout.variable_count() || initial_state.size() != layout.state_size()) {
+    guess.primal = trivial_guess(initial_state.size() == layout.state_size() ? initial_state
+                                                                              : Eigen::VectorXd::Zero(layout.state_size()));
+    return guess;
+  }
+  internal::shift_primal(layout, nlp.scheme(), nlp.interval_length(), previous.primal, delta, initial_state(kHeading),
+                         guess.primal);
+  guess.primal.segment(layout.initial_state(), layout.state_size()) = initial_state;
+  nlp.initialise_slacks(guess.primal.data());
+  if (with_duals && previous.constraint_multipliers.size() == layout.constraint_count())
+    internal::shift_duals(layout, nlp.interval_length(), delta, previous.constraint_multipliers,
+                          previous.lower_bound_multipliers, previous.upper_bound_multipliers,
+                          guess.constraint_multipliers, guess.lower_bound_multipliers, guess.upper_bound_multipliers);
   return guess;
 }
 

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dockmpc/closed_loop.hpp"
+#include "dockmpc/controller.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -26,6 +28,8 @@ struct Scenario {
   DockingProblem problem;
   Eigen::VectorXd initial_state;  // [x, y, psi, u, v, r, alpha...]
   SolverOptions solver;
+  ControllerOptions controller;   // "closed_loop"
+  SimulationSettings simulation;  // "closed_loop" (time limit, sub-step) and "disturbances"
 };
 
 Scenario load_scenario(const std::string& path);

@@ -96,6 +96,11 @@ class DockingSolver {
 
   // Every state node equal to the initial state, every control zero (PROBLEM.md section 7).
   Eigen::VectorXd trivial_guess(const Eigen::VectorXd& initial_state) const;
+  // A previous solution shifted forward by `delta` seconds (docs/formulation.md, warm start),
+  // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers.
+  InitialGuess shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
+                             bool with_duals) const;
+  double interval_length() const;
   NlpSize size() const;
   int state_size() const;
   int control_size() const;

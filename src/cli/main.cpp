@@ -1,6 +1,8 @@
 // The dockmpc command-line program.
 //   dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]
+//   dockmpc dock  SCENARIO.json [--json] [--log FILE.csv]
 // Exit codes: 0 success, 1 the solve did not succeed, 2 bad usage or bad input.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dockmpc/closed_loop.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -16,7 +19,9 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]\n"
-    "  solve   one open-loop optimal docking from the trivial guess\n";
+    "       dockmpc dock  SCENARIO.json [--json] [--log FILE.csv]\n"
+    "  solve   one open-loop optimal docking from the trivial guess\n"
+    "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit\n";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -71,25 +76,39 @@ std::string trajectory_header(const dockmpc::VesselModel& model) {
   return header + "\n";
 }
 
-int run_solve(const std::vector<std::string>& arguments) {
-  std::string scenario_path, trajectory_path;
+struct Arguments {
+  std::string scenario_path, output_path;
   bool as_json = false;
+};
+
+// SCENARIO.json [--json] [OUTPUT_OPTION FILE]
+Arguments parse_arguments(const std::vector<std::string>& arguments, const std::string& command,
+                          const std::string& output_option) {
+  Arguments parsed;
   for (std::size_t i = 0; i < arguments.size(); ++i) {
     const std::string& a = arguments[i];
     if (a == "--json") {
-      as_json = true;
-    } else if (a == "--trajectory") {
-      if (i + 1 >= arguments.size()) throw UsageError("--trajectory needs a file name");
-      trajectory_path = arguments[++i];
+      parsed.as_json = true;
+    } else if (a == output_option) {
+      if (i + 1 >= arguments.size()) throw UsageError(output_option + " needs a file name");
+      parsed.output_path = arguments[++i];
     } else if (!a.empty() && a[0] == '-') {
       throw UsageError("unknown option " + a);
-    } else if (scenario_path.empty()) {
-      scenario_path = a;
+    } else if (parsed.scenario_path.empty()) {
+      parsed.scenario_path = a;
     } else {
       throw UsageError("unexpected argument " + a);
     }
   }
-  if (scenario_path.empty()) throw UsageError("solve needs a scenario file");
+  if (parsed.scenario_path.empty()) throw UsageError(command + " needs a scenario file");
+  return parsed;
+}
+
+int run_solve(const std::vector<std::string>& arguments) {
+  const Arguments parsed = parse_arguments(arguments, "solve", "--trajectory");
+  const std::string& scenario_path = parsed.scenario_path;
+  const std::string& trajectory_path = parsed.output_path;
+  const bool as_json = parsed.as_json;
 
   const dockmpc::Scenario scenario = dockmpc::load_scenario(scenario_path);
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
@@ -132,6 +151,88 @@ int run_solve(const std::vector<std::string>& arguments) {
   return result.succeeded() ? 0 : 1;
 }
 
+std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
+  std::string csv = "t,x,y,psi,u,v,r";
+  for (int a = 0; a < model.azimuth_count(); ++a) csv += ",alpha" + std::to_string(a + 1);
+  for (int i = 0; i < model.thruster_count(); ++i) csv += ",f" + std::to_string(i + 1);
+  for (int a = 0; a < model.azimuth_count(); ++a) csv += ",omega" + std::to_string(a + 1);
+  csv += ",status,iterations,solve_time_s\n";
+  char number[48];
+  for (const dockmpc::Sample& sample : run.samples) {
+    std::snprintf(number, sizeof number, "%.6f", sample.time);
+    csv += number;
+    for (int i = 0; i < sample.state.size(); ++i) {
+      std::snprintf(number, sizeof number, ",%.10g", sample.state(i));
+      csv += number;
+    }
+    for (int i = 0; i < sample.command.forces.size(); ++i) {
+      std::snprintf(number, sizeof number, ",%.10g", sample.command.forces(i));
+      csv += number;
+    }
+    for (int i = 0; i < sample.command.azimuth_rates.size(); ++i) {
+      std::snprintf(number, sizeof number, ",%.10g", sample.command.azimuth_rates(i));
+      csv += number;
+    }
+    std::snprintf(number, sizeof number, ",%s,%d,%.6f\n", dockmpc::to_string(sample.status), sample.iterations,
+                  sample.solve_time_s);
+    csv += number;
+  }
+  return csv;
+}
+
+int run_dock(const std::vector<std::string>& arguments) {
+  const Arguments parsed = parse_arguments(arguments, "dock", "--log");
+  const dockmpc::Scenario scenario = dockmpc::load_scenario(parsed.scenario_path);
+  const dockmpc::VesselModel model(scenario.problem.vessel);
+  const Eigen::Vector3d dock = scenario.problem.dock_pose;
+  auto progress = [&](const dockmpc::Sample& sample) {
+    const int step = static_cast<int>(std::lround(sample.time / scenario.controller.sample_period));
+    if (step % 10 != 0) return;
+    const double distance = std::hypot(sample.state(0) - dock(0), sample.state(1) - dock(1));
+    std::fprintf(stderr, "t %6.1f s  distance %7.2f m  heading %7.2f deg  speed %5.2f m/s  %-17s %3d it  %.3f s\n",
+                 sample.time, distance, sample.state(2) * 180.0 / 3.14159265358979323846,
+                 std::hypot(sample.state(3), sample.state(4)), dockmpc::to_string(sample.status), sample.iterations,
+                 sample.solve_time_s);
+  };
+  const dockmpc::ClosedLoopRun run = dockmpc::run_closed_loop(scenario.problem, scenario.solver, scenario.controller,
+                                                              scenario.simulation, scenario.initial_state, progress);
+  if (!parsed.output_path.empty()) write_atomically(parsed.output_path, closed_loop_csv(model, run));
+  const dockmpc::ClosedLoopSummary& s = run.summary;
+  if (parsed.as_json) {
+    nlohmann::json out = {{"scenario", scenario.name},
+                          {"success", s.success},
+                          {"docked", s.docked},
+                          {"time_to_dock_s", s.docked ? nlohmann::json(s.time_to_dock_s) : nlohmann::json(nullptr)},
+                          {"final_position_error_m", s.final_position_error_m},
+                          {"final_heading_error_deg", s.final_heading_error_deg},
+                          {"final_speed_m_s", s.final_speed_m_s},
+                          {"min_boundary_distance_m", s.min_boundary_distance_m},
+                          {"solve_time_median_s", s.solve_time_median_s},
+                          {"solve_time_p95_s", s.solve_time_p95_s},
+                          {"solve_time_max_s", s.solve_time_max_s},
+                          {"iterations_median", s.iterations_median},
+                          {"iterations_max", s.iterations_max},
+                          {"fallbacks", s.fallbacks},
+                          {"steps", s.steps}};
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("scenario            %s\n", scenario.name.c_str());
+    std::printf("success             %s\n", s.success ? "yes" : "no");
+    if (s.docked) std::printf("time to dock        %.1f s\n", s.time_to_dock_s);
+    else std::printf("time to dock        not docked within %.0f s\n", scenario.simulation.time_limit);
+    std::printf("final errors        %.3f m, %.3f deg, speed %.3f m/s\n", s.final_position_error_m,
+                s.final_heading_error_deg, s.final_speed_m_s);
+    std::printf("closest to boundary %.3f m%s\n", s.min_boundary_distance_m,
+                s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
+    std::printf("solve time          median %.4f s, p95 %.4f s, max %.4f s\n", s.solve_time_median_s,
+                s.solve_time_p95_s, s.solve_time_max_s);
+    std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
+    std::printf("fallbacks           %d of %d steps\n", s.fallbacks, s.steps);
+    if (!parsed.output_path.empty()) std::printf("log                 %s\n", parsed.output_path.c_str());
+  }
+  return s.success ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +245,7 @@ int main(int argc, char** argv) {
     const std::string command = arguments[0];
     arguments.erase(arguments.begin());
     if (command == "solve") return run_solve(arguments);
+    if (command == "dock") return run_dock(arguments);
     throw UsageError("unknown command " + command);
   } catch (const UsageError& e) {
     std::cerr << "dockmpc: " << e.what() << "\n" << kUsage;

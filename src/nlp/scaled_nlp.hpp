@@ -20,7 +20,8 @@ class ScaledNlp {
     const VesselModel& model = nlp_.model();
     const int nx = layout.state_size();
     StateVector<double> state_scale(nx);
-    state_scale << scaling.position, scaling.position, scaling.heading, scaling.speed, scaling.speed, scaling.yaw_rate;
+    state_scale.head<6>() << scaling.position, scaling.position, scaling.heading, scaling.speed, scaling.speed,
+        scaling.yaw_rate;
     for (int a = 0; a < model.azimuth_count(); ++a) state_scale(kFirstAngle + a) = scaling.angle;
     ControlVector<double> control_scale(layout.control_size());
     for (int i = 0; i < model.thruster_count(); ++i) {

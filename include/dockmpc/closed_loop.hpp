@@ -1,0 +1,72 @@
+// A closed-loop docking in simulation: the Controller at every sample, the PlantSimulator in
+// between, and the verdict of PROBLEM.md section 5.
+//
+// A docking succeeds when, at a sample within the time limit, |p - p_d| < 1 m,
+// |psi - psi_d| < 2 deg, |u|, |v| < 0.1 m/s and |r| < 0.2 deg/s, and no vertex of the safety
+// boundary S_b left the region S_s at any plant sub-step of the run. The run stops at the first
+// docked sample or at the time limit.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "dockmpc/controller.hpp"
+#include "dockmpc/simulator.hpp"
+
+namespace dockmpc {
+
+struct DockingTolerances {
+  double position = 1.0;                      // [m]
+  double heading = 2.0 * 3.14159265358979323846 / 180.0;   // [rad]
+  double speed = 0.1;                          // [m/s], each of |u| and |v|
+  double yaw_rate = 0.2 * 3.14159265358979323846 / 180.0;  // [rad/s]
+};
+
+struct SimulationSettings {
+  double time_limit = 600.0;   // [s]
+  double max_substep = 0.1;    // [s] RK4 sub-step of the plant
+  Disturbances disturbances;
+  DockingTolerances tolerances;
+  // Steps at which the solver gets an iteration limit of 1 (to test the fallback).
+  std::vector<int> forced_failure_steps;
+};
+
+// One row of the log: the plant state measured at `time` (before noise) and what was applied
+// from `time` to the next sample.
+struct Sample {
+  double time = 0.0;
+  Eigen::VectorXd state;
+  Command command;
+  ControllerStatus status = ControllerStatus::kSolved;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+};
+
+struct ClosedLoopSummary {
+  bool success = false;
+  bool docked = false;
+  double time_to_dock_s = -1.0;           // -1 when it did not dock
+  double final_position_error_m = 0.0;
+  double final_heading_error_deg = 0.0;
+  double final_speed_m_s = 0.0;
+  double min_boundary_distance_m = 0.0;   // smallest vertex-to-boundary distance; < 0 is a violation
+  double solve_time_median_s = 0.0, solve_time_p95_s = 0.0, solve_time_max_s = 0.0;
+  double iterations_median = 0.0;
+  int iterations_max = 0;
+  int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
+  int steps = 0;
+};
+
+struct ClosedLoopRun {
+  std::vector<Sample> samples;
+  ClosedLoopSummary summary;
+};
+
+// Runs the loop from `initial_state`; `progress` (if set) is called after every sample.
+ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions& solver_options,
+                              const ControllerOptions& controller_options, const SimulationSettings& settings,
+                              const Eigen::VectorXd& initial_state,
+                              const std::function<void(const Sample&)>& progress = {});
+
+}  // namespace dockmpc

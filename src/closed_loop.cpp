@@ -1,0 +1,103 @@
+#include "dockmpc/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dockmpc/region.hpp"
+
+namespace dockmpc {
+namespace {
+
+double heading_error(double heading, double target) {
+  return std::remainder(heading - target, 2.0 * std::numbers::pi);
+}
+
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double position = q * (values.size() - 1);
+  const std::size_t low = static_cast<std::size_t>(std::floor(position));
+  const std::size_t high = std::min(values.size() - 1, low + 1);
+  return values[low] + (position - low) * (values[high] - values[low]);
+}
+
+// Smallest distance from a safety-boundary vertex to the region's boundary (negative outside).
+double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
+                         const Eigen::VectorXd& state) {
+  const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
+  double smallest = 1e300;
+  for (const Eigen::Vector2d& v : boundary) {
+    const Eigen::Vector2d p(state(kNorth) + c * v.x() - s * v.y(), state(kEast) + s * v.x() + c * v.y());
+    smallest = std::min(smallest, -region.margin(p));
+  }
+  return smallest;
+}
+
+}  // namespace
+
+ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions& solver_options,
+                              const ControllerOptions& controller_options, const SimulationSettings& settings,
+                              const Eigen::VectorXd& initial_state, const std::function<void(const Sample&)>& progress) {
+  Controller controller(problem, solver_options, controller_options);
+  PlantSimulator plant(problem.vessel, settings.disturbances, settings.max_substep);
+  plant.reset(initial_state);
+  const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
+  const std::vector<Eigen::Vector2d> boundary = plant.model().safety_boundary();
+  const DockingTolerances& tol = settings.tolerances;
+
+  ClosedLoopRun run;
+  ClosedLoopSummary& summary = run.summary;
+  summary.min_boundary_distance_m = boundary_distance(region, boundary, initial_state);
+  auto docked = [&](const Eigen::VectorXd& x) {
+    return std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.position &&
+           std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
+           std::abs(x(kSway)) < tol.speed && std::abs(x(kYawRate)) < tol.yaw_rate;
+  };
+  std::vector<double> solve_times, iterations;
+  for (int step = 0;; ++step) {
+    const double time = plant.time();
+    if (docked(plant.state())) {
+      summary.docked = true;
+      summary.time_to_dock_s = time;
+      break;
+    }
+    if (time >= settings.time_limit - 1e-9) break;
+    const bool forced = std::find(settings.forced_failure_steps.begin(), settings.forced_failure_steps.end(), step) !=
+                        settings.forced_failure_steps.end();
+    controller.set_iteration_limit(forced ? 1 : 0);
+    Sample sample;
+    sample.time = time;
+    sample.state = plant.state();
+    const ControllerOutput output = controller.step(time, plant.measure());
+    sample.command = output.command;
+    sample.status = output.status;
+    sample.iterations = output.iterations;
+    sample.solve_time_s = output.solve_time_s;
+    solve_times.push_back(output.solve_time_s);
+    iterations.push_back(output.iterations);
+    if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably)
+      ++summary.fallbacks;
+    run.samples.push_back(sample);
+    if (progress) progress(run.samples.back());
+    plant.advance(output.command, std::min(controller_options.sample_period, settings.time_limit - time),
+                  [&](double, const Eigen::VectorXd& x) {
+                    summary.min_boundary_distance_m =
+                        std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
+                  });
+  }
+  const Eigen::VectorXd& x = plant.state();
+  summary.steps = static_cast<int>(run.samples.size());
+  summary.final_position_error_m = std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1));
+  summary.final_heading_error_deg = std::abs(heading_error(x(kHeading), problem.dock_pose(2))) * 180.0 / std::numbers::pi;
+  summary.final_speed_m_s = std::hypot(x(kSurge), x(kSway));
+  summary.solve_time_median_s = quantile(solve_times, 0.5);
+  summary.solve_time_p95_s = quantile(solve_times, 0.95);
+  summary.solve_time_max_s = solve_times.empty() ? 0.0 : *std::max_element(solve_times.begin(), solve_times.end());
+  summary.iterations_median = quantile(iterations, 0.5);
+  summary.iterations_max = iterations.empty() ? 0 : static_cast<int>(*std::max_element(iterations.begin(), iterations.end()));
+  summary.success = summary.docked && summary.min_boundary_distance_m >= 0.0;
+  return run;
+}
+
+}  // namespace dockmpc

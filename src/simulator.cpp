@@ -1,0 +1,115 @@
+#include "dockmpc/simulator.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "error.hpp"
+
+namespace dockmpc {
+
+PlantSimulator::PlantSimulator(const VesselParameters& vessel, const Disturbances& disturbances, double max_substep)
+    : model_(vessel), disturbances_(disturbances), max_substep_(max_substep), random_(disturbances.seed) {
+  if (!(max_substep > 0.0) || !std::isfinite(max_substep))
+    throw_field_error("simulation.max_substep_s", "must be finite and > 0, got " + format_number(max_substep));
+  if (!(disturbances.mass_scale > 0.0) || !std::isfinite(disturbances.mass_scale))
+    throw_field_error("disturbances.mass_scale", "must be finite and > 0, got " + format_number(disturbances.mass_scale));
+  if (!(disturbances.damping_scale >= 0.0) || !std::isfinite(disturbances.damping_scale))
+    throw_field_error("disturbances.damping_scale",
+                      "must be finite and >= 0, got " + format_number(disturbances.damping_scale));
+  if (!(disturbances.thrust_time_constant >= 0.0) || !std::isfinite(disturbances.thrust_time_constant))
+    throw_field_error("disturbances.thrust_time_constant_s",
+                      "must be finite and >= 0, got " + format_number(disturbances.thrust_time_constant));
+  if (!disturbances.current.allFinite() || !disturbances.wind_force.allFinite() ||
+      !std::isfinite(disturbances.current_turn_rate))
+    throw_field_error("disturbances", "current and wind must be finite");
+  if (disturbances.measurement_noise.size() != 0 && disturbances.measurement_noise.size() != model_.state_size())
+    throw_field_error("disturbances.measurement_noise", "needs one standard deviation per state (" +
+                                                            std::to_string(model_.state_size()) + "), got " +
+                                                            std::to_string(disturbances.measurement_noise.size()));
+  plant_inverse_mass_ = (disturbances.mass_scale * vessel.mass).inverse();
+  plant_damping_ = disturbances.damping_scale * vessel.damping;
+  state_ = Eigen::VectorXd::Zero(model_.state_size());
+  forces_ = Eigen::VectorXd::Zero(model_.thruster_count());
+}
+
+void PlantSimulator::reset(const Eigen::VectorXd& state, double time) {
+  if (state.size() != model_.state_size() || !state.allFinite())
+    throw std::invalid_argument("simulator: the initial state needs " + std::to_string(model_.state_size()) +
+                                " finite numbers");
+  state_ = state;
+  time_ = time;
+  forces_.setZero();
+}
+
+Eigen::VectorXd PlantSimulator::derivative(const Eigen::VectorXd& x, const Eigen::VectorXd& forces,
+                                           const Eigen::VectorXd& rates, double time) const {
+  Eigen::VectorXd x_dot(x.size());
+  const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
+  x_dot(kNorth) = c * x(kSurge) - s * x(kSway);
+  x_dot(kEast) = s * x(kSurge) + c * x(kSway);
+  x_dot(kHeading) = x(kYawRate);
+  // Current in NED, turned slowly, then seen in the body frame.
+  const double turn = disturbances_.current_turn_rate * time;
+  const Eigen::Vector2d current = Eigen::Rotation2Dd(turn) * disturbances_.current;
+  const Eigen::Vector3d current_body(c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0);
+  const Eigen::Vector3d wind_body(c * disturbances_.wind_force.x() + s * disturbances_.wind_force.y(),
+                                  -s * disturbances_.wind_force.x() + c * disturbances_.wind_force.y(), 0.0);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(model_.control_size());
+  u.head(model_.thruster_count()) = forces;
+  const Eigen::Vector3d tau = model_.thrust(x, u);
+  const Eigen::Vector3d relative = x.segment<3>(kSurge) - current_body;
+  x_dot.segment<3>(kSurge) = plant_inverse_mass_ * (tau + wind_body - plant_damping_ * relative);
+  for (int a = 0; a < model_.azimuth_count(); ++a) x_dot(kFirstAngle + a) = rates(a);
+  return x_dot;
+}
+
+void PlantSimulator::advance(const Command& command, double duration,
+                             const std::function<void(double, const Eigen::VectorXd&)>& observe) {
+  const auto& thrusters = model_.parameters().thrusters;
+  Eigen::VectorXd target = Eigen::VectorXd::Zero(model_.thruster_count());
+  Eigen::VectorXd rates = Eigen::VectorXd::Zero(model_.azimuth_count());
+  for (int i = 0; i < model_.thruster_count(); ++i) {
+    const double f = i < command.forces.size() && std::isfinite(command.forces(i)) ? command.forces(i) : 0.0;
+    target(i) = std::clamp(f, thrusters[i].min_force, thrusters[i].max_force);
+  }
+  for (int a = 0; a < model_.azimuth_count(); ++a) {
+    const double limit = thrusters[model_.azimuth_thruster(a)].max_rate;
+    const double w = a < command.azimuth_rates.size() && std::isfinite(command.azimuth_rates(a)) ? command.azimuth_rates(a) : 0.0;
+    rates(a) = std::clamp(w, -limit, limit);
+  }
+  const int steps = std::max(1, static_cast<int>(std::ceil(duration / max_substep_ - 1e-9)));
+  const double h = duration / steps;
+  for (int step = 0; step < steps; ++step) {
+    // Thrust lag, exact for a constant target over the sub-step.
+    if (disturbances_.thrust_time_constant > 0.0)
+      forces_ = target + (forces_ - target) * std::exp(-h / disturbances_.thrust_time_constant);
+    else
+      forces_ = target;
+    // Rates stop at the angle limits: an angle at its limit does not move further out.
+    Eigen::VectorXd step_rates = rates;
+    for (int a = 0; a < model_.azimuth_count(); ++a) {
+      const Thruster& t = thrusters[model_.azimuth_thruster(a)];
+      const double angle = state_(kFirstAngle + a);
+      const double headroom = step_rates(a) > 0 ? t.max_angle - angle : angle - t.min_angle;
+      step_rates(a) = std::copysign(std::min(std::abs(step_rates(a)), std::max(0.0, headroom) / h), step_rates(a));
+    }
+    const Eigen::VectorXd k1 = derivative(state_, forces_, step_rates, time_);
+    const Eigen::VectorXd k2 = derivative(state_ + 0.5 * h * k1, forces_, step_rates, time_ + 0.5 * h);
+    const Eigen::VectorXd k3 = derivative(state_ + 0.5 * h * k2, forces_, step_rates, time_ + 0.5 * h);
+    const Eigen::VectorXd k4 = derivative(state_ + h * k3, forces_, step_rates, time_ + h);
+    state_ += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    time_ += h;
+    if (observe) observe(time_, state_);
+  }
+}
+
+Eigen::VectorXd PlantSimulator::measure() {
+  Eigen::VectorXd measured = state_;
+  if (disturbances_.measurement_noise.size() == 0) return measured;
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < measured.size(); ++i) measured(i) += disturbances_.measurement_noise(i) * normal(random_);
+  return measured;
+}
+
+}  // namespace dockmpc

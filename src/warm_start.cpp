@@ -1,0 +1,80 @@
+#include "warm_start.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dockmpc/vessel.hpp"
+
+namespace dockmpc::internal {
+namespace {
+
+// The interval holding time t (clamped to the horizon) and t's place in it.
+int interval_at(const NlpLayout& layout, double h, double t, double* tau = nullptr) {
+  const double position = t / h;
+  const int k = std::clamp(static_cast<int>(std::floor(position + 1e-9)), 0, layout.intervals() - 1);
+  if (tau) *tau = std::clamp(position - k, 0.0, 1.0);
+  return k;
+}
+
+}  // namespace
+
+void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, double h, const Eigen::VectorXd& previous,
+                  double delta, double heading, Eigen::VectorXd& shifted) {
+  shifted = previous;
+  const int nx = layout.state_size(), d = layout.degree();
+  const double horizon = layout.intervals() * h;
+  auto sample = [&](double t, double* out) {
+    if (t >= horizon - 1e-9) {
+      for (int i = 0; i < nx; ++i) out[i] = previous(layout.final_state() + i);
+      return;
+    }
+    double tau = 0.0;
+    const int k = interval_at(layout, h, t, &tau);
+    for (int i = 0; i < nx; ++i) out[i] = 0.0;
+    for (int r = 0; r <= d; ++r) {
+      const double weight = scheme.basis(r, tau);
+      for (int i = 0; i < nx; ++i) out[i] += weight * previous(layout.state(k, r) + i);
+    }
+  };
+  for (int k = 0; k < layout.intervals(); ++k) {
+    for (int j = 0; j <= d; ++j) sample((k + scheme.point(j)) * h + delta, shifted.data() + layout.state(k, j));
+    const int source = interval_at(layout, h, k * h + delta);
+    shifted.segment(layout.control(k), layout.control_size()) = previous.segment(layout.control(source), layout.control_size());
+  }
+  sample(horizon + delta, shifted.data() + layout.final_state());
+  const double turns = std::round((heading - shifted(layout.initial_state() + kHeading)) / (2.0 * std::numbers::pi));
+  if (turns != 0.0) {
+    for (int k = 0; k < layout.intervals(); ++k)
+      for (int j = 0; j <= d; ++j) shifted(layout.state(k, j) + kHeading) += 2.0 * std::numbers::pi * turns;
+    shifted(layout.final_state() + kHeading) += 2.0 * std::numbers::pi * turns;
+  }
+}
+
+void shift_duals(const NlpLayout& layout, double h, double delta, const Eigen::VectorXd& constraints,
+                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& shifted_constraints,
+                 Eigen::VectorXd& shifted_lower, Eigen::VectorXd& shifted_upper) {
+  shifted_constraints = constraints;
+  shifted_lower = lower;
+  shifted_upper = upper;
+  const int nx = layout.state_size(), d = layout.degree();
+  const int rows_per_interval =
+      layout.intervals() > 1 ? layout.collocation(1, 1) - layout.collocation(0, 1) : layout.constraint_count() - nx;
+  for (int k = 0; k < layout.intervals(); ++k) {
+    const int source = interval_at(layout, h, k * h + delta);
+    if (source == k) continue;
+    const int to = layout.collocation(k, 1), from = layout.collocation(source, 1);
+    shifted_constraints.segment(to, rows_per_interval) = constraints.segment(from, rows_per_interval);
+    auto copy = [&](int to_index, int from_index, int count) {
+      shifted_lower.segment(to_index, count) = lower.segment(from_index, count);
+      shifted_upper.segment(to_index, count) = upper.segment(from_index, count);
+    };
+    // X(0,0) has no bounds; the other nodes and the control move with their interval.
+    for (int j = (k == 0 ? 1 : 0); j <= d; ++j) copy(layout.state(k, j), layout.state(source, j), nx);
+    copy(layout.control(k), layout.control(source), layout.control_size());
+    if (layout.soft_spatial())
+      for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) copy(layout.slack(k, s), layout.slack(source, s), 1);
+  }
+}
+
+}  // namespace dockmpc::internal
