@@ -16,6 +16,8 @@ dockmpc_test(region_test)
 dockmpc_test(nlp_derivatives_test)
 dockmpc_test(solve_test)
 dockmpc_test(scenario_test)
+dockmpc_test(simulator_test)
+dockmpc_test(closed_loop_test)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,0 +1,153 @@
+// The receding-horizon controller on the simulated plant (PROBLEM.md sections 4-5).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dockmpc/closed_loop.hpp"
+#include "dockmpc/controller.hpp"
+#include "nlp/docking_nlp.hpp"
+#include "nlp_fixtures.hpp"
+
+namespace dockmpc {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(ClosedLoop, ReferenceCaseDocksWithoutBoundaryViolation) {
+  const Scenario s = testing::reference_scenario();
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  EXPECT_TRUE(summary.docked);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_LT(summary.final_position_error_m, 1.0);
+  EXPECT_LT(summary.final_heading_error_deg, 2.0);
+  EXPECT_LT(summary.time_to_dock_s, s.simulation.time_limit);
+  RecordProperty("time_to_dock_s", std::to_string(summary.time_to_dock_s));
+  RecordProperty("fallbacks", summary.fallbacks);
+  std::printf("reference: docked in %.0f s, %d fallbacks in %d steps, solve median %.3f s\n", summary.time_to_dock_s,
+              summary.fallbacks, summary.steps, summary.solve_time_median_s);
+}
+
+TEST(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 250.0;
+  settings.disturbances.current = Eigen::Vector2d(0.2, 0.0);  // across the approach (which runs mostly east-west)
+  settings.disturbances.mass_scale = 1.1;
+  settings.disturbances.damping_scale = 0.9;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, settings, s.initial_state);
+  EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+  EXPECT_TRUE(std::isfinite(run.summary.final_position_error_m));
+  // The controller has no disturbance estimate: it ends near the dock with an offset, not on it.
+  EXPECT_LT(run.summary.final_position_error_m, 30.0);
+  std::printf("current 0.2 m/s + 10 %% mismatch: final error %.2f m, %.2f deg after %.0f s; closest %.2f m\n",
+              run.summary.final_position_error_m, run.summary.final_heading_error_deg,
+              run.samples.empty() ? 0.0 : run.samples.back().time + 1.0, run.summary.min_boundary_distance_m);
+  RecordProperty("final_position_error_m", std::to_string(run.summary.final_position_error_m));
+}
+
+TEST(ClosedLoop, ForcedSolverFailuresFallBackAndStayInside) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 80.0;
+  for (int step = 5; step < 60; step += 4) settings.forced_failure_steps.push_back(step);
+  settings.forced_failure_steps.push_back(31);
+  settings.forced_failure_steps.push_back(32);
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, settings, s.initial_state);
+  int fallbacks = 0;
+  for (const Sample& sample : run.samples) {
+    if (sample.status == ControllerStatus::kFallback) {
+      ++fallbacks;
+      ASSERT_EQ(sample.command.forces.size(), 3);
+      EXPECT_TRUE(sample.command.forces.allFinite());
+    }
+  }
+  EXPECT_GE(fallbacks, static_cast<int>(settings.forced_failure_steps.size()));
+  EXPECT_EQ(run.samples[5].status, ControllerStatus::kFallback);
+  EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+}
+
+TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
+  const Scenario s = testing::reference_scenario();
+  Controller controller(s.problem, s.solver, s.controller);
+  Eigen::VectorXd bad = s.initial_state;
+  bad(kHeading) = std::nan("");
+  ControllerOutput output;
+  EXPECT_NO_THROW(output = controller.step(0.0, bad));
+  EXPECT_EQ(output.status, ControllerStatus::kInvalidMeasurement);
+  ASSERT_EQ(output.command.forces.size(), 3);
+  EXPECT_EQ(output.command.forces.norm(), 0.0);  // no plan yet: the safe stop
+  EXPECT_EQ(output.command.azimuth_rates.norm(), 0.0);
+  EXPECT_NO_THROW(output = controller.step(0.0, Eigen::VectorXd::Zero(2)));
+  EXPECT_EQ(output.status, ControllerStatus::kInvalidMeasurement);
+
+  // With a plan, a bad measurement keeps flying the plan.
+  output = controller.step(0.0, s.initial_state);
+  ASSERT_EQ(output.status, ControllerStatus::kSolved);
+  const ControllerOutput after = controller.step(1.0, bad);
+  EXPECT_EQ(after.status, ControllerStatus::kInvalidMeasurement);
+  EXPECT_EQ(after.command.forces, output.command.forces);
+}
+
+TEST(Controller, WarmStartNeedsFewerIterationsThanColdFromTheSameState) {
+  const Scenario s = testing::reference_scenario();
+  Controller warm(s.problem, s.solver, s.controller);
+  const ControllerOutput first = warm.step(0.0, s.initial_state);
+  ASSERT_EQ(first.status, ControllerStatus::kSolved);
+  PlantSimulator plant(s.problem.vessel, {});
+  plant.reset(s.initial_state);
+  plant.advance(first.command, 1.0);
+  const ControllerOutput warm_step = warm.step(1.0, plant.state());
+  ControllerOptions cold_options = s.controller;
+  cold_options.warm_start = WarmStart::kCold;
+  Controller cold(s.problem, s.solver, cold_options);
+  const ControllerOutput cold_step = cold.step(1.0, plant.state());
+  ASSERT_EQ(warm_step.status, ControllerStatus::kSolved);
+  ASSERT_EQ(cold_step.status, ControllerStatus::kSolved);
+  EXPECT_LT(warm_step.iterations, cold_step.iterations);
+  std::printf("warm %d iterations (%.3f s), cold %d (%.3f s)\n", warm_step.iterations, warm_step.solve_time_s,
+              cold_step.iterations, cold_step.solve_time_s);
+}
+
+// Soft spatial constraints: zero slack when the hard problem is feasible, and a plan back in from
+// a start 2 m outside the region.
+TEST(SoftSpatialConstraints, ZeroOnTheReferenceCaseAndRecoverFromOutside) {
+  const Scenario s = testing::reference_scenario();
+  DockingProblem soft = s.problem;
+  soft.transcription.spatial_slack_penalty = ControllerOptions{}.spatial_slack_penalty;
+  DockingSolver hard_solver(s.problem, s.solver), soft_solver(soft, s.solver);
+  const SolveResult hard = hard_solver.solve(s.initial_state);
+  const SolveResult relaxed = soft_solver.solve(s.initial_state);
+  ASSERT_TRUE(hard.succeeded());
+  ASSERT_TRUE(relaxed.succeeded());
+  const int slacks = 30 * 4;
+  ASSERT_EQ(relaxed.primal.size(), hard.primal.size() + slacks);
+  EXPECT_LT(relaxed.primal.tail(slacks).maxCoeff(), 1e-6);
+  EXPECT_NEAR(relaxed.objective, hard.objective, 1e-3 * hard.objective);  // different local optima agree closely
+
+  // The starboard side of the hull (9.9 m off the centre line with the margin) 2 m beyond y = -250.
+  Eigen::VectorXd outside = s.initial_state;
+  outside(kEast) = -250.0 + 9.9 - 2.0;
+  EXPECT_NE(hard_solver.solve(outside).status, "Solve_Succeeded");
+  const SolveResult recovered = soft_solver.solve(outside);
+  ASSERT_TRUE(recovered.succeeded()) << recovered.status;
+  const Eigen::VectorXd slack = recovered.primal.tail(slacks);
+  EXPECT_GT(slack(0), 1.0);               // the first collocation point cannot be inside yet
+  EXPECT_LT(slack.tail(slacks - 8).maxCoeff(), 1e-6);  // back inside within the first intervals
+}
+
+TEST(Heading, DockHeadingIsUnwrappedNearTheMeasuredHeading) {
+  EXPECT_NEAR(internal::unwrap_near(kPi / 2, 2 * kPi + 0.1), kPi / 2 + 2 * kPi, 1e-12);
+  EXPECT_NEAR(internal::unwrap_near(kPi / 2, -2.0), kPi / 2 - 2 * kPi, 1e-12);  // -2 rad is nearer -3 pi / 2
+  EXPECT_NEAR(internal::unwrap_near(kPi / 2, 0.3), kPi / 2, 1e-12);
+  internal::DockingNlp nlp(testing::reference_scenario().problem);
+  StateVector<double> x0 = StateVector<double>::Zero(8);
+  x0(kHeading) = 4 * kPi;
+  nlp.set_initial_state(x0);
+  EXPECT_NEAR(nlp.cost().target()(2), kPi / 2 + 4 * kPi, 1e-12);
+}
+
+}  // namespace
+}  // namespace dockmpc
