@@ -168,6 +168,23 @@ Scenario read_scenario(const json& document) {
   else r.mark_used("vessel");
   const VesselModel model(s.problem.vessel);  // validates the vessel before anything uses it
 
+  if (r.has("land")) {
+    const json& list = r.at("land");
+    if (!list.is_array()) throw_field_error("land", "must be an array of {name, polygon}, got " + list.dump());
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      ObjectReader l(list[i], "land[" + std::to_string(i) + "]");
+      LandPolygon polygon;
+      polygon.name = l.text("name", "land " + std::to_string(i));
+      polygon.vertices = l.points("polygon");
+      if (polygon.vertices.size() < 3)
+        throw_field_error("land[" + std::to_string(i) + "].polygon",
+                          "needs at least 3 vertices, got " + std::to_string(polygon.vertices.size()));
+      s.land.push_back(std::move(polygon));
+    }
+  } else {
+    r.mark_used("land");
+  }
+  r.mark_used("origin");
   s.problem.region = r.points("region");
   ConvexRegion::from_vertices(s.problem.region, "region");
 
@@ -192,6 +209,21 @@ Scenario read_scenario(const json& document) {
   {
     ObjectReader dock(r.at("dock"), "dock");
     s.problem.dock_pose = read_pose(dock, "pose");
+  }
+  if (r.has("velocity_limit")) {
+    ObjectReader v(r.at("velocity_limit"), "velocity_limit");
+    Eigen::Vector3d& limit = s.problem.velocity_limit;
+    limit(0) = v.number("surge_m_s", limit(0));
+    limit(1) = v.number("sway_m_s", limit(1));
+    limit(2) = v.number("yaw_rate_deg_s", limit(2) / kDegree) * kDegree;
+    s.problem.astern_limit = v.number("astern_m_s", s.problem.astern_limit);
+    if (!(s.problem.astern_limit >= 0.0))
+      throw_field_error("velocity_limit.astern_m_s", "must be >= 0, got " + format_number(s.problem.astern_limit));
+    for (int i = 0; i < 3; ++i)
+      if (!(limit(i) > 0.0))
+        throw_field_error("velocity_limit", "every limit must be > 0, got " + format_number(limit(i)));
+  } else {
+    r.mark_used("velocity_limit");
   }
   if (r.has("weights")) {
     ObjectReader w(r.at("weights"), "weights");

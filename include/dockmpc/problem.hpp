@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,11 @@ struct DockingProblem {
   Eigen::Vector3d dock_pose = Eigen::Vector3d::Zero();  // eta_d = [x, y, psi]
   CostWeights weights;
   Transcription transcription;
+  // Optional speed limit |u|, |v|, |r| <= velocity_limit on every state node after t = 0
+  // (a harbour speed limit); infinite by default.
+  Eigen::Vector3d velocity_limit = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  // Optional lower limit on surge, u >= -astern_limit [m/s]: ships go slowly astern.
+  double astern_limit = std::numeric_limits<double>::infinity();
 };
 
 // Fills the defaults that depend on the vessel (R_f, W) and checks every field; throws

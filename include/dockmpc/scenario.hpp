@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
@@ -22,9 +23,16 @@ class ScenarioError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A piece of land or quay: a simple polygon (need not be convex), NED [m]. For maps and checks only.
+struct LandPolygon {
+  std::string name;
+  std::vector<Eigen::Vector2d> vertices;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
+  std::vector<LandPolygon> land;
   DockingProblem problem;
   Eigen::VectorXd initial_state;  // [x, y, psi, u, v, r, alpha...]
   SolverOptions solver;

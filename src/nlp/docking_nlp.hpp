@@ -46,6 +46,8 @@ class DockingNlp {
                 model_.control_size(), static_cast<int>(model_.safety_boundary().size()),
                 region_.face_count(), problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0),
         dock_pose_(problem.dock_pose),
+        velocity_limit_(problem.velocity_limit),
+        astern_limit_(problem.astern_limit),
         initial_state_(StateVector<double>::Zero(model_.state_size())) {
     build_hessian_structure();
     set_initial_state(initial_state_);
@@ -77,6 +79,11 @@ class DockingNlp {
     std::fill(upper, upper + layout_.variable_count(), kInfinity);
     const auto& thrusters = model_.parameters().thrusters;
     auto bound_angles = [&](int first) {
+      for (int i = 0; i < 3; ++i) {
+        lower[first + kSurge + i] = -velocity_limit_(i);
+        upper[first + kSurge + i] = velocity_limit_(i);
+      }
+      lower[first + kSurge] = std::max(lower[first + kSurge], -astern_limit_);
       for (int i = 0; i < model_.thruster_count(); ++i) {
         if (model_.angle_state(i) < 0) continue;
         lower[first + model_.angle_state(i)] = thrusters[i].min_angle;
@@ -331,6 +338,8 @@ class DockingNlp {
   DynamicsStructure dynamics_structure_;
   NlpLayout layout_;
   Eigen::Vector3d dock_pose_;
+  Eigen::Vector3d velocity_limit_;
+  double astern_limit_;
   StateVector<double> initial_state_;
   LocalPattern state_hessian_, control_state_hessian_, control_hessian_;
 };
