@@ -37,12 +37,38 @@ target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT nloh
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The default scenario (Trondheim) is embedded in the program, so `dockmpc dock` needs no file.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/trondheim.json DOCKMPC_DEFAULT_SCENARIO_JSON)
+configure_file(src/cli/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.hpp @ONLY)
 add_executable(dockmpc_cli src/cli/main.cpp)
+target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+include(GNUInstallDirs)
+target_compile_definitions(dockmpc_cli PRIVATE
+  DOCKMPC_SOURCE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_docking.py"
+  DOCKMPC_INSTALLED_PLOT_SCRIPT="${CMAKE_INSTALL_FULL_DATADIR}/dockmpc/plot_docking.py")
 target_link_libraries(dockmpc_cli PRIVATE dockmpc nlohmann_json::nlohmann_json)
 target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 set_target_properties(dockmpc_cli PROPERTIES OUTPUT_NAME dockmpc)
+
+add_subdirectory(examples)
 
 if(DOCKMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installation and the CMake package: find_package(dockmpc CONFIG REQUIRED) gives dockmpc::dockmpc.
+include(CMakePackageConfigHelpers)
+set_target_properties(dockmpc PROPERTIES EXPORT_NAME dockmpc)
+install(TARGETS dockmpc EXPORT dockmpcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS dockmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/dockmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(PROGRAMS scripts/plot_docking.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc)
+install(FILES data/reference.json data/trondheim.json data/lundevagen.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc/data)
+install(EXPORT dockmpcTargets NAMESPACE dockmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
+configure_package_config_file(cmake/dockmpcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)

@@ -18,7 +18,12 @@ dockmpc_test(solve_test)
 dockmpc_test(scenario_test)
 dockmpc_test(simulator_test)
 dockmpc_test(closed_loop_test)
+dockmpc_test(harbour_test)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+add_test(NAME InstalledPackage.ConsumerProjectBuildsAndRuns
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)

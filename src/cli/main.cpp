@@ -4,6 +4,8 @@
 // Exit codes: 0 success, 1 the solve did not succeed, 2 bad usage or bad input.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "default_scenario.hpp"
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
@@ -19,9 +22,10 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]\n"
-    "       dockmpc dock  SCENARIO.json [--json] [--log FILE.csv]\n"
+    "       dockmpc dock  [SCENARIO.json] [--json] [--log FILE.csv] [--figures DIR]\n"
     "  solve   one open-loop optimal docking from the trivial guess\n"
-    "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit\n";
+    "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit;\n"
+    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim\n";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -77,7 +81,7 @@ std::string trajectory_header(const dockmpc::VesselModel& model) {
 }
 
 struct Arguments {
-  std::string scenario_path, output_path;
+  std::string scenario_path, output_path, figures_path;
   bool as_json = false;
 };
 
@@ -92,6 +96,9 @@ Arguments parse_arguments(const std::vector<std::string>& arguments, const std::
     } else if (a == output_option) {
       if (i + 1 >= arguments.size()) throw UsageError(output_option + " needs a file name");
       parsed.output_path = arguments[++i];
+    } else if (a == "--figures" && command == "dock") {
+      if (i + 1 >= arguments.size()) throw UsageError("--figures needs a folder");
+      parsed.figures_path = arguments[++i];
     } else if (!a.empty() && a[0] == '-') {
       throw UsageError("unknown option " + a);
     } else if (parsed.scenario_path.empty()) {
@@ -100,7 +107,7 @@ Arguments parse_arguments(const std::vector<std::string>& arguments, const std::
       throw UsageError("unexpected argument " + a);
     }
   }
-  if (parsed.scenario_path.empty()) throw UsageError(command + " needs a scenario file");
+  if (parsed.scenario_path.empty() && command != "dock") throw UsageError(command + " needs a scenario file");
   return parsed;
 }
 
@@ -180,9 +187,39 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
   return csv;
 }
 
+// The plotting script: $DOCKMPC_PLOT_SCRIPT, the source tree's, or the installed one.
+std::string plot_script() {
+  if (const char* path = std::getenv("DOCKMPC_PLOT_SCRIPT")) return path;
+  for (const char* path : {DOCKMPC_SOURCE_PLOT_SCRIPT, DOCKMPC_INSTALLED_PLOT_SCRIPT})
+    if (std::filesystem::exists(path)) return path;
+  throw std::runtime_error("the plotting script plot_docking.py was not found (set DOCKMPC_PLOT_SCRIPT)");
+}
+
+std::string shell_quote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 int run_dock(const std::vector<std::string>& arguments) {
-  const Arguments parsed = parse_arguments(arguments, "dock", "--log");
-  const dockmpc::Scenario scenario = dockmpc::load_scenario(parsed.scenario_path);
+  Arguments parsed = parse_arguments(arguments, "dock", "--log");
+  std::string scenario_text;
+  if (parsed.scenario_path.empty()) {
+    scenario_text = dockmpc::cli::kDefaultScenarioJson;
+    if (parsed.figures_path.empty()) parsed.figures_path = std::string("out/") + dockmpc::cli::kDefaultScenarioName;
+  } else {
+    std::ifstream file(parsed.scenario_path);
+    if (!file) throw dockmpc::ScenarioError(parsed.scenario_path + ": cannot be opened");
+    std::stringstream text;
+    text << file.rdbuf();
+    scenario_text = text.str();
+  }
+  const dockmpc::Scenario scenario = dockmpc::parse_scenario(
+      scenario_text, parsed.scenario_path.empty() ? std::string("<embedded trondheim scenario>") : parsed.scenario_path);
+  if (!parsed.figures_path.empty()) {
+    std::filesystem::create_directories(parsed.figures_path);
+    if (parsed.output_path.empty()) parsed.output_path = parsed.figures_path + "/" + scenario.name + "_log.csv";
+  }
   const dockmpc::VesselModel model(scenario.problem.vessel);
   const Eigen::Vector3d dock = scenario.problem.dock_pose;
   auto progress = [&](const dockmpc::Sample& sample) {
@@ -197,6 +234,19 @@ int run_dock(const std::vector<std::string>& arguments) {
   const dockmpc::ClosedLoopRun run = dockmpc::run_closed_loop(scenario.problem, scenario.solver, scenario.controller,
                                                               scenario.simulation, scenario.initial_state, progress);
   if (!parsed.output_path.empty()) write_atomically(parsed.output_path, closed_loop_csv(model, run));
+  std::vector<std::string> figures;
+  if (!parsed.figures_path.empty()) {
+    const std::string scenario_copy = parsed.figures_path + "/" + scenario.name + "_scenario.json";
+    write_atomically(scenario_copy, scenario_text);
+    const std::string listing = parsed.figures_path + "/figures.txt";
+    const std::string command = "/usr/bin/python3 " + shell_quote(plot_script()) + " " + shell_quote(scenario_copy) + " " +
+                                shell_quote(parsed.output_path) + " " + shell_quote(parsed.figures_path) + " > " +
+                                shell_quote(listing);
+    if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
+    std::ifstream list(listing);
+    for (std::string line; std::getline(list, line);)
+      if (!line.empty()) figures.push_back(line);
+  }
   const dockmpc::ClosedLoopSummary& s = run.summary;
   if (parsed.as_json) {
     nlohmann::json out = {{"scenario", scenario.name},
@@ -214,6 +264,7 @@ int run_dock(const std::vector<std::string>& arguments) {
                           {"iterations_max", s.iterations_max},
                           {"fallbacks", s.fallbacks},
                           {"steps", s.steps}};
+    if (!figures.empty()) out["figures"] = figures;
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("scenario            %s\n", scenario.name.c_str());
@@ -229,6 +280,7 @@ int run_dock(const std::vector<std::string>& arguments) {
     std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
     std::printf("fallbacks           %d of %d steps\n", s.fallbacks, s.steps);
     if (!parsed.output_path.empty()) std::printf("log                 %s\n", parsed.output_path.c_str());
+    for (const std::string& figure : figures) std::printf("figure              %s\n", figure.c_str());
   }
   return s.success ? 0 : 1;
 }

@@ -1,0 +1,216 @@
+#!/usr/bin/python3
+"""Figures of a closed-loop docking run (the paper's figs. 4-11) from its scenario and log.
+
+usage: plot_docking.py SCENARIO.json LOG.csv OUTPUT_DIR [--no-gif]
+
+Writes OUTPUT_DIR/<name>_map.png (harbour, region, path, hull outlines), _pose_velocity.png,
+_forces.png, _azimuths.png, _solver.png and _docking.gif. Uses Debian's python3-matplotlib.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib import animation  # noqa: E402
+
+G = 9.8
+NORTHERN_CLIPPER_MASS = 6000e3
+
+
+def load_log(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{path}: the log has no rows")
+    columns = {key: [] for key in rows[0]}
+    for row in rows:
+        for key, value in row.items():
+            columns[key].append(value if key == "status" else float(value))
+    return columns
+
+
+def hull_and_limits(scenario):
+    vessel = scenario.get("vessel", {})
+    hull = vessel.get("hull", [[-38.1, -9.0], [-38.1, 9.0], [28.0, 9.0], [38.1, 0.0], [28.0, -9.0]])
+    scale = vessel.get("safety_scale", 1.1)
+    weight = NORTHERN_CLIPPER_MASS * G
+    thrusters = vessel.get("thrusters") or [
+        {"kind": "azimuth", "min_force": 0, "max_force": weight / 30, "min_angle_deg": -170, "max_angle_deg": 170},
+        {"kind": "azimuth", "min_force": 0, "max_force": weight / 30, "min_angle_deg": -170, "max_angle_deg": 170},
+        {"kind": "tunnel", "min_force": -weight / 60, "max_force": weight / 60},
+    ]
+    return hull, scale, thrusters
+
+
+def outline(hull, scale, x, y, psi):
+    # NED (x north, y east) drawn with east to the right and north up.
+    c, s = math.cos(psi), math.sin(psi)
+    points = [(x + scale * (c * px - s * py), y + scale * (s * px + c * py)) for px, py in hull]
+    points.append(points[0])
+    return [p[1] for p in points], [p[0] for p in points]
+
+
+def draw_harbour(ax, scenario):
+    for land in scenario.get("land", []):
+        poly = land["polygon"] + [land["polygon"][0]]
+        ax.fill([p[1] for p in poly], [p[0] for p in poly], color="#d9c9a3", edgecolor="#7a6a4a", lw=0.8,
+                label="land and quays (approximate)" if land is scenario["land"][0] else None)
+    region = scenario["region"] + [scenario["region"][0]]
+    ax.plot([p[1] for p in region], [p[0] for p in region], ":", color="tab:blue", lw=1.5, label="operating region $S_s$")
+    dock = scenario["dock"]["pose"]
+    hull, scale, _ = hull_and_limits(scenario)
+    ex, ey = outline(hull, scale, dock["x"], dock["y"], math.radians(dock["heading_deg"]))
+    ax.plot(ex, ey, "--", color="tab:green", lw=1.2, label="dock pose")
+    ax.set_aspect("equal")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+
+
+def map_figure(scenario, log, path):
+    fig, ax = plt.subplots(figsize=(8, 7))
+    draw_harbour(ax, scenario)
+    ax.plot(log["y"], log["x"], "-", color="tab:red", lw=1.2, label="path")
+    hull, scale, _ = hull_and_limits(scenario)
+    step = max(1, len(log["t"]) // 14)
+    for i in list(range(0, len(log["t"]), step)) + [len(log["t"]) - 1]:
+        ex, ey = outline(hull, scale, log["x"][i], log["y"][i], log["psi"][i])
+        ax.plot(ex, ey, "-", color="k", lw=0.7, alpha=0.8)
+    ax.plot([], [], "-", color="k", lw=0.7, label="safety boundary $S_b$ along the path")
+    ax.set_title(f"{scenario.get('name', '')}: docking (layout approximate)")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def pose_velocity_figure(scenario, log, path):
+    dock = scenario["dock"]["pose"]
+    t = log["t"]
+    heading_error = [math.degrees(math.remainder(p - math.radians(dock["heading_deg"]), 2 * math.pi)) for p in log["psi"]]
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    axes[0].plot(t, [x - dock["x"] for x in log["x"]], label="$x - x_d$ [m]")
+    axes[0].plot(t, [y - dock["y"] for y in log["y"]], label="$y - y_d$ [m]")
+    axes[0].plot(t, heading_error, label=r"$\psi - \psi_d$ [deg]")
+    axes[0].set_ylabel("pose error")
+    axes[0].legend(fontsize=8)
+    axes[0].grid(alpha=0.3)
+    axes[1].plot(t, log["u"], label="u [m/s]")
+    axes[1].plot(t, log["v"], label="v [m/s]")
+    axes[1].plot(t, [math.degrees(r) for r in log["r"]], label="r [deg/s]")
+    axes[1].set_ylabel("velocity")
+    axes[1].set_xlabel("time [s]")
+    axes[1].legend(fontsize=8)
+    axes[1].grid(alpha=0.3)
+    fig.suptitle(f"{scenario.get('name', '')}: pose error and velocity")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def forces_figure(scenario, log, path):
+    _, _, thrusters = hull_and_limits(scenario)
+    fig, axes = plt.subplots(len(thrusters), 1, figsize=(8, 2.2 * len(thrusters)), sharex=True)
+    for i, thruster in enumerate(thrusters):
+        ax = axes[i]
+        ax.step(log["t"], [f / 1e3 for f in log[f"f{i + 1}"]], where="post", label=f"$f_{i + 1}$")
+        for limit in (thruster["min_force"], thruster["max_force"]):
+            ax.axhline(limit / 1e3, color="red", lw=1.0)
+        ax.set_ylabel(f"$f_{i + 1}$ [kN]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{scenario.get('name', '')}: thruster forces (limits in red)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def azimuths_figure(scenario, log, path):
+    _, _, thrusters = hull_and_limits(scenario)
+    azimuths = [t for t in thrusters if t.get("kind", "azimuth") == "azimuth"]
+    fig, axes = plt.subplots(len(azimuths), 1, figsize=(8, 2.6 * len(azimuths)), sharex=True, squeeze=False)
+    for a, thruster in enumerate(azimuths):
+        ax = axes[a][0]
+        ax.plot(log["t"], [math.degrees(x) for x in log[f"alpha{a + 1}"]], label=rf"$\alpha_{a + 1}$")
+        for limit in (thruster["min_angle_deg"], thruster["max_angle_deg"]):
+            ax.axhline(limit, color="red", lw=1.0)
+        ax.set_ylabel(rf"$\alpha_{a + 1}$ [deg]")
+        ax.grid(alpha=0.3)
+    axes[-1][0].set_xlabel("time [s]")
+    fig.suptitle(f"{scenario.get('name', '')}: azimuth angles (limits in red)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def solver_figure(scenario, log, path):
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    solved = [s in ("solved", "solved_acceptably") for s in log["status"]]
+    t = log["t"]
+    axes[0].plot(t, [1e3 * s for s in log["solve_time_s"]], ".", ms=3, label="solve time")
+    bad = [i for i, ok in enumerate(solved) if not ok]
+    if bad:
+        axes[0].plot([t[i] for i in bad], [1e3 * log["solve_time_s"][i] for i in bad], "rx", ms=5, label="fallback")
+    axes[0].set_ylabel("solve time [ms]")
+    axes[0].legend(fontsize=8)
+    axes[0].grid(alpha=0.3)
+    axes[1].plot(t, log["iterations"], ".", ms=3)
+    axes[1].set_ylabel("Ipopt iterations")
+    axes[1].set_xlabel("time [s]")
+    axes[1].grid(alpha=0.3)
+    fig.suptitle(f"{scenario.get('name', '')}: solve time and iterations per MPC step")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def gif(scenario, log, path):
+    fig, ax = plt.subplots(figsize=(6, 5.5))
+    draw_harbour(ax, scenario)
+    hull, scale, _ = hull_and_limits(scenario)
+    (trail,) = ax.plot([], [], "-", color="tab:red", lw=1.0)
+    (ship,) = ax.plot([], [], "-", color="k", lw=1.2)
+    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
+    frames = list(range(0, len(log["t"]), max(1, len(log["t"]) // 80))) + [len(log["t"]) - 1]
+
+    def draw(i):
+        trail.set_data(log["y"][: i + 1], log["x"][: i + 1])
+        ship.set_data(*outline(hull, scale, log["x"][i], log["y"][i], log["psi"][i]))
+        label.set_text(f"t = {log['t'][i]:.0f} s")
+        return trail, ship, label
+
+    movie = animation.FuncAnimation(fig, draw, frames=frames, blit=True)
+    movie.save(path, writer=animation.PillowWriter(fps=10))
+    plt.close(fig)
+
+
+def main(argv):
+    arguments = [a for a in argv[1:] if not a.startswith("--")]
+    if len(arguments) != 3:
+        raise SystemExit(__doc__)
+    scenario_path, log_path, output = arguments
+    with open(scenario_path) as f:
+        scenario = json.load(f)
+    log = load_log(log_path)
+    os.makedirs(output, exist_ok=True)
+    name = scenario.get("name", "docking")
+    written = []
+    for suffix, draw in (("map", map_figure), ("pose_velocity", pose_velocity_figure), ("forces", forces_figure),
+                         ("azimuths", azimuths_figure), ("solver", solver_figure)):
+        path = os.path.join(output, f"{name}_{suffix}.png")
+        draw(scenario, log, path)
+        written.append(path)
+    if "--no-gif" not in argv:
+        path = os.path.join(output, f"{name}_docking.gif")
+        gif(scenario, log, path)
+        written.append(path)
+    for path in written:
+        print(path)
+
+
+if __name__ == "__main__":
+    main(sys.argv)

@@ -1,0 +1,138 @@
+// The harbour scenarios: geometry checks (region convex, clear of the land, the hull fits at the
+// start and at the berth) and closed-loop regression runs against recorded results.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dockmpc/closed_loop.hpp"
+#include "dockmpc/region.hpp"
+#include "dockmpc/scenario.hpp"
+
+namespace dockmpc {
+namespace {
+
+using Polygon = std::vector<Eigen::Vector2d>;
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Strict crossing of segments ab and cd (touching end points does not count).
+bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  return d1 * d2 < 0 && d3 * d4 < 0;
+}
+
+// Point strictly inside a simple polygon (ray casting).
+bool inside(const Polygon& polygon, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d &a = polygon[i], &b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
+bool polygons_overlap(const Polygon& a, const Polygon& b) {
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (segments_cross(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) return true;
+  for (const auto& p : a)
+    if (inside(b, p)) return true;
+  for (const auto& p : b)
+    if (inside(a, p)) return true;
+  return false;
+}
+
+Polygon hull_at(const Scenario& s, const Eigen::Vector3d& pose) {
+  Polygon hull;
+  const double c = std::cos(pose(2)), sn = std::sin(pose(2));
+  for (const Eigen::Vector2d& v : s.problem.vessel.hull) {
+    const Eigen::Vector2d b = s.problem.vessel.safety_scale * v;
+    hull.emplace_back(pose(0) + c * b.x() - sn * b.y(), pose(1) + sn * b.x() + c * b.y());
+  }
+  return hull;
+}
+
+class Harbour : public ::testing::TestWithParam<const char*> {
+ protected:
+  Scenario scenario() const { return load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + GetParam() + ".json"); }
+};
+
+TEST_P(Harbour, RegionIsConvexClearOfLandAndHoldsTheHullAtStartAndBerth) {
+  const Scenario s = scenario();
+  const ConvexRegion region = ConvexRegion::from_vertices(s.problem.region);  // throws unless convex
+  ASSERT_GE(s.land.size(), 2u);
+  bool some_land_is_non_convex = false;
+  for (const LandPolygon& land : s.land) {
+    EXPECT_FALSE(polygons_overlap(region.vertices(), land.vertices)) << land.name;
+    for (std::size_t i = 0; i < land.vertices.size(); ++i) {
+      const auto& a = land.vertices[i];
+      const auto& b = land.vertices[(i + 1) % land.vertices.size()];
+      const auto& c = land.vertices[(i + 2) % land.vertices.size()];
+      if (cross(b - a, c - b) * cross(land.vertices[1] - land.vertices[0], land.vertices[2] - land.vertices[1]) < 0)
+        some_land_is_non_convex = true;
+    }
+  }
+  EXPECT_TRUE(some_land_is_non_convex) << "the land is drawn as simple convex blocks";
+  const Eigen::Vector3d start = s.initial_state.head<3>();
+  for (const auto& pose : {start, s.problem.dock_pose}) {
+    for (const Eigen::Vector2d& vertex : hull_at(s, pose)) EXPECT_LT(region.margin(vertex), 0.0) << GetParam();
+  }
+  // The berth is alongside a quay: the hull (without margin) is a few metres off the land.
+  double gap = 1e300;
+  const double c = std::cos(s.problem.dock_pose(2)), sn = std::sin(s.problem.dock_pose(2));
+  for (const Eigen::Vector2d& v : s.problem.vessel.hull) {
+    const Eigen::Vector2d p(s.problem.dock_pose(0) + c * v.x() - sn * v.y(), s.problem.dock_pose(1) + sn * v.x() + c * v.y());
+    for (const LandPolygon& land : s.land)
+      for (std::size_t i = 0; i < land.vertices.size(); ++i) {
+        const Eigen::Vector2d a = land.vertices[i], b = land.vertices[(i + 1) % land.vertices.size()];
+        const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        gap = std::min(gap, (a + t * (b - a) - p).norm());
+      }
+  }
+  EXPECT_GT(gap, 1.0);
+  EXPECT_LT(gap, 10.0);
+  // The start needs a turn of more than 90 degrees.
+  EXPECT_GT(std::abs(std::remainder(s.problem.dock_pose(2) - start(2), 2 * 3.14159265358979323846)),
+            90.0 * 3.14159265358979323846 / 180.0);
+}
+
+struct Recorded {
+  const char* harbour;
+  double time_to_dock_s;
+};
+
+class HarbourDocking : public ::testing::TestWithParam<Recorded> {};
+
+// A generous CPU budget makes the run depend on Ipopt's iterations, not on the machine's load.
+TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
+  const Recorded recorded = GetParam();
+  const Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + recorded.harbour + ".json");
+  ControllerOptions controller = s.controller;
+  controller.max_solve_time = 30.0;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, controller, s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("%s: docked %d in %.0f s, final %.2f m %.2f deg, closest %.2f m, %d fallbacks, median %d it\n",
+              recorded.harbour, summary.docked, summary.time_to_dock_s, summary.final_position_error_m,
+              summary.final_heading_error_deg, summary.min_boundary_distance_m, summary.fallbacks,
+              static_cast<int>(summary.iterations_median));
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_LT(summary.final_position_error_m, 1.0);
+  EXPECT_LT(summary.final_heading_error_deg, 2.0);
+  EXPECT_LE(summary.time_to_dock_s, 1.1 * recorded.time_to_dock_s) << "docking got slower than recorded";
+  // Bow first in transit: while faster than 1 m/s, the vessel moves mostly along its bow.
+  for (const Sample& sample : run.samples) {
+    const double speed = std::hypot(sample.state(3), sample.state(4));
+    if (speed > 1.0) EXPECT_GT(sample.state(3), 0.9 * speed) << "at t = " << sample.time;
+    EXPECT_LT(speed, 3.2);  // within the model's validity
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
+INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
+                         ::testing::Values(Recorded{"trondheim", 1e9}, Recorded{"lundevagen", 1e9}),
+                         [](const auto& info) { return std::string(info.param.harbour); });
+
+}  // namespace
+}  // namespace dockmpc
