@@ -82,6 +82,12 @@ class ObjectReader {
     }
     return result;
   }
+  // Replaces `target` by the array at `key` when the key is present.
+  template <class Target>
+  void optional_vector(const std::string& key, int expected_size, Target& target) {
+    used_.insert(key);
+    if (has(key)) target = vector(key, expected_size);
+  }
   std::vector<Eigen::Vector2d> points(const std::string& key) {
     const json& value = at(key);
     if (!value.is_array()) throw_field_error(field(key), "must be an array of [x, y] points, got " + value.dump());
@@ -192,8 +198,7 @@ Scenario read_scenario(const json& document) {
     ObjectReader start(r.at("start"), "start");
     const Eigen::Vector3d pose = read_pose(start, "pose");
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
-    if (start.has("velocity")) velocity = start.vector("velocity", 3);
-    else start.mark_used("velocity");
+    start.optional_vector("velocity", 3, velocity);
     Eigen::VectorXd angles = Eigen::VectorXd::Zero(model.azimuth_count());
     if (start.has("azimuth_angles_deg")) angles = start.vector("azimuth_angles_deg", model.azimuth_count()) * kDegree;
     else start.mark_used("azimuth_angles_deg");
@@ -228,14 +233,10 @@ Scenario read_scenario(const json& document) {
   if (r.has("weights")) {
     ObjectReader w(r.at("weights"), "weights");
     CostWeights& weights = s.problem.weights;
-    if (w.has("pose")) weights.pose = w.vector("pose", 3);
-    else w.mark_used("pose");
-    if (w.has("velocity")) weights.velocity = w.vector("velocity", 3);
-    else w.mark_used("velocity");
-    if (w.has("force")) weights.force = w.vector("force", model.thruster_count());
-    else w.mark_used("force");
-    if (w.has("thruster_weights")) weights.thruster_weights = w.vector("thruster_weights", model.thruster_count());
-    else w.mark_used("thruster_weights");
+    w.optional_vector("pose", 3, weights.pose);
+    w.optional_vector("velocity", 3, weights.velocity);
+    w.optional_vector("force", model.thruster_count(), weights.force);
+    w.optional_vector("thruster_weights", model.thruster_count(), weights.thruster_weights);
     weights.singularity_weight = w.number("singularity_weight", weights.singularity_weight);
     weights.singularity_epsilon = w.number("singularity_epsilon", weights.singularity_epsilon);
   } else {
@@ -328,16 +329,13 @@ Scenario read_scenario(const json& document) {
   if (r.has("disturbances")) {
     ObjectReader d(r.at("disturbances"), "disturbances");
     Disturbances& di = s.simulation.disturbances;
-    if (d.has("current_m_s")) di.current = d.vector("current_m_s", 2);
-    else d.mark_used("current_m_s");
+    d.optional_vector("current_m_s", 2, di.current);
     di.current_turn_rate = d.number("current_turn_rate_deg_s", 0.0) * kDegree;
-    if (d.has("wind_force_n")) di.wind_force = d.vector("wind_force_n", 2);
-    else d.mark_used("wind_force_n");
+    d.optional_vector("wind_force_n", 2, di.wind_force);
     di.mass_scale = d.number("mass_scale", di.mass_scale);
     di.damping_scale = d.number("damping_scale", di.damping_scale);
     di.thrust_time_constant = d.number("thrust_time_constant_s", di.thrust_time_constant);
-    if (d.has("measurement_noise")) di.measurement_noise = d.vector("measurement_noise", model.state_size());
-    else d.mark_used("measurement_noise");
+    d.optional_vector("measurement_noise", model.state_size(), di.measurement_noise);
     const int seed = d.integer("seed", 1);
     if (seed < 0) throw_field_error("disturbances.seed", "must be >= 0, got " + std::to_string(seed));
     di.seed = static_cast<unsigned>(seed);

@@ -49,12 +49,8 @@ class StageCost {
     for (int i = 0; i < model_->thruster_count(); ++i)
       gu(model_->force_control(i)) += weight * 2.0 * weights_.force(i) * u(model_->force_control(i));
     if (model_->thruster_triples().empty()) return;
-    double p = 0.0;
-    StateVector<double> dp = StateVector<double>::Zero(model_->state_size());
-    StateMatrix ddp = StateMatrix::Zero(model_->state_size(), model_->state_size());
-    manoeuvrability_derivatives(x, p, dp, ddp);
-    const double denominator = weights_.singularity_epsilon + p;
-    gx += (-weight * weights_.singularity_weight / (denominator * denominator)) * dp;
+    const Singularity s = singularity(x);
+    gx += (-weight * weights_.singularity_weight / (s.denominator * s.denominator)) * s.gradient;
   }
 
   // Adds weight * Hessian of L to hxx (full symmetric block) and huu; L has no x-u cross terms.
@@ -67,14 +63,26 @@ class StageCost {
     for (int i = 0; i < model_->thruster_count(); ++i)
       huu(model_->force_control(i), model_->force_control(i)) += weight * 2.0 * weights_.force(i);
     if (model_->thruster_triples().empty()) return;
+    const Singularity s = singularity(x);
+    const double rho = weights_.singularity_weight, d = s.denominator;
+    hxx += weight * (2.0 * rho / (d * d * d)) * s.gradient * s.gradient.transpose() -
+           weight * (rho / (d * d)) * s.hessian;
+  }
+
+  // eps + P with P's gradient and Hessian.
+  struct Singularity {
+    double denominator;
+    StateVector<double> gradient;
+    StateMatrix hessian;
+  };
+  template <class DerivedX>
+  Singularity singularity(const Eigen::MatrixBase<DerivedX>& x) const {
+    Singularity s{0.0, StateVector<double>::Zero(model_->state_size()),
+                  StateMatrix::Zero(model_->state_size(), model_->state_size())};
     double p = 0.0;
-    StateVector<double> dp = StateVector<double>::Zero(model_->state_size());
-    StateMatrix ddp = StateMatrix::Zero(model_->state_size(), model_->state_size());
-    manoeuvrability_derivatives(x, p, dp, ddp);
-    const double denominator = weights_.singularity_epsilon + p;
-    const double rho = weights_.singularity_weight;
-    hxx += weight * (2.0 * rho / (denominator * denominator * denominator)) * dp * dp.transpose() -
-           weight * (rho / (denominator * denominator)) * ddp;
+    manoeuvrability_derivatives(x, p, s.gradient, s.hessian);
+    s.denominator = weights_.singularity_epsilon + p;
+    return s;
   }
 
   // P and its gradient and Hessian with respect to the state (nonzero in the angle block only).
