@@ -34,6 +34,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.max_consecutive_failures: must be >= 0, got " + std::to_string(max_consecutive_failures));
   if (!(spatial_slack_penalty >= 0.0) || !std::isfinite(spatial_slack_penalty))
     return fail("closed_loop.spatial_slack_penalty: must be finite and >= 0, got " + format_number(spatial_slack_penalty));
+  if (!(spatial_backoff >= 0.0) || !std::isfinite(spatial_backoff))
+    return fail("closed_loop.spatial_backoff_m: must be finite and >= 0, got " + format_number(spatial_backoff));
   if (!(warm_start_barrier > 0.0) || !std::isfinite(warm_start_barrier))
     return fail("closed_loop.warm_start_barrier: must be finite and > 0, got " + format_number(warm_start_barrier));
   return true;
@@ -41,8 +43,9 @@ bool ControllerOptions::IsValid(std::string* error) const {
 
 namespace {
 
-DockingProblem with_penalty(DockingProblem problem, double penalty) {
-  problem.transcription.spatial_slack_penalty = penalty;
+DockingProblem with_soft_constraints(DockingProblem problem, const ControllerOptions& options) {
+  problem.transcription.spatial_slack_penalty = options.spatial_slack_penalty;
+  problem.transcription.spatial_backoff = options.spatial_backoff;
   return problem;
 }
 
@@ -64,7 +67,7 @@ struct Controller::Implementation {
   Implementation(const DockingProblem& problem, const SolverOptions& solver_options, const ControllerOptions& o)
       : options(checked(o)),
         model(problem.vessel),
-        solver(with_penalty(problem, o.spatial_slack_penalty), with_budget(solver_options, o)) {
+        solver(with_soft_constraints(problem, o), with_budget(solver_options, o)) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
   }

@@ -50,6 +50,8 @@ void validate(const Transcription& t) {
   if (!std::isfinite(t.spatial_slack_penalty) || t.spatial_slack_penalty < 0.0)
     throw_field_error("transcription.spatial_slack_penalty",
                       "must be finite and >= 0, got " + format_number(t.spatial_slack_penalty));
+  if (!std::isfinite(t.spatial_backoff) || t.spatial_backoff < 0.0)
+    throw_field_error("transcription.spatial_backoff_m", "must be finite and >= 0, got " + format_number(t.spatial_backoff));
   if (t.degree < 1 || t.degree > 9)
     throw_field_error("transcription.degree", "must be in 1..9, got " + std::to_string(t.degree));
 }

@@ -251,6 +251,7 @@ Scenario read_scenario(const json& document) {
     tr.intervals = t.integer("intervals", tr.intervals);
     tr.degree = t.integer("degree", tr.degree);
     tr.spatial_slack_penalty = t.number("spatial_slack_penalty", tr.spatial_slack_penalty);
+    tr.spatial_backoff = t.number("spatial_backoff_m", tr.spatial_backoff);
     const std::string spatial = t.text("spatial", "collocation_points_and_interval_ends");
     if (spatial == "collocation_points_and_interval_ends") tr.spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
     else if (spatial == "interval_ends") tr.spatial = SpatialPlacement::kIntervalEnds;
@@ -308,6 +309,7 @@ Scenario read_scenario(const json& document) {
     co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
     co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);
     co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
+    co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
     co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
     const std::string warm = c.text("warm_start", "primal_dual");
     if (warm == "primal_dual") co.warm_start = WarmStart::kShiftedPrimalDual;

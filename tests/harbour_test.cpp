@@ -131,7 +131,7 @@ TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
-                         ::testing::Values(Recorded{"trondheim", 1e9}, Recorded{"lundevagen", 1e9}),
+                         ::testing::Values(Recorded{"trondheim", 289.0}, Recorded{"lundevagen", 269.0}),
                          [](const auto& info) { return std::string(info.param.harbour); });
 
 }  // namespace

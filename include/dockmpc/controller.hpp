@@ -45,6 +45,9 @@ struct ControllerOptions {
   WarmStart warm_start = WarmStart::kShiftedPrimalDual;
   // Replaces the problem's transcription.spatial_slack_penalty; 0 makes the constraints hard.
   double spatial_slack_penalty = 1e5;
+  // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
+  // inside the region, since the plant moves between the spatial nodes too.
+  double spatial_backoff = 0.25;
   // Ipopt's mu_init and warm-start bound pushes for warm-started solves.
   double warm_start_barrier = 1e-6;
 

@@ -40,6 +40,9 @@ struct Transcription {
   // s >= 0 [m] with the exact L1 penalty spatial_slack_penalty * s in the cost [cost units per m];
   // large enough, the slacks stay zero whenever the hard problem is feasible.
   double spatial_slack_penalty = 0.0;
+  // The planned hull keeps this far inside the region [m] (a_f . p - b_f <= -spatial_backoff), so
+  // that the plant, checked between the spatial nodes too, stays inside.
+  double spatial_backoff = 0.0;
 };
 
 struct DockingProblem {

@@ -126,11 +126,14 @@ class DockingNlp {
     }
   }
 
-  // Equalities are [0, 0]; spatial rows are (-inf, 0].
+  // Equalities are [0, 0]; spatial rows are (-inf, -spatial_backoff].
   void constraint_bounds(double* lower, double* upper) const {
     std::fill(lower, lower + layout_.constraint_count(), 0.0);
     std::fill(upper, upper + layout_.constraint_count(), 0.0);
-    for_each_spatial_row([&](int row, Node, int, int) { lower[row] = -kInfinity; });
+    for_each_spatial_row([&](int row, Node, int, int) {
+      lower[row] = -kInfinity;
+      upper[row] = -transcription_.spatial_backoff;
+    });
   }
 
   // J = sum_k sum_j h B_j L(X(k,j), U(k)): the cost in physical units by the collocation quadrature.
