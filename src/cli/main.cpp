@@ -52,8 +52,17 @@ void write_atomically(const std::string& path, const std::string& contents) {
   }
 }
 
-std::string trajectory_csv(const dockmpc::Trajectory& t) {
-  std::string csv = "t,x,y,psi,u,v,r,alpha1,alpha2,f1,f2,f3,omega1,omega2\n";
+// Header names generalise the Northern Clipper's: one alpha per azimuth, one f per thruster.
+std::string trajectory_header(const dockmpc::VesselModel& model) {
+  std::string header = "t,x,y,psi,u,v,r";
+  for (int a = 0; a < model.azimuth_count(); ++a) header += ",alpha" + std::to_string(a + 1);
+  for (int i = 0; i < model.thruster_count(); ++i) header += ",f" + std::to_string(i + 1);
+  for (int a = 0; a < model.azimuth_count(); ++a) header += ",omega" + std::to_string(a + 1);
+  return header;
+}
+
+std::string trajectory_csv(const dockmpc::VesselModel& model, const dockmpc::Trajectory& t) {
+  std::string csv = trajectory_header(model) + "\n";
   char number[40];
   for (int row = 0; row < t.time.size(); ++row) {
     std::snprintf(number, sizeof number, "%.10g", t.time(row));
@@ -69,15 +78,6 @@ std::string trajectory_csv(const dockmpc::Trajectory& t) {
     csv += '\n';
   }
   return csv;
-}
-
-// Header names generalise the Northern Clipper's: one alpha per azimuth, one f per thruster.
-std::string trajectory_header(const dockmpc::VesselModel& model) {
-  std::string header = "t,x,y,psi,u,v,r";
-  for (int a = 0; a < model.azimuth_count(); ++a) header += ",alpha" + std::to_string(a + 1);
-  for (int i = 0; i < model.thruster_count(); ++i) header += ",f" + std::to_string(i + 1);
-  for (int a = 0; a < model.azimuth_count(); ++a) header += ",omega" + std::to_string(a + 1);
-  return header + "\n";
 }
 
 struct Arguments {
@@ -123,10 +123,7 @@ int run_solve(const std::vector<std::string>& arguments) {
   const dockmpc::NlpSize size = solver.size();
 
   if (!trajectory_path.empty() && result.primal.size() > 0) {
-    std::string csv = trajectory_csv(result.trajectory);
-    const dockmpc::VesselModel model(scenario.problem.vessel);
-    csv.replace(0, csv.find('\n') + 1, trajectory_header(model));
-    write_atomically(trajectory_path, csv);
+    write_atomically(trajectory_path, trajectory_csv(dockmpc::VesselModel(scenario.problem.vessel), result.trajectory));
   }
   if (as_json) {
     nlohmann::json out = {{"scenario", scenario.name},
@@ -159,11 +156,7 @@ int run_solve(const std::vector<std::string>& arguments) {
 }
 
 std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
-  std::string csv = "t,x,y,psi,u,v,r";
-  for (int a = 0; a < model.azimuth_count(); ++a) csv += ",alpha" + std::to_string(a + 1);
-  for (int i = 0; i < model.thruster_count(); ++i) csv += ",f" + std::to_string(i + 1);
-  for (int a = 0; a < model.azimuth_count(); ++a) csv += ",omega" + std::to_string(a + 1);
-  csv += ",status,iterations,solve_time_s\n";
+  std::string csv = trajectory_header(model) + ",status,iterations,solve_time_s\n";
   char number[48];
   for (const dockmpc::Sample& sample : run.samples) {
     std::snprintf(number, sizeof number, "%.6f", sample.time);
