@@ -39,6 +39,20 @@ Derivatives analytic(const DockingNlp& nlp, const Eigen::VectorXd& z, double sig
   return d;
 }
 
+// Autodiff of the templated objective and constraints themselves.
+Eigen::MatrixXd autodiff_gradient(const DockingNlp& nlp, const Eigen::VectorXd& z) {
+  return autodiff_jacobian([&](const ADVector& w) { return ADVector::Constant(1, nlp.objective(w.data())); }, z);
+}
+Eigen::MatrixXd autodiff_constraint_jacobian(const DockingNlp& nlp, const Eigen::VectorXd& z) {
+  return autodiff_jacobian(
+      [&](const ADVector& w) {
+        ADVector g(nlp.layout().constraint_count());
+        nlp.constraints(w.data(), g.data());
+        return g;
+      },
+      z);
+}
+
 Eigen::VectorXd constraint_values(const DockingNlp& nlp, const Eigen::VectorXd& z) {
   Eigen::VectorXd g(nlp.layout().constraint_count());
   nlp.constraints(z.data(), g.data());
@@ -93,16 +107,9 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
     const Derivatives d = analytic(nlp, z, sigma, lambda);
 
     // Autodiff of the same templated objective, constraints and Lagrangian.
-    const Eigen::MatrixXd ad_gradient = autodiff_jacobian(
-        [&](const ADVector& w) { return ADVector::Constant(1, nlp.objective(w.data())); }, z);
+    const Eigen::MatrixXd ad_gradient = autodiff_gradient(nlp, z);
     expect_matrix_near(d.gradient.transpose(), ad_gradient, 1e-12, 1e-12, std::string(c.name) + " gradient vs autodiff");
-    const Eigen::MatrixXd ad_jacobian = autodiff_jacobian(
-        [&](const ADVector& w) {
-          ADVector g(m);
-          nlp.constraints(w.data(), g.data());
-          return g;
-        },
-        z);
+    const Eigen::MatrixXd ad_jacobian = autodiff_constraint_jacobian(nlp, z);
     expect_matrix_near(d.jacobian, ad_jacobian, 1e-12, 1e-12, std::string(c.name) + " Jacobian vs autodiff");
     const Eigen::MatrixXd ad_hessian = autodiff_hessian(
         [&](const AD2Vector& w) {
@@ -159,16 +166,9 @@ TEST(ReferenceNlpDerivatives, MatchAutodiffAndFiniteDifferences) {
   const Eigen::VectorXd z = random_point(nlp, 7);
   const Eigen::VectorXd lambda = random_multipliers(m, 8);
   const Derivatives d = analytic(nlp, z, 1.3, lambda);
-  const Eigen::MatrixXd ad_gradient =
-      autodiff_jacobian([&](const ADVector& w) { return ADVector::Constant(1, nlp.objective(w.data())); }, z);
+  const Eigen::MatrixXd ad_gradient = autodiff_gradient(nlp, z);
   expect_matrix_near(d.gradient.transpose(), ad_gradient, 1e-12, 1e-12, "gradient vs autodiff");
-  const Eigen::MatrixXd ad_jacobian = autodiff_jacobian(
-      [&](const ADVector& w) {
-        ADVector g(m);
-        nlp.constraints(w.data(), g.data());
-        return g;
-      },
-      z);
+  const Eigen::MatrixXd ad_jacobian = autodiff_constraint_jacobian(nlp, z);
   expect_matrix_near(d.jacobian, ad_jacobian, 1e-12, 1e-12, "Jacobian vs autodiff");
   expect_pattern_covers(d.jacobian_pattern, ad_jacobian, false, "Jacobian pattern");
   const Eigen::MatrixXd fd_hessian = finite_difference_jacobian(
