@@ -120,7 +120,6 @@ void Controller::set_iteration_limit(int iterations) {
   implementation_->iteration_limit_override = iterations > 0;
   if (iterations > 0) implementation_->solver.set_ipopt_option("max_iter", iterations);
 }
-DockingSolver& Controller::solver() { return implementation_->solver; }
 
 ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_state) noexcept {
   Implementation& im = *implementation_;

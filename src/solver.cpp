@@ -118,8 +118,6 @@ Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_stat
   return guess;
 }
 
-double DockingSolver::interval_length() const { return implementation_->nlp.nlp().interval_length(); }
-
 InitialGuess DockingSolver::shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
                                           bool with_duals) const {
   const internal::DockingNlp& nlp = implementation_->nlp.nlp();

@@ -58,13 +58,11 @@ void shift_duals(const NlpLayout& layout, double h, double delta, const Eigen::V
   shifted_lower = lower;
   shifted_upper = upper;
   const int nx = layout.state_size(), d = layout.degree();
-  const int rows_per_interval =
-      layout.intervals() > 1 ? layout.collocation(1, 1) - layout.collocation(0, 1) : layout.constraint_count() - nx;
   for (int k = 0; k < layout.intervals(); ++k) {
     const int source = interval_at(layout, h, k * h + delta);
     if (source == k) continue;
-    const int to = layout.collocation(k, 1), from = layout.collocation(source, 1);
-    shifted_constraints.segment(to, rows_per_interval) = constraints.segment(from, rows_per_interval);
+    shifted_constraints.segment(layout.interval_constraints(k), layout.constraints_per_interval()) =
+        constraints.segment(layout.interval_constraints(source), layout.constraints_per_interval());
     auto copy = [&](int to_index, int from_index, int count) {
       shifted_lower.segment(to_index, count) = lower.segment(from_index, count);
       shifted_upper.segment(to_index, count) = upper.segment(from_index, count);

@@ -251,6 +251,13 @@ TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
     for (int k = 0; k < layout.intervals(); ++k) {
       for (int j = 0; j <= layout.degree(); ++j) mark(variable_use, layout.state(k, j), nx);
       mark(variable_use, layout.control(k), layout.control_size());
+      // The interval's rows form one block, which the warm start shifts as a whole.
+      const int first = layout.interval_constraints(k), last = first + layout.constraints_per_interval();
+      EXPECT_EQ(layout.collocation(k, 1), first);
+      EXPECT_LT(layout.spatial(k, layout.spatial_nodes_per_interval() - 1, nlp.model().safety_boundary().size() - 1,
+                               nlp.region().face_count() - 1),
+                last);
+      if (k + 1 < layout.intervals()) EXPECT_EQ(layout.interval_constraints(k + 1), last);
       for (int j = 1; j <= layout.degree(); ++j) mark(constraint_use, layout.collocation(k, j), nx);
       mark(constraint_use, layout.continuity(k), nx);
       const int vertices = static_cast<int>(nlp.model().safety_boundary().size());

@@ -50,8 +50,8 @@ inline Eigen::VectorXd random_point(const internal::DockingNlp& nlp, unsigned se
     }
   }
   if (layout.soft_spatial())
-    for (int i = layout.final_state() + layout.state_size(); i < layout.variable_count(); ++i)
-      z(i) = 2.0 + uniform(random);
+    for (int k = 0; k < layout.intervals(); ++k)
+      for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) z(layout.slack(k, s)) = 2.0 + uniform(random);
   return z;
 }
 

@@ -80,7 +80,6 @@ class Controller {
   // Overrides Ipopt's iteration limit for the following steps (e.g. to force failures in
   // tests); 0 returns to the limits of the options.
   void set_iteration_limit(int iterations);
-  DockingSolver& solver();
 
  private:
   struct Implementation;

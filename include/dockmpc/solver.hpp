@@ -100,7 +100,6 @@ class DockingSolver {
   // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers.
   InitialGuess shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
                              bool with_duals) const;
-  double interval_length() const;
   NlpSize size() const;
   int state_size() const;
   int control_size() const;

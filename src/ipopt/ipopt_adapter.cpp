@@ -24,6 +24,14 @@ class ScopedTimer {
   std::chrono::steady_clock::time_point start_;
 };
 
+// Hands a recorded pattern to Ipopt; false if Ipopt expects another size.
+bool copy_pattern(const SparsityPattern& pattern, Ipopt::Index count, Ipopt::Index* rows, Ipopt::Index* cols) {
+  if (count != pattern.size()) return false;
+  std::copy(pattern.rows.begin(), pattern.rows.end(), rows);
+  std::copy(pattern.cols.begin(), pattern.cols.end(), cols);
+  return true;
+}
+
 }  // namespace
 
 bool IpoptAdapter::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
@@ -89,13 +97,7 @@ bool IpoptAdapter::eval_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipop
 bool IpoptAdapter::eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Index nele_jac,
                               Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
   ScopedTimer timer(callback_seconds_);
-  if (values == nullptr) {
-    const SparsityPattern& pattern = nlp_.jacobian_pattern();
-    if (nele_jac != pattern.size()) return false;
-    std::copy(pattern.rows.begin(), pattern.rows.end(), iRow);
-    std::copy(pattern.cols.begin(), pattern.cols.end(), jCol);
-    return true;
-  }
+  if (values == nullptr) return copy_pattern(nlp_.jacobian_pattern(), nele_jac, iRow, jCol);
   update(x, new_x);
   return nlp_.jacobian_values(values);
 }
@@ -104,13 +106,7 @@ bool IpoptAdapter::eval_h(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipop
                           const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow,
                           Ipopt::Index* jCol, Ipopt::Number* values) {
   ScopedTimer timer(callback_seconds_);
-  if (values == nullptr) {
-    const SparsityPattern& pattern = nlp_.hessian_pattern();
-    if (nele_hess != pattern.size()) return false;
-    std::copy(pattern.rows.begin(), pattern.rows.end(), iRow);
-    std::copy(pattern.cols.begin(), pattern.cols.end(), jCol);
-    return true;
-  }
+  if (values == nullptr) return copy_pattern(nlp_.hessian_pattern(), nele_hess, iRow, jCol);
   update(x, new_x);
   return nlp_.hessian_values(obj_factor, lambda, values);
 }

@@ -281,9 +281,6 @@ class DockingNlp {
     }
   }
 
-  // Structure of the local Hessian blocks (lower triangle), exposed for tests.
-  const LocalPattern& state_hessian_pattern() const { return state_hessian_; }
-
  private:
   template <class Scalar>
   Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> state_of(const Scalar* z, int k, int j) const {

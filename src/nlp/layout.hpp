@@ -70,13 +70,19 @@ class NlpLayout {
 
   // Constraints.
   int initial_condition() const { return 0; }
+  // The rows of interval k: its collocation, continuity and spatial rows, contiguous.
+  int interval_constraints(int interval) const {
+    assert(interval >= 0 && interval < intervals_);
+    return state_size_ + interval * constraint_stride_;
+  }
+  int constraints_per_interval() const { return constraint_stride_; }
   int collocation(int interval, int point) const {
     assert(interval >= 0 && interval < intervals_ && point >= 1 && point <= degree_);
-    return state_size_ + interval * constraint_stride_ + (point - 1) * state_size_;
+    return interval_constraints(interval) + (point - 1) * state_size_;
   }
   int continuity(int interval) const {
     assert(interval >= 0 && interval < intervals_);
-    return state_size_ + interval * constraint_stride_ + degree_ * state_size_;
+    return interval_constraints(interval) + degree_ * state_size_;
   }
   int spatial_nodes_per_interval() const { return spatial_nodes_per_interval_; }
   // The s-th spatial node of interval k: its collocation points first (when imposed there),
@@ -88,8 +94,8 @@ class NlpLayout {
   }
   int spatial(int interval, int s, int vertex, int face) const {
     assert(interval >= 0 && interval < intervals_);
-    return state_size_ + interval * constraint_stride_ + (degree_ + 1) * state_size_ +
-           s * spatial_rows_per_node_ + vertex * region_faces_ + face;
+    return interval_constraints(interval) + (degree_ + 1) * state_size_ + s * spatial_rows_per_node_ +
+           vertex * region_faces_ + face;
   }
 
  private:
