@@ -15,6 +15,7 @@ find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+include(cmake/dockmpcUmfpack.cmake)
 
 add_library(dockmpc
   src/closed_loop.cpp
@@ -28,12 +29,13 @@ add_library(dockmpc
   src/solver.cpp
   src/warm_start.cpp
   src/ipopt/ipopt_adapter.cpp
+  src/sensitivity/kkt_sensitivity.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT nlohmann_json::nlohmann_json)
+target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json)
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -71,4 +73,5 @@ configure_package_config_file(cmake/dockmpcConfig.cmake.in ${CMAKE_CURRENT_BINAR
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfigVersion.cmake
+  cmake/dockmpcUmfpack.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)

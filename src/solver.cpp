@@ -11,6 +11,7 @@
 #include "error.hpp"
 #include "ipopt/ipopt_adapter.hpp"
 #include "nlp/scaled_nlp.hpp"
+#include "sensitivity/kkt_sensitivity.hpp"
 #include "warm_start.hpp"
 
 namespace dockmpc {
@@ -65,7 +66,10 @@ bool SolverOptions::IsValid(std::string* error) const {
 
 struct DockingSolver::Implementation {
   Implementation(const DockingProblem& problem, const SolverOptions& options)
-      : nlp(problem, options.scaling), adapter(new internal::IpoptAdapter(nlp)), application(IpoptApplicationFactory()) {
+      : nlp(problem, options.scaling),
+        adapter(new internal::IpoptAdapter(nlp)),
+        application(IpoptApplicationFactory()),
+        kkt(nlp) {
     auto& o = *application->Options();
     o.SetStringValue("sb", "yes");
     o.SetIntegerValue("print_level", options.print_level);
@@ -90,6 +94,8 @@ struct DockingSolver::Implementation {
   internal::ScaledNlp nlp;
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> application;
+  internal::KktSensitivity kkt;
+  std::vector<double> scaled_primal;
 };
 
 DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
@@ -102,6 +108,30 @@ DockingSolver::~DockingSolver() = default;
 
 int DockingSolver::state_size() const { return implementation_->nlp.nlp().layout().state_size(); }
 int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
+
+bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensitivity) {
+  Implementation& im = *implementation_;
+  internal::ScaledNlp& nlp = im.nlp;
+  const internal::NlpLayout& layout = nlp.nlp().layout();
+  const int n = layout.variable_count(), m = layout.constraint_count();
+  if (!solution.succeeded() || solution.primal.size() != n || solution.constraint_multipliers.size() != m ||
+      solution.lower_bound_multipliers.size() != n || solution.upper_bound_multipliers.size() != n)
+    return false;
+  double bound_relax_factor = 1e-8;
+  im.application->Options()->GetNumericValue("bound_relax_factor", bound_relax_factor, "");
+  im.scaled_primal.resize(n);
+  nlp.to_scaled(solution.primal.data(), im.scaled_primal.data());
+  if (sensitivity.gain.rows() != layout.control_size() || sensitivity.gain.cols() != layout.state_size())
+    sensitivity.gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
+  const bool ok = im.kkt.compute(im.scaled_primal.data(), solution.constraint_multipliers.data(),
+                                 solution.lower_bound_multipliers.data(), solution.upper_bound_multipliers.data(),
+                                 bound_relax_factor, sensitivity.gain);
+  sensitivity.factor_time_s = im.kkt.factor_time_s();
+  sensitivity.solve_time_s = ok ? im.kkt.solve_time_s() : 0.0;
+  sensitivity.kkt_dimension = im.kkt.dimension();
+  sensitivity.kkt_nonzeros = im.kkt.nonzeros();
+  return ok;
+}
 
 NlpSize DockingSolver::size() const {
   const internal::ScaledNlp& nlp = implementation_->nlp;

@@ -19,6 +19,7 @@ dockmpc_test(scenario_test)
 dockmpc_test(simulator_test)
 dockmpc_test(closed_loop_test)
 dockmpc_test(harbour_test)
+dockmpc_test(sensitivity_test)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

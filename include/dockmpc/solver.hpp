@@ -83,6 +83,17 @@ struct SolveResult {
   bool succeeded() const { return status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level"; }
 };
 
+// How the first control of a solution changes with the initial state, from the KKT system at
+// that solution (docs/formulation.md, "Sensitivity"): the gain of the feedback
+// u = U(0) + gain (x_measured - x0).
+struct Sensitivity {
+  Eigen::MatrixXd gain;         // dU(0)/dx0: one row per control, one column per state (SI units)
+  double factor_time_s = 0.0;   // assembling and numerically factoring the KKT matrix (UMFPACK)
+  double solve_time_s = 0.0;    // the solves for all columns of the gain
+  int kkt_dimension = 0;
+  int kkt_nonzeros = 0;
+};
+
 class DockingSolver {
  public:
   // Throws std::invalid_argument naming the field for a bad problem or options.
@@ -100,6 +111,12 @@ class DockingSolver {
   // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers.
   InitialGuess shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
                              bool with_duals) const;
+  // Fills `sensitivity` for `solution`, a result of this solver's last successful solve() (the
+  // KKT matrix is evaluated at its primal-dual point). Returns false, leaving the gain as it
+  // was, when the solution does not fit this solver or the KKT matrix cannot be factored.
+  // The gain's storage is allocated on the first call only.
+  bool sensitivity(const SolveResult& solution, Sensitivity& sensitivity);
+
   NlpSize size() const;
   int state_size() const;
   int control_size() const;
