@@ -14,7 +14,8 @@
 // near a change of the active set the gain blends the two. The initial state enters only the
 // initial-condition rows g = z(X00) - x0 / s_x, hence
 //     KKT [dz/dx0 ; dlambda/dx0] = [0 ; diag(1 / s_x)]   (in those rows),
-// whose U(0) block, rescaled to physical units, is the gain dU(0)/dx0.
+// whose U(0) block, rescaled to physical units, is the gain dU(0)/dx0. The matrix being
+// symmetric, the gain's rows come from one solve per control, K w_u = e_(U(0), u).
 //
 // The matrix is held in compressed columns whose structure is recorded once, at construction,
 // from the one fill routine; later fills write values in the same order. UMFPACK (SuiteSparse)
