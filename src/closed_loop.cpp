@@ -54,7 +54,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
            std::abs(x(kSway)) < tol.speed && std::abs(x(kYawRate)) < tol.yaw_rate;
   };
-  std::vector<double> solve_times, iterations;
+  std::vector<double> solve_times, iterations, latencies;
   for (int step = 0;; ++step) {
     const double time = plant.time();
     if (docked(plant.state())) {
@@ -74,7 +74,11 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.status = output.status;
     sample.iterations = output.iterations;
     sample.solve_time_s = output.solve_time_s;
+    sample.feedback_latency_s = output.feedback_latency_s;
+    sample.sensitivity_corrected = output.sensitivity_corrected;
+    if (output.sensitivity_corrected) ++summary.sensitivity_corrected;
     solve_times.push_back(output.solve_time_s);
+    latencies.push_back(output.feedback_latency_s);
     iterations.push_back(output.iterations);
     if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably)
       ++summary.fallbacks;
@@ -94,6 +98,9 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   summary.solve_time_median_s = quantile(solve_times, 0.5);
   summary.solve_time_p95_s = quantile(solve_times, 0.95);
   summary.solve_time_max_s = solve_times.empty() ? 0.0 : *std::max_element(solve_times.begin(), solve_times.end());
+  summary.feedback_latency_median_s = quantile(latencies, 0.5);
+  summary.feedback_latency_p95_s = quantile(latencies, 0.95);
+  summary.feedback_latency_max_s = latencies.empty() ? 0.0 : *std::max_element(latencies.begin(), latencies.end());
   summary.iterations_median = quantile(iterations, 0.5);
   summary.iterations_max = iterations.empty() ? 0 : static_cast<int>(*std::max_element(iterations.begin(), iterations.end()));
   summary.success = summary.docked && summary.min_boundary_distance_m >= 0.0;

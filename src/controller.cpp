@@ -1,8 +1,12 @@
 #include "dockmpc/controller.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include "error.hpp"
+#include "prediction.hpp"
 
 namespace dockmpc {
 
@@ -61,46 +65,188 @@ const ControllerOptions& checked(const ControllerOptions& options) {
   return options;
 }
 
+// The command of `plan` `elapsed` seconds into it (the control of the interval holding that
+// time), optionally corrected by `gain` for the deviation of `measured` from the plan's state
+// then, and clipped to the thruster limits.
+class CommandLaw {
+ public:
+  explicit CommandLaw(const VesselModel& model)
+      : model_(model), reference_(Eigen::VectorXd::Zero(model.state_size())), control_(model.control_size()) {}
+
+  bool apply(const DockingSolver& solver, const SolveResult& plan, double elapsed, const Sensitivity* gain,
+             const Eigen::VectorXd* measured, Command& command) {
+    const Trajectory& t = plan.trajectory;
+    int row = 0;
+    while (row + 1 < t.time.size() && t.time(row + 1) <= elapsed + 1e-9) ++row;
+    control_ = t.controls.row(row).transpose();
+    const bool correct = gain != nullptr && measured != nullptr;
+    if (correct) {
+      solver.state_at(plan, elapsed, reference_);
+      StateVector<double> deviation = *measured - reference_;
+      deviation(kHeading) = std::remainder(deviation(kHeading), 2.0 * std::numbers::pi);
+      control_ += gain->gain * deviation;
+    }
+    const auto& thrusters = model_.parameters().thrusters;
+    command.forces.resize(model_.thruster_count());
+    command.azimuth_rates.resize(model_.azimuth_count());
+    for (int i = 0; i < model_.thruster_count(); ++i)
+      command.forces(i) = std::clamp(control_(model_.force_control(i)), thrusters[i].min_force, thrusters[i].max_force);
+    for (int a = 0; a < model_.azimuth_count(); ++a) {
+      const double limit = thrusters[model_.azimuth_thruster(a)].max_rate;
+      command.azimuth_rates(a) = std::clamp(control_(model_.rate_control(a)), -limit, limit);
+    }
+    return correct;
+  }
+
+ private:
+  const VesselModel& model_;
+  Eigen::VectorXd reference_;
+  ControlVector<double> control_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 }  // namespace
 
 struct Controller::Implementation {
   Implementation(const DockingProblem& problem, const SolverOptions& solver_options, const ControllerOptions& o)
       : options(checked(o)),
         model(problem.vessel),
-        solver(with_soft_constraints(problem, o), with_budget(solver_options, o)) {
+        solver(with_soft_constraints(problem, o), with_budget(solver_options, o)),
+        law(model) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
+    last_measurement = Eigen::VectorXd::Zero(model.state_size());
+    last_command = zero_command;
   }
 
-  // The previous plan's command at `time`, or the safe stop when there is none.
-  Command plan_command(double time) const {
-    if (!has_plan) return zero_command;
-    const Trajectory& t = plan.trajectory;
-    const double elapsed = time - plan_time;
-    int row = 0;
-    while (row + 1 < t.time.size() && t.time(row + 1) <= elapsed + 1e-9) ++row;
-    Command command;
-    command.forces = t.controls.row(row).head(model.thruster_count()).transpose();
-    command.azimuth_rates = t.controls.row(row).tail(model.azimuth_count()).transpose();
-    return command;
+  bool uses_sensitivity() const {
+    return options.sensitivity_fallback || options.feedback == FeedbackScheme::kAdvancedStep;
   }
 
-  ControllerOutput fail(ControllerStatus status, double time, ControllerOutput output) {
+  // Ipopt's budget and starting-point options for a warm or a cold solve.
+  void configure(bool warm, bool with_duals) {
+    const double barrier = warm ? options.warm_start_barrier : 0.1;
+    solver.set_ipopt_option("max_cpu_time", warm ? options.max_solve_time : options.cold_solve_time);
+    if (!iteration_limit_override)
+      solver.set_ipopt_option("max_iter", warm ? options.max_iterations : options.cold_iterations);
+    solver.set_ipopt_option("mu_init", barrier);
+    solver.set_ipopt_option("warm_start_bound_push", warm ? barrier : 1e-3);
+    solver.set_ipopt_option("warm_start_slack_bound_push", warm ? barrier : 1e-3);
+    solver.set_ipopt_option("warm_start_mult_bound_push", warm ? barrier : 1e-3);
+    if (warm && !with_duals) {
+      solver.set_ipopt_option("bound_push", barrier);
+      solver.set_ipopt_option("bound_frac", barrier);
+    } else {
+      solver.set_ipopt_option("bound_push", 1e-2);
+      solver.set_ipopt_option("bound_frac", 1e-2);
+    }
+  }
+
+  // Solves from `state` at `time`, warm-started from the current plan as the options say.
+  SolveResult solve_from(double time, const Eigen::VectorXd& state) {
+    const bool warm = has_plan && options.warm_start != WarmStart::kCold;
+    const bool with_duals = warm && (options.warm_start == WarmStart::kShiftedPrimalDual ||
+                                     options.warm_start == WarmStart::kPreviousPrimalDual);
+    const double shift = options.warm_start == WarmStart::kPreviousPrimalDual ? 0.0 : time - plan_time;
+    InitialGuess guess;
+    if (warm) {
+      guess = solver.shifted_guess(plan, shift, state, with_duals);
+    } else {
+      guess.primal = solver.trivial_guess(state);
+    }
+    configure(warm, with_duals);
+    return solver.solve(state, guess);
+  }
+
+  static void record(const SolveResult& result, ControllerOutput& output) {
+    output.solver_status = result.status;
+    output.iterations = result.iterations;
+    output.solve_time_s = result.solve_time_s;
+  }
+  static ControllerStatus solved_status(const SolveResult& result) {
+    return result.status == "Solve_Succeeded" ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
+  }
+
+  // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.
+  bool compute_gain(const SolveResult& result, Sensitivity& gain, ControllerOutput& output) {
+    if (!uses_sensitivity()) return false;
+    const auto start = std::chrono::steady_clock::now();
+    const bool ok = solver.sensitivity(result, gain);
+    output.sensitivity_time_s += seconds_since(start);
+    return ok;
+  }
+
+  void adopt(SolveResult&& result, double time, ControllerOutput& output) {
+    plan = std::move(result);
+    has_plan = true;
+    plan_time = time;
+    consecutive_failures = 0;
+    plan_gain_valid = compute_gain(plan, plan_gain, output);
+  }
+
+  // The fallback: the previous plan's command at `time`, corrected for `measured` when allowed;
+  // the safe stop when there is no plan or too many failures in a row.
+  ControllerOutput fail(ControllerStatus status, double time, ControllerOutput output,
+                        const Eigen::VectorXd* measured = nullptr) {
     ++consecutive_failures;
     const bool give_up = !has_plan || consecutive_failures > options.max_consecutive_failures;
     output.status = give_up && status == ControllerStatus::kFallback ? ControllerStatus::kSafeStop : status;
-    output.command = give_up ? zero_command : plan_command(time);
+    if (give_up) {
+      output.command = zero_command;
+    } else {
+      const bool correct = options.sensitivity_fallback && plan_gain_valid && measured != nullptr;
+      output.sensitivity_corrected =
+          law.apply(solver, plan, time - plan_time, correct ? &plan_gain : nullptr, measured, output.command);
+    }
     output.plan_start_time = plan_time;
+    return output;
+  }
+
+  ControllerOutput solve_at_measurement(double time, const Eigen::VectorXd& measured,
+                                        std::chrono::steady_clock::time_point start) {
+    ControllerOutput output;
+    SolveResult result = solve_from(time, measured);
+    record(result, output);
+    if (!result.succeeded()) {
+      output = fail(ControllerStatus::kFallback, time, output, &measured);
+      output.feedback_latency_s = seconds_since(start);
+      return output;
+    }
+    output.status = solved_status(result);
+    plan = std::move(result);
+    has_plan = true;
+    plan_time = time;
+    consecutive_failures = 0;
+    law.apply(solver, plan, 0.0, nullptr, nullptr, output.command);
+    output.plan_start_time = time;
+    output.feedback_latency_s = seconds_since(start);
+    // After the command: the gain is needed only if a later solve fails.
+    plan_gain_valid = compute_gain(plan, plan_gain, output);
     return output;
   }
 
   ControllerOptions options;
   VesselModel model;
   DockingSolver solver;
+  CommandLaw law;
   Command zero_command;
   SolveResult plan;
-  bool has_plan = false;
+  Sensitivity plan_gain;
+  bool has_plan = false, plan_gain_valid = false;
   double plan_time = 0.0;
+  // Advanced step: the plan solved for the predicted state at prepared_time, and its gain.
+  SolveResult prepared;
+  Sensitivity prepared_gain;
+  bool has_prepared = false, prepared_gain_valid = false;
+  double prepared_time = 0.0;
+  // What prepare() predicts from: the last measurement, its time and the command sent.
+  Eigen::VectorXd last_measurement;
+  Command last_command;
+  double last_time = 0.0;
+  bool awaiting_preparation = false;
   int consecutive_failures = 0;
   bool iteration_limit_override = false;
 };
@@ -114,6 +260,9 @@ Controller::~Controller() = default;
 const Trajectory& Controller::plan() const { return implementation_->plan.trajectory; }
 void Controller::reset() {
   implementation_->has_plan = false;
+  implementation_->has_prepared = false;
+  implementation_->plan_gain_valid = false;
+  implementation_->awaiting_preparation = false;
   implementation_->consecutive_failures = 0;
 }
 void Controller::set_iteration_limit(int iterations) {
@@ -122,51 +271,55 @@ void Controller::set_iteration_limit(int iterations) {
 }
 
 ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_state) noexcept {
+  ControllerOutput output = feedback(time, measured_state);
+  if (implementation_->options.feedback != FeedbackScheme::kAdvancedStep || !implementation_->awaiting_preparation)
+    return output;
+  const ControllerOutput preparation = prepare();
+  output.solver_status = preparation.solver_status;
+  output.iterations = preparation.iterations;
+  output.solve_time_s = preparation.solve_time_s;
+  output.sensitivity_time_s += preparation.sensitivity_time_s;
+  return output;
+}
+
+ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measured_state) noexcept {
   Implementation& im = *implementation_;
+  const auto start = std::chrono::steady_clock::now();
   ControllerOutput output;
   try {
+    im.awaiting_preparation = false;
     if (measured_state.size() != im.model.state_size() || !measured_state.allFinite() || !std::isfinite(time))
       return im.fail(ControllerStatus::kInvalidMeasurement, time, output);
 
-    const bool warm = im.has_plan && im.options.warm_start != WarmStart::kCold;
-    const bool with_duals = warm && (im.options.warm_start == WarmStart::kShiftedPrimalDual ||
-                                     im.options.warm_start == WarmStart::kPreviousPrimalDual);
-    const double shift = im.options.warm_start == WarmStart::kPreviousPrimalDual ? 0.0 : time - im.plan_time;
-    InitialGuess guess;
-    if (warm) {
-      guess = im.solver.shifted_guess(im.plan, shift, measured_state, with_duals);
+    const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
+    if (!advanced || !im.has_plan) {
+      // Solving at the measurement: always without the advanced step, and to get under way with it.
+      output = im.solve_at_measurement(time, measured_state, start);
+    } else if (im.has_prepared && std::abs(time - im.prepared_time) <= 0.25 * im.options.sample_period) {
+      // The prepared plan becomes the plan; the measurement only corrects its first control.
+      std::swap(im.plan, im.prepared);
+      std::swap(im.plan_gain, im.prepared_gain);
+      im.plan_gain_valid = im.prepared_gain_valid;
+      im.plan_time = im.prepared_time;
+      im.has_prepared = false;
+      im.consecutive_failures = 0;
+      output.status = Implementation::solved_status(im.plan);
+      output.sensitivity_corrected = im.law.apply(im.solver, im.plan, time - im.plan_time,
+                                                  im.plan_gain_valid ? &im.plan_gain : nullptr, &measured_state,
+                                                  output.command);
+      output.plan_start_time = im.plan_time;
+      output.feedback_latency_s = seconds_since(start);
     } else {
-      guess.primal = im.solver.trivial_guess(measured_state);
+      // No plan prepared for this measurement (its preparation failed, or the sample came late).
+      output = im.fail(ControllerStatus::kFallback, time, output, &measured_state);
+      output.feedback_latency_s = seconds_since(start);
     }
-    const double barrier = warm ? im.options.warm_start_barrier : 0.1;
-    im.solver.set_ipopt_option("max_cpu_time", warm ? im.options.max_solve_time : im.options.cold_solve_time);
-    if (!im.iteration_limit_override)
-      im.solver.set_ipopt_option("max_iter", warm ? im.options.max_iterations : im.options.cold_iterations);
-    im.solver.set_ipopt_option("mu_init", barrier);
-    im.solver.set_ipopt_option("warm_start_bound_push", warm ? barrier : 1e-3);
-    im.solver.set_ipopt_option("warm_start_slack_bound_push", warm ? barrier : 1e-3);
-    im.solver.set_ipopt_option("warm_start_mult_bound_push", warm ? barrier : 1e-3);
-    if (warm && !with_duals) {
-      im.solver.set_ipopt_option("bound_push", barrier);
-      im.solver.set_ipopt_option("bound_frac", barrier);
-    } else {
-      im.solver.set_ipopt_option("bound_push", 1e-2);
-      im.solver.set_ipopt_option("bound_frac", 1e-2);
+    if (advanced && output.status != ControllerStatus::kInvalidMeasurement) {
+      im.last_measurement = measured_state;
+      im.last_command = output.command;
+      im.last_time = time;
+      im.awaiting_preparation = true;
     }
-
-    SolveResult result = im.solver.solve(measured_state, guess);
-    output.solver_status = result.status;
-    output.iterations = result.iterations;
-    output.solve_time_s = result.solve_time_s;
-    if (!result.succeeded()) return im.fail(ControllerStatus::kFallback, time, output);
-
-    output.status = result.status == "Solve_Succeeded" ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
-    im.plan = std::move(result);
-    im.has_plan = true;
-    im.plan_time = time;
-    im.consecutive_failures = 0;
-    output.command = im.plan_command(time);
-    output.plan_start_time = time;
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.
@@ -175,6 +328,36 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
     } catch (...) {
       return output;
     }
+  }
+}
+
+ControllerOutput Controller::prepare() noexcept {
+  Implementation& im = *implementation_;
+  ControllerOutput output;
+  try {
+    if (im.options.feedback != FeedbackScheme::kAdvancedStep || !im.awaiting_preparation || !im.has_plan)
+      return output;
+    im.awaiting_preparation = false;
+    im.has_prepared = false;
+    ControlVector<double> control(im.model.control_size());
+    for (int i = 0; i < im.model.thruster_count(); ++i) control(im.model.force_control(i)) = im.last_command.forces(i);
+    for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.last_command.azimuth_rates(a);
+    const double next_time = im.last_time + im.options.sample_period;
+    const Eigen::VectorXd predicted =
+        internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period);
+    SolveResult result = im.solve_from(next_time, predicted);
+    Implementation::record(result, output);
+    output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
+    if (!result.succeeded()) return output;
+    im.prepared = std::move(result);
+    im.prepared_time = next_time;
+    im.has_prepared = true;
+    im.prepared_gain_valid = im.compute_gain(im.prepared, im.prepared_gain, output);
+    return output;
+  } catch (...) {
+    im.has_prepared = false;
+    output.status = ControllerStatus::kFallback;
+    return output;
   }
 }
 

@@ -59,6 +59,13 @@ class ObjectReader {
     if (!value.is_number_integer()) throw_field_error(field(key), "must be an integer, got " + value.dump());
     return value.get<int>();
   }
+  bool boolean(const std::string& key, bool fallback) {
+    used_.insert(key);
+    if (!has(key)) return fallback;
+    const json& value = at(key);
+    if (!value.is_boolean()) throw_field_error(field(key), "must be true or false, got " + value.dump());
+    return value.get<bool>();
+  }
   std::string text(const std::string& key, const std::string& fallback) {
     used_.insert(key);
     if (!has(key)) return fallback;
@@ -317,6 +324,11 @@ Scenario read_scenario(const json& document) {
     else if (warm == "previous_primal_dual") co.warm_start = WarmStart::kPreviousPrimalDual;
     else if (warm == "cold") co.warm_start = WarmStart::kCold;
     else throw_field_error("closed_loop.warm_start", "must be \"primal_dual\", \"primal\", \"previous_primal_dual\" or \"cold\", got \"" + warm + "\"");
+    const std::string scheme = c.text("feedback", "solve_at_measurement");
+    if (scheme == "solve_at_measurement") co.feedback = FeedbackScheme::kSolveAtMeasurement;
+    else if (scheme == "advanced_step") co.feedback = FeedbackScheme::kAdvancedStep;
+    else throw_field_error("closed_loop.feedback", "must be \"solve_at_measurement\" or \"advanced_step\", got \"" + scheme + "\"");
+    co.sensitivity_fallback = c.boolean("sensitivity_fallback", co.sensitivity_fallback);
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
     if (!(s.simulation.time_limit > 0.0))

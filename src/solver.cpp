@@ -3,6 +3,7 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -131,6 +132,12 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
   sensitivity.kkt_dimension = im.kkt.dimension();
   sensitivity.kkt_nonzeros = im.kkt.nonzeros();
   return ok;
+}
+
+void DockingSolver::state_at(const SolveResult& solution, double time, Eigen::Ref<Eigen::VectorXd> state) const {
+  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  assert(solution.primal.size() == nlp.layout().variable_count() && state.size() == nlp.layout().state_size());
+  internal::sample_state(nlp.layout(), nlp.scheme(), nlp.interval_length(), solution.primal, time, state.data());
 }
 
 NlpSize DockingSolver::size() const {

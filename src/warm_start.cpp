@@ -19,24 +19,28 @@ int interval_at(const NlpLayout& layout, double h, double t, double* tau = nullp
 
 }  // namespace
 
+void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, double h, const Eigen::VectorXd& primal,
+                  double t, double* out) {
+  const int nx = layout.state_size();
+  if (t >= layout.intervals() * h - 1e-9) {
+    for (int i = 0; i < nx; ++i) out[i] = primal(layout.final_state() + i);
+    return;
+  }
+  double tau = 0.0;
+  const int k = interval_at(layout, h, std::max(t, 0.0), &tau);
+  for (int i = 0; i < nx; ++i) out[i] = 0.0;
+  for (int r = 0; r <= layout.degree(); ++r) {
+    const double weight = scheme.basis(r, tau);
+    for (int i = 0; i < nx; ++i) out[i] += weight * primal(layout.state(k, r) + i);
+  }
+}
+
 void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, double h, const Eigen::VectorXd& previous,
                   double delta, double heading, Eigen::VectorXd& shifted) {
   shifted = previous;
-  const int nx = layout.state_size(), d = layout.degree();
+  const int d = layout.degree();
   const double horizon = layout.intervals() * h;
-  auto sample = [&](double t, double* out) {
-    if (t >= horizon - 1e-9) {
-      for (int i = 0; i < nx; ++i) out[i] = previous(layout.final_state() + i);
-      return;
-    }
-    double tau = 0.0;
-    const int k = interval_at(layout, h, t, &tau);
-    for (int i = 0; i < nx; ++i) out[i] = 0.0;
-    for (int r = 0; r <= d; ++r) {
-      const double weight = scheme.basis(r, tau);
-      for (int i = 0; i < nx; ++i) out[i] += weight * previous(layout.state(k, r) + i);
-    }
-  };
+  auto sample = [&](double t, double* out) { sample_state(layout, scheme, h, previous, t, out); };
   for (int k = 0; k < layout.intervals(); ++k) {
     for (int j = 0; j <= d; ++j) sample((k + scheme.point(j)) * h + delta, shifted.data() + layout.state(k, j));
     const int source = interval_at(layout, h, k * h + delta);

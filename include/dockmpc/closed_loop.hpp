@@ -41,6 +41,8 @@ struct Sample {
   ControllerStatus status = ControllerStatus::kSolved;
   int iterations = 0;
   double solve_time_s = 0.0;
+  double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
+  bool sensitivity_corrected = false;
 };
 
 struct ClosedLoopSummary {
@@ -52,6 +54,8 @@ struct ClosedLoopSummary {
   double final_speed_m_s = 0.0;
   double min_boundary_distance_m = 0.0;   // smallest vertex-to-boundary distance; < 0 is a violation
   double solve_time_median_s = 0.0, solve_time_p95_s = 0.0, solve_time_max_s = 0.0;
+  double feedback_latency_median_s = 0.0, feedback_latency_p95_s = 0.0, feedback_latency_max_s = 0.0;
+  int sensitivity_corrected = 0;          // steps whose command includes the sensitivity correction
   double iterations_median = 0.0;
   int iterations_max = 0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)

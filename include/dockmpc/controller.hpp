@@ -6,12 +6,21 @@
 // hold until the next sample: one force per thruster [N] and one rate per azimuth [rad/s].
 //
 // step() never throws. When Ipopt fails or runs out of its budget the command comes from the
-// previous plan at the current time (status kFallback); after more than max_consecutive_failures
+// previous plan at the current time (status kFallback), corrected by the plan's sensitivity
+// gain for the deviation of the measured state from the plan's (sensitivity_fallback); after more than max_consecutive_failures
 // failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
 // the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
 // measurement of the wrong size or with a non-finite value yields kInvalidMeasurement and the
 // same fallback command. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
 // so a vessel pushed slightly outside the region still gets a plan back in.
+//
+// Two feedback schemes. kSolveAtMeasurement solves from each measured state, so the command
+// waits for the solve. kAdvancedStep (advanced-step NMPC) solves, during the sample, the NLP for
+// the state the nominal model predicts at the next sample, and factors its KKT matrix; when that
+// measurement arrives the command is u = U(0) + K (x_measured - x_predicted), clipped to the
+// thruster limits, with K = dU(0)/dx0 from the KKT system: microseconds instead of a solve.
+// A real-time loop calls feedback() on each measurement, sends the command, then prepare();
+// step() does both in turn.
 #pragma once
 
 #include <Eigen/Core>
@@ -34,6 +43,11 @@ enum class WarmStart {
   kCold,               // the trivial guess every time
 };
 
+enum class FeedbackScheme {
+  kSolveAtMeasurement,  // solve from each measured state; the command waits for the solve
+  kAdvancedStep,        // solve for the predicted state between samples; correct by the sensitivity at once
+};
+
 struct ControllerOptions {
   double sample_period = 1.0;      // [s], for the first warm start; later ones use the real time step
   double max_solve_time = 1.0;     // [s] Ipopt's max_cpu_time per warm-started step
@@ -50,6 +64,10 @@ struct ControllerOptions {
   double spatial_backoff = 0.25;
   // Ipopt's mu_init and warm-start bound pushes for warm-started solves.
   double warm_start_barrier = 1e-6;
+  FeedbackScheme feedback = FeedbackScheme::kSolveAtMeasurement;
+  // The fallback command is corrected by the last plan's sensitivity gain (and clipped); false
+  // gives the bare previous plan.
+  bool sensitivity_fallback = true;
 
   bool IsValid(std::string* error) const;
 };
@@ -61,6 +79,11 @@ struct ControllerOutput {
   int iterations = 0;
   double solve_time_s = 0.0;
   double plan_start_time = 0.0;  // [s] time at which the plan's t = 0 lies
+  // [s] from the measurement to the command: the solve (kSolveAtMeasurement) or only the
+  // sensitivity correction (kAdvancedStep with a prepared plan).
+  double feedback_latency_s = 0.0;
+  bool sensitivity_corrected = false;  // the command includes K (x_measured - x_plan)
+  double sensitivity_time_s = 0.0;     // factoring the KKT matrix and solving for K, after the command
 };
 
 class Controller {
@@ -72,6 +95,13 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   ControllerOutput step(double time, const Eigen::VectorXd& measured_state) noexcept;
+
+  // The two halves of step() for the advanced-step scheme (with kSolveAtMeasurement, feedback()
+  // solves and prepare() does nothing). feedback() returns the command for a measurement;
+  // prepare() solves for the state predicted one sample_period after that measurement under
+  // that command and fills the output's solver fields.
+  ControllerOutput feedback(double time, const Eigen::VectorXd& measured_state) noexcept;
+  ControllerOutput prepare() noexcept;
 
   // The plan behind the last successful solve (time relative to plan_start_time).
   const Trajectory& plan() const;

@@ -117,6 +117,10 @@ class DockingSolver {
   // The gain's storage is allocated on the first call only.
   bool sensitivity(const SolveResult& solution, Sensitivity& sensitivity);
 
+  // The state of a solution at `time` [s] from its start (its collocation polynomials; the
+  // final state beyond the horizon), written into `state` (state_size() entries, not resized).
+  void state_at(const SolveResult& solution, double time, Eigen::Ref<Eigen::VectorXd> state) const;
+
   NlpSize size() const;
   int state_size() const;
   int control_size() const;

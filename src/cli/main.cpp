@@ -1,7 +1,9 @@
 // The dockmpc command-line program.
 //   dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]
 //   dockmpc dock  SCENARIO.json [--json] [--log FILE.csv]
+//   dockmpc sensitivity SCENARIO.json [--json]
 // Exit codes: 0 success, 1 the solve did not succeed, 2 bad usage or bad input.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +17,7 @@
 
 #include "default_scenario.hpp"
 #include "dockmpc/closed_loop.hpp"
+#include "dockmpc/controller.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -23,9 +26,12 @@ namespace {
 constexpr const char* kUsage =
     "usage: dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]\n"
     "       dockmpc dock  [SCENARIO.json] [--json] [--log FILE.csv] [--figures DIR]\n"
+    "       dockmpc sensitivity SCENARIO.json [--json]\n"
     "  solve   one open-loop optimal docking from the trivial guess\n"
     "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit;\n"
-    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim\n";
+    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim\n"
+    "  sensitivity  the gain K = dU(0)/dx0 of the optimal first control at the start state (KKT\n"
+    "          system, UMFPACK), its timing, and the advanced-step feedback latency\n";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -93,7 +99,7 @@ Arguments parse_arguments(const std::vector<std::string>& arguments, const std::
     const std::string& a = arguments[i];
     if (a == "--json") {
       parsed.as_json = true;
-    } else if (a == output_option) {
+    } else if (!output_option.empty() && a == output_option) {
       if (i + 1 >= arguments.size()) throw UsageError(output_option + " needs a file name");
       parsed.output_path = arguments[++i];
     } else if (a == "--figures" && command == "dock") {
@@ -156,7 +162,7 @@ int run_solve(const std::vector<std::string>& arguments) {
 }
 
 std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
-  std::string csv = trajectory_header(model) + ",status,iterations,solve_time_s\n";
+  std::string csv = trajectory_header(model) + ",status,iterations,solve_time_s,feedback_latency_s\n";
   char number[48];
   for (const dockmpc::Sample& sample : run.samples) {
     std::snprintf(number, sizeof number, "%.6f", sample.time);
@@ -173,8 +179,8 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
       std::snprintf(number, sizeof number, ",%.10g", sample.command.azimuth_rates(i));
       csv += number;
     }
-    std::snprintf(number, sizeof number, ",%s,%d,%.6f\n", dockmpc::to_string(sample.status), sample.iterations,
-                  sample.solve_time_s);
+    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f\n", dockmpc::to_string(sample.status), sample.iterations,
+                  sample.solve_time_s, sample.feedback_latency_s);
     csv += number;
   }
   return csv;
@@ -253,9 +259,13 @@ int run_dock(const std::vector<std::string>& arguments) {
                           {"solve_time_median_s", s.solve_time_median_s},
                           {"solve_time_p95_s", s.solve_time_p95_s},
                           {"solve_time_max_s", s.solve_time_max_s},
+                          {"feedback_latency_median_s", s.feedback_latency_median_s},
+                          {"feedback_latency_p95_s", s.feedback_latency_p95_s},
+                          {"feedback_latency_max_s", s.feedback_latency_max_s},
                           {"iterations_median", s.iterations_median},
                           {"iterations_max", s.iterations_max},
                           {"fallbacks", s.fallbacks},
+                          {"sensitivity_corrected_steps", s.sensitivity_corrected},
                           {"steps", s.steps}};
     if (!figures.empty()) out["figures"] = figures;
     std::cout << out.dump(2) << "\n";
@@ -270,12 +280,110 @@ int run_dock(const std::vector<std::string>& arguments) {
                 s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
     std::printf("solve time          median %.4f s, p95 %.4f s, max %.4f s\n", s.solve_time_median_s,
                 s.solve_time_p95_s, s.solve_time_max_s);
+    std::printf("feedback latency    median %.6f s, p95 %.6f s, max %.6f s (measurement to command)\n",
+                s.feedback_latency_median_s, s.feedback_latency_p95_s, s.feedback_latency_max_s);
     std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
-    std::printf("fallbacks           %d of %d steps\n", s.fallbacks, s.steps);
+    std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
+                s.sensitivity_corrected);
     if (!parsed.output_path.empty()) std::printf("log                 %s\n", parsed.output_path.c_str());
     for (const std::string& figure : figures) std::printf("figure              %s\n", figure.c_str());
   }
   return s.success ? 0 : 1;
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t middle = values.size() / 2;
+  return values.size() % 2 ? values[middle] : 0.5 * (values[middle - 1] + values[middle]);
+}
+
+// The advanced-step latency, measured: the controller (scenario options, advanced step) flies
+// the nominal plant for `samples` samples; each feedback() after the first is timed.
+std::vector<double> advanced_step_latencies(const dockmpc::Scenario& scenario, int samples) {
+  dockmpc::ControllerOptions options = scenario.controller;
+  options.feedback = dockmpc::FeedbackScheme::kAdvancedStep;
+  dockmpc::Controller controller(scenario.problem, scenario.solver, options);
+  dockmpc::PlantSimulator plant(scenario.problem.vessel, {}, scenario.simulation.max_substep);
+  plant.reset(scenario.initial_state);
+  std::vector<double> latencies;
+  for (int step = 0; step <= samples; ++step) {
+    const dockmpc::ControllerOutput output = controller.feedback(plant.time(), plant.state());
+    if (step > 0 && output.sensitivity_corrected) latencies.push_back(output.feedback_latency_s);
+    controller.prepare();
+    plant.advance(output.command, options.sample_period);
+  }
+  return latencies;
+}
+
+int run_sensitivity(const std::vector<std::string>& arguments) {
+  const Arguments parsed = parse_arguments(arguments, "sensitivity", "");
+  const dockmpc::Scenario scenario = dockmpc::load_scenario(parsed.scenario_path);
+  dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
+  const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
+  dockmpc::Sensitivity sensitivity;
+  constexpr int kRepetitions = 5;
+  std::vector<double> factor_times, solve_times;
+  bool ok = result.succeeded();
+  double first_factor_time = 0.0;
+  for (int i = 0; ok && i < kRepetitions; ++i) {
+    ok = solver.sensitivity(result, sensitivity);
+    if (i == 0) first_factor_time = sensitivity.factor_time_s;
+    factor_times.push_back(sensitivity.factor_time_s);
+    solve_times.push_back(sensitivity.solve_time_s);
+  }
+  const std::vector<double> latencies = ok ? advanced_step_latencies(scenario, 10) : std::vector<double>{};
+  const dockmpc::VesselModel model(scenario.problem.vessel);
+  std::vector<std::string> controls, states = {"x", "y", "psi", "u", "v", "r"};
+  for (int i = 0; i < model.thruster_count(); ++i) controls.push_back("f" + std::to_string(i + 1));
+  for (int a = 0; a < model.azimuth_count(); ++a) controls.push_back("omega" + std::to_string(a + 1));
+  for (int a = 0; a < model.azimuth_count(); ++a) states.push_back("alpha" + std::to_string(a + 1));
+
+  if (parsed.as_json) {
+    nlohmann::json gain = nlohmann::json::array();
+    for (int row = 0; ok && row < sensitivity.gain.rows(); ++row) {
+      nlohmann::json values = nlohmann::json::array();
+      for (int col = 0; col < sensitivity.gain.cols(); ++col) values.push_back(sensitivity.gain(row, col));
+      gain.push_back(values);
+    }
+    nlohmann::json out = {{"scenario", scenario.name},
+                          {"status", ok ? std::string("ok") : "failed: " + result.status},
+                          {"solver_status", result.status},
+                          {"K", ok ? gain : nlohmann::json(nullptr)},
+                          {"rows", controls},
+                          {"columns", states},
+                          {"kkt_dimension", sensitivity.kkt_dimension},
+                          {"kkt_nonzeros", sensitivity.kkt_nonzeros},
+                          {"kkt_factor_time_s", median(factor_times)},
+                          {"kkt_first_factor_time_s", first_factor_time},
+                          {"kkt_solve_time_s", median(solve_times)},
+                          {"feedback_latency_s", latencies.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(latencies))},
+                          {"feedback_latency_max_s", latencies.empty() ? nlohmann::json(nullptr)
+                                                                       : nlohmann::json(*std::max_element(latencies.begin(), latencies.end()))},
+                          {"feedback_latency_samples", latencies.size()}};
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("scenario            %s\n", scenario.name.c_str());
+    std::printf("solve               %s, %d iterations\n", result.status.c_str(), result.iterations);
+    if (!ok) {
+      std::printf("sensitivity         not available (%s)\n", result.succeeded() ? "KKT factorisation failed" : "no solution");
+      return 1;
+    }
+    std::printf("K = dU(0)/dx0       rows %s..%s, columns %s..%s (SI units)\n", controls.front().c_str(),
+                controls.back().c_str(), states.front().c_str(), states.back().c_str());
+    for (int row = 0; row < sensitivity.gain.rows(); ++row) {
+      std::printf("  %-7s", controls[row].c_str());
+      for (int col = 0; col < sensitivity.gain.cols(); ++col) std::printf(" %12.5g", sensitivity.gain(row, col));
+      std::printf("\n");
+    }
+    std::printf("KKT matrix          %d rows, %d nonzeros\n", sensitivity.kkt_dimension, sensitivity.kkt_nonzeros);
+    std::printf("KKT factor          median %.6f s (first, with the symbolic analysis, %.6f s)\n", median(factor_times),
+                first_factor_time);
+    std::printf("KKT solve           median %.6f s for all %d rows of K\n", median(solve_times),
+                static_cast<int>(sensitivity.gain.rows()));
+    std::printf("feedback latency    median %.9f s over %zu advanced-step samples\n", median(latencies), latencies.size());
+  }
+  return ok ? 0 : 1;
 }
 
 }  // namespace
@@ -291,6 +399,7 @@ int main(int argc, char** argv) {
     arguments.erase(arguments.begin());
     if (command == "solve") return run_solve(arguments);
     if (command == "dock") return run_dock(arguments);
+    if (command == "sensitivity") return run_sensitivity(arguments);
     throw UsageError("unknown command " + command);
   } catch (const UsageError& e) {
     std::cerr << "dockmpc: " << e.what() << "\n" << kUsage;
