@@ -62,11 +62,52 @@ TEST(ClosedLoop, ForcedSolverFailuresFallBackAndStayInside) {
       ++fallbacks;
       ASSERT_EQ(sample.command.forces.size(), 3);
       EXPECT_TRUE(sample.command.forces.allFinite());
+      // The default fallback: the previous plan corrected by its sensitivity gain.
+      EXPECT_TRUE(sample.sensitivity_corrected) << "t = " << sample.time;
     }
   }
   EXPECT_GE(fallbacks, static_cast<int>(settings.forced_failure_steps.size()));
   EXPECT_EQ(run.samples[5].status, ControllerStatus::kFallback);
   EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+}
+
+// Every command within the thruster limits.
+void expect_within_limits(const VesselParameters& vessel, const Sample& sample) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(sample.command.forces(i), vessel.thrusters[i].min_force) << "t = " << sample.time;
+    EXPECT_LE(sample.command.forces(i), vessel.thrusters[i].max_force) << "t = " << sample.time;
+  }
+  for (int a = 0; a < 2; ++a) EXPECT_LE(std::abs(sample.command.azimuth_rates(a)), vessel.thrusters[a].max_rate);
+}
+
+// Advanced step: the NLP is solved for the predicted next state during each sample, and the
+// measurement only gets the clipped sensitivity correction; with three preparations forced to
+// fail in a row the controller falls back (sensitivity-corrected) and still docks.
+TEST(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
+  const Scenario s = testing::reference_scenario();
+  ControllerOptions options = s.controller;
+  options.feedback = FeedbackScheme::kAdvancedStep;
+  SimulationSettings settings = s.simulation;
+  settings.forced_failure_steps = {30, 31, 32};
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  EXPECT_TRUE(summary.docked);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  ASSERT_GT(run.samples.size(), 34u);
+  for (int step = 31; step <= 33; ++step) EXPECT_EQ(run.samples[step].status, ControllerStatus::kFallback);
+  int corrected = 0;
+  for (std::size_t i = 1; i < run.samples.size(); ++i) {
+    expect_within_limits(s.problem.vessel, run.samples[i]);
+    corrected += run.samples[i].sensitivity_corrected;
+  }
+  // Every command after the first (solved at the measurement) is a corrected one: from a
+  // prepared plan or, when the preparation failed, from the fallback.
+  EXPECT_EQ(corrected, summary.steps - 1);
+  std::printf("advanced step: docked in %.0f s, %d fallbacks in %d steps, preparation median %.3f s, "
+              "feedback latency median %.2e s\n",
+              summary.time_to_dock_s, summary.fallbacks, summary.steps, summary.solve_time_median_s,
+              summary.feedback_latency_median_s);
 }
 
 TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
