@@ -4,7 +4,7 @@ include(GoogleTest)
 # Internal headers (src/) are visible to the tests, which check the internals directly.
 function(dockmpc_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE dockmpc PkgConfig::IPOPT nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE dockmpc PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE DOCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

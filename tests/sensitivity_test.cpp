@@ -7,7 +7,9 @@
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
+#include "nlp/scaled_nlp.hpp"
 #include "nlp_fixtures.hpp"
+#include "sensitivity/kkt_sensitivity.hpp"
 
 namespace dockmpc {
 namespace {
@@ -103,6 +105,76 @@ TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
   const GainComparison c = compare_gains(scenario, scenario.initial_state);
   EXPECT_LT(c.finite_difference.cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT(c.kkt.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// The assembled matrix against its definition, built here densely from the NLP's own
+// derivative routines and the barrier terms written out, and the gain against a dense solve
+// of the eight right-hand sides (the library solves the transposed system instead).
+TEST(KktSensitivity, MatrixAndGainMatchTheirDefinitionAtARandomPoint) {
+  const DockingProblem problem =
+      testing::small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds, 1e5);
+  internal::ScaledNlp nlp(problem, Scaling{});
+  const internal::NlpLayout& layout = nlp.nlp().layout();
+  const int n = nlp.variable_count(), m = nlp.constraint_count();
+  Eigen::VectorXd z(n);
+  nlp.to_scaled(testing::random_point(nlp.nlp(), 3).data(), z.data());
+  // Positive multipliers, as Ipopt's are on g <= g_upper rows at a solution (their sign is
+  // irrelevant on the equality rows).
+  const Eigen::VectorXd lambda = testing::random_multipliers(m, 4).cwiseAbs();
+  const Eigen::VectorXd z_lower = testing::random_multipliers(n, 5).cwiseAbs();
+  const Eigen::VectorXd z_upper = testing::random_multipliers(n, 6).cwiseAbs();
+  constexpr double relax = 1e-8;
+  internal::KktSensitivity kkt(nlp);
+  Eigen::MatrixXd gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
+  ASSERT_TRUE(kkt.compute(z.data(), lambda.data(), z_lower.data(), z_upper.data(), relax, gain));
+
+  std::vector<double> xl(n), xu(n), gl(m), gu(m), g(m);
+  nlp.bounds(xl.data(), xu.data(), gl.data(), gu.data());
+  nlp.set_point(z.data());
+  nlp.constraints(g.data());
+  std::vector<double> hessian(nlp.hessian_pattern().size()), jacobian(nlp.jacobian_pattern().size());
+  ASSERT_TRUE(nlp.hessian_values(1.0, lambda.data(), hessian.data()));
+  ASSERT_TRUE(nlp.jacobian_values(jacobian.data()));
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(n + m, n + m);
+  for (int e = 0; e < nlp.hessian_pattern().size(); ++e) {
+    const int r = nlp.hessian_pattern().rows[e], c = nlp.hessian_pattern().cols[e];
+    expected(r, c) += hessian[e];
+    if (r != c) expected(c, r) += hessian[e];
+  }
+  for (int e = 0; e < nlp.jacobian_pattern().size(); ++e) {
+    expected(n + nlp.jacobian_pattern().rows[e], nlp.jacobian_pattern().cols[e]) += jacobian[e];
+    expected(nlp.jacobian_pattern().cols[e], n + nlp.jacobian_pattern().rows[e]) += jacobian[e];
+  }
+  int bounded = 0, inequalities = 0;
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(xl[i])) expected(i, i) += z_lower(i) / (std::max(z(i) - xl[i], 0.0) + relax * std::max(1.0, std::abs(xl[i])));
+    if (std::isfinite(xu[i])) expected(i, i) += z_upper(i) / (std::max(xu[i] - z(i), 0.0) + relax * std::max(1.0, std::abs(xu[i])));
+    bounded += std::isfinite(xl[i]) || std::isfinite(xu[i]);
+  }
+  for (int i = 0; i < m; ++i) {
+    if (gl[i] == gu[i]) continue;
+    ++inequalities;
+    ASSERT_FALSE(std::isfinite(gl[i]));  // the docking NLP's inequalities are all g <= g_upper
+    const double sigma = std::max(lambda(i), 0.0) / (std::max(gu[i] - g[i], 0.0) + relax * std::max(1.0, std::abs(gu[i])));
+    expected(n + i, n + i) -= 1.0 / std::max(sigma, 1e-20);
+  }
+  EXPECT_GT(bounded, 0);
+  EXPECT_EQ(inequalities, layout.intervals() * layout.spatial_nodes_per_interval() * 25);
+  const Eigen::MatrixXd assembled = Eigen::MatrixXd(kkt.matrix());
+  EXPECT_EQ((assembled - assembled.transpose()).cwiseAbs().maxCoeff(), 0.0);
+  // Entry by entry, relative: D reaches 1e20 on rows whose multiplier is not positive.
+  const Eigen::MatrixXd tolerance = 1e-12 * expected.cwiseAbs().cwiseMax(1.0);
+  EXPECT_TRUE(((assembled - expected).cwiseAbs().array() <= tolerance.array()).all());
+
+  Eigen::MatrixXd right_hand_sides = Eigen::MatrixXd::Zero(n + m, layout.state_size());
+  for (int j = 0; j < layout.state_size(); ++j)
+    right_hand_sides(n + layout.initial_condition() + j, j) = 1.0 / nlp.variable_scale()[layout.initial_state() + j];
+  const Eigen::MatrixXd derivative = expected.fullPivLu().solve(right_hand_sides);
+  ASSERT_LE((expected * derivative - right_hand_sides).norm(), 1e-10);
+  for (int u = 0; u < layout.control_size(); ++u) {
+    const Eigen::RowVectorXd row = nlp.variable_scale()[layout.control(0) + u] * derivative.row(layout.control(0) + u);
+    EXPECT_LE((gain.row(u) - row).norm(), 1e-8 * std::max(1.0, row.norm())) << "control " << u;
+  }
 }
 
 }  // namespace
