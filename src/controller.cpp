@@ -197,7 +197,7 @@ struct Controller::Implementation {
     if (give_up) {
       output.command = zero_command;
     } else {
-      const bool correct = options.sensitivity_fallback && plan_gain_valid && measured != nullptr;
+      const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr;
       output.sensitivity_corrected =
           law.apply(solver, plan, time - plan_time, correct ? &plan_gain : nullptr, measured, output.command);
     }

@@ -48,21 +48,25 @@ TEST(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
   RecordProperty("final_position_error_m", std::to_string(run.summary.final_position_error_m));
 }
 
-TEST(ClosedLoop, ForcedSolverFailuresFallBackAndStayInside) {
+// Failures forced at 16 steps (two in a row at 31-32): each falls back to the previous plan
+// corrected by its sensitivity gain, and the hull stays inside the region throughout.
+TEST(ClosedLoop, ForcedSolverFailuresFallBackWithSensitivityAndStayInside) {
   const Scenario s = testing::reference_scenario();
   SimulationSettings settings = s.simulation;
   settings.time_limit = 80.0;
   for (int step = 5; step < 60; step += 4) settings.forced_failure_steps.push_back(step);
   settings.forced_failure_steps.push_back(31);
   settings.forced_failure_steps.push_back(32);
-  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, settings, s.initial_state);
+  ControllerOptions options = s.controller;
+  options.sensitivity_fallback = true;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
   int fallbacks = 0;
   for (const Sample& sample : run.samples) {
     if (sample.status == ControllerStatus::kFallback) {
       ++fallbacks;
       ASSERT_EQ(sample.command.forces.size(), 3);
       EXPECT_TRUE(sample.command.forces.allFinite());
-      // The default fallback: the previous plan corrected by its sensitivity gain.
+      // The previous plan corrected by its sensitivity gain.
       EXPECT_TRUE(sample.sensitivity_corrected) << "t = " << sample.time;
     }
   }

@@ -6,8 +6,8 @@
 // hold until the next sample: one force per thruster [N] and one rate per azimuth [rad/s].
 //
 // step() never throws. When Ipopt fails or runs out of its budget the command comes from the
-// previous plan at the current time (status kFallback), corrected by the plan's sensitivity
-// gain for the deviation of the measured state from the plan's (sensitivity_fallback); after more than max_consecutive_failures
+// previous plan at the current time (status kFallback), optionally corrected by the plan's
+// sensitivity gain for the deviation of the measured state from the plan's; after more than max_consecutive_failures
 // failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
 // the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
 // measurement of the wrong size or with a non-finite value yields kInvalidMeasurement and the
@@ -66,8 +66,9 @@ struct ControllerOptions {
   double warm_start_barrier = 1e-6;
   FeedbackScheme feedback = FeedbackScheme::kSolveAtMeasurement;
   // The fallback command is corrected by the last plan's sensitivity gain (and clipped); false
-  // gives the bare previous plan.
-  bool sensitivity_fallback = true;
+  // gives the bare previous plan. Always on with kAdvancedStep, which has the gain anyway. Off
+  // by default: measured, it did not make the closed loop better on the whole (docs/benchmarks.md).
+  bool sensitivity_fallback = false;
 
   bool IsValid(std::string* error) const;
 };
