@@ -7,8 +7,8 @@
 //
 // step() never throws. When Ipopt fails or runs out of its budget the command comes from the
 // previous plan at the current time (status kFallback), optionally corrected by the plan's
-// sensitivity gain for the deviation of the measured state from the plan's; after more than max_consecutive_failures
-// failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
+// sensitivity gain for the deviation of the measured state from the plan's; after more than
+// max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
 // the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
 // measurement of the wrong size or with a non-finite value yields kInvalidMeasurement and the
 // same fallback command. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
