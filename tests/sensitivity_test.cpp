@@ -14,6 +14,8 @@
 namespace dockmpc {
 namespace {
 
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
 // Tightly converged solves: the finite differences below divide solution changes by small steps.
 SolverOptions tight(SolverOptions options) {
   options.tolerance = 1e-10;
@@ -105,6 +107,53 @@ TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
   const GainComparison c = compare_gains(scenario, scenario.initial_state);
   EXPECT_LT(c.finite_difference.cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT(c.kkt.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// What the gain is for: the change of the optimal first control over deviations of the size a
+// sample's prediction misses by. Re-solved exactly, the new U(0) is compared with the bare plan's
+// U(0) (what a fallback without the correction sends) and with U(0) + K dx clipped to the limits
+// (the advanced step's command): the correction must remove most of the change.
+TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviations) {
+  const Scenario scenario = testing::reference_scenario();
+  DockingSolver solver(scenario.problem, scenario.solver);
+  const SolveResult run = solver.solve(scenario.initial_state);
+  ASSERT_EQ(run.status, "Solve_Succeeded");
+  const Eigen::VectorXd state = run.trajectory.states.row(6 * 4).transpose();
+  const SolveResult nominal = solver.solve(state);
+  ASSERT_EQ(nominal.status, "Solve_Succeeded");
+  Sensitivity sensitivity;
+  ASSERT_TRUE(solver.sensitivity(nominal, sensitivity));
+
+  const auto& thrusters = scenario.problem.vessel.thrusters;
+  Eigen::VectorXd lower(5), upper(5), scale(5);
+  lower << thrusters[0].min_force, thrusters[1].min_force, thrusters[2].min_force, -thrusters[0].max_rate,
+      -thrusters[1].max_rate;
+  upper << thrusters[0].max_force, thrusters[1].max_force, thrusters[2].max_force, thrusters[0].max_rate,
+      thrusters[1].max_rate;
+  scale = upper;
+  // Per component: 0.5 m, 0.5 m, 0.5 deg, 5 cm/s, 5 cm/s, 0.05 deg/s, 1 deg, 1 deg.
+  Eigen::VectorXd size(8);
+  size << 0.5, 0.5, 0.5 * kDegree, 0.05, 0.05, 0.05 * kDegree, kDegree, kDegree;
+  const Eigen::VectorXd u0 = nominal.trajectory.controls.row(0).transpose();
+  warm_start_near(solver);
+  double bare_total = 0.0, corrected_total = 0.0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const Eigen::VectorXd deviation = size.cwiseProduct(testing::random_multipliers(8, seed));
+    const SolveResult moved = solver.solve(state + deviation, guess_from(nominal));
+    ASSERT_EQ(moved.status, "Solve_Succeeded");
+    const Eigen::VectorXd exact = moved.trajectory.controls.row(0).transpose();
+    const Eigen::VectorXd corrected = (u0 + sensitivity.gain * deviation).cwiseMax(lower).cwiseMin(upper);
+    const double bare = (exact - u0).cwiseQuotient(scale).norm();
+    const double with_gain = (exact - corrected).cwiseQuotient(scale).norm();
+    std::cout << "deviation " << seed << ": change of U(0) " << bare << ", left after the correction " << with_gain
+              << " (normalised)\n";
+    bare_total += bare;
+    corrected_total += with_gain;
+  }
+  std::cout << "left after the correction, all four: " << corrected_total / bare_total << " of the change\n";
+  EXPECT_GT(bare_total, 1e-3);  // the deviations do move the optimum
+  // Measured: 0.14 (three deviations to under 5 %, one that changes the active set to 78 %).
+  EXPECT_LT(corrected_total, 0.2 * bare_total);
 }
 
 // The assembled matrix against its definition, built here densely from the NLP's own
