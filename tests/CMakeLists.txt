@@ -28,3 +28,7 @@ endif()
 add_test(NAME InstalledPackage.ConsumerProjectBuildsAndRuns
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600)
+
+add_test(NAME Cli.SensitivityPrintsTheGainAndNamesBadInput
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sensitivity_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES PASS_REGULAR_EXPRESSION "cli ok" TIMEOUT 300)
