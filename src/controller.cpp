@@ -73,7 +73,7 @@ class CommandLaw {
   explicit CommandLaw(const VesselModel& model)
       : model_(model), reference_(Eigen::VectorXd::Zero(model.state_size())), control_(model.control_size()) {}
 
-  bool apply(const DockingSolver& solver, const SolveResult& plan, double elapsed, const Sensitivity* gain,
+  bool apply(const DockingSolver& solver, const SolveResult& plan, double elapsed, const Eigen::MatrixXd* gain,
              const Eigen::VectorXd* measured, Command& command) {
     const Trajectory& t = plan.trajectory;
     int row = 0;
@@ -84,7 +84,7 @@ class CommandLaw {
       solver.state_at(plan, elapsed, reference_);
       StateVector<double> deviation = *measured - reference_;
       deviation(kHeading) = std::remainder(deviation(kHeading), 2.0 * std::numbers::pi);
-      control_ += gain->gain * deviation;
+      control_ += *gain * deviation;
     }
     const auto& thrusters = model_.parameters().thrusters;
     command.forces.resize(model_.thruster_count());
@@ -118,6 +118,7 @@ struct Controller::Implementation {
         law(model) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
+    fallback_gain = Eigen::MatrixXd::Zero(model.control_size(), model.state_size());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
     last_command = zero_command;
   }
@@ -187,8 +188,9 @@ struct Controller::Implementation {
     plan_gain_valid = compute_gain(plan, plan_gain, output);
   }
 
-  // The fallback: the previous plan's command at `time`, corrected for `measured` when allowed;
-  // the safe stop when there is no plan or too many failures in a row.
+  // The fallback: the previous plan's command at `time`, corrected for `measured` when allowed
+  // with the plan's gain at that time (the neighbouring optimal feedback, gain_at); the safe
+  // stop when there is no plan or too many failures in a row.
   ControllerOutput fail(ControllerStatus status, double time, ControllerOutput output,
                         const Eigen::VectorXd* measured = nullptr) {
     ++consecutive_failures;
@@ -197,9 +199,11 @@ struct Controller::Implementation {
     if (give_up) {
       output.command = zero_command;
     } else {
-      const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr;
+      const double elapsed = time - plan_time;
+      const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr &&
+                           solver.gain_at(plan, plan_gain, elapsed, fallback_gain);
       output.sensitivity_corrected =
-          law.apply(solver, plan, time - plan_time, correct ? &plan_gain : nullptr, measured, output.command);
+          law.apply(solver, plan, elapsed, correct ? &fallback_gain : nullptr, measured, output.command);
     }
     output.plan_start_time = plan_time;
     return output;
@@ -235,6 +239,7 @@ struct Controller::Implementation {
   Command zero_command;
   SolveResult plan;
   Sensitivity plan_gain;
+  Eigen::MatrixXd fallback_gain;  // the plan's gain at the fallback's time
   bool has_plan = false, plan_gain_valid = false;
   double plan_time = 0.0;
   // Advanced step: the plan solved for the predicted state at prepared_time, and its gain.
@@ -305,7 +310,7 @@ ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measur
       im.consecutive_failures = 0;
       output.status = Implementation::solved_status(im.plan);
       output.sensitivity_corrected = im.law.apply(im.solver, im.plan, time - im.plan_time,
-                                                  im.plan_gain_valid ? &im.plan_gain : nullptr, &measured_state,
+                                                  im.plan_gain_valid ? &im.plan_gain.gain : nullptr, &measured_state,
                                                   output.command);
       output.plan_start_time = im.plan_time;
       output.feedback_latency_s = seconds_since(start);

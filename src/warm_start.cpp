@@ -19,8 +19,8 @@ int interval_at(const NlpLayout& layout, double h, double t, double* tau = nullp
 
 }  // namespace
 
-void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, double h, const Eigen::VectorXd& primal,
-                  double t, double* out) {
+void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, double h,
+                  const Eigen::Ref<const Eigen::VectorXd>& primal, double t, double* out) {
   const int nx = layout.state_size();
   if (t >= layout.intervals() * h - 1e-9) {
     for (int i = 0; i < nx; ++i) out[i] = primal(layout.final_state() + i);

@@ -18,7 +18,7 @@ namespace dockmpc::internal {
 // The state of a solution's collocation polynomials at time t in [0, horizon] (the final state
 // beyond it), written to out[0 .. state_size).
 void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, double interval_length,
-                  const Eigen::VectorXd& primal, double t, double* out);
+                  const Eigen::Ref<const Eigen::VectorXd>& primal, double t, double* out);
 
 void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, double interval_length,
                   const Eigen::VectorXd& previous, double delta, double heading, Eigen::VectorXd& shifted);

@@ -35,13 +35,22 @@ InitialGuess guess_from(const SolveResult& result) {
   return {result.primal, result.constraint_multipliers, result.lower_bound_multipliers, result.upper_bound_multipliers};
 }
 
-// The gain at `state` and its central-difference estimate from re-solved NLPs, both normalised
-// to order one: rows divided by the control's limit, columns multiplied by the state's scale.
+// The gain at `state`, of the plan's control at `time` with respect to the plan's state then
+// (at time 0: dU(0)/dx0), and its central-difference estimate from re-solved NLPs,
+// dU(t)/dx0 (dX(t)/dx0)^-1, both normalised to order one: rows divided by the control's
+// limit, columns multiplied by the state's scale.
 struct GainComparison {
   Eigen::MatrixXd kkt, finite_difference;
 };
 
-GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state) {
+Eigen::VectorXd control_at(const SolveResult& result, double time) {
+  const Trajectory& t = result.trajectory;
+  int row = 0;
+  while (row + 1 < t.time.size() && t.time(row + 1) <= time + 1e-9) ++row;
+  return t.controls.row(row).transpose();
+}
+
+GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state, double time = 0.0) {
   GainComparison comparison;
   DockingSolver solver(scenario.problem, tight(scenario.solver));
   const SolveResult nominal = solver.solve(state);
@@ -51,6 +60,10 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   const int nx = solver.state_size(), nu = solver.control_size();
   EXPECT_EQ(sensitivity.gain.rows(), nu);
   EXPECT_EQ(sensitivity.gain.cols(), nx);
+  Eigen::MatrixXd gain(nu, nx);
+  EXPECT_TRUE(solver.gain_at(nominal, sensitivity, time, gain));
+  // dX(0)/dx0 is the identity up to the rounding of the KKT solve.
+  if (time == 0.0) EXPECT_LE((gain - sensitivity.gain).norm(), 1e-8 * std::max(1.0, sensitivity.gain.norm()));
 
   const double state_scale[] = {100.0, 100.0, 1.0, 3.0, 3.0, 0.02, 1.0, 1.0};
   Eigen::VectorXd control_scale(nu);
@@ -58,7 +71,8 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   control_scale << thrusters[0].max_force, thrusters[1].max_force, thrusters[2].max_force, thrusters[0].max_rate,
       thrusters[1].max_rate;
   warm_start_near(solver);
-  Eigen::MatrixXd finite_difference(nu, nx);
+  Eigen::MatrixXd control_difference(nu, nx), state_difference(nx, nx);
+  Eigen::VectorXd state_up(nx), state_down(nx);
   for (int j = 0; j < nx; ++j) {
     const double step = 1e-3 * state_scale[j];
     Eigen::VectorXd plus = state, minus = state;
@@ -68,19 +82,25 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
     const SolveResult down = solver.solve(minus, guess_from(nominal));
     EXPECT_EQ(up.status, "Solve_Succeeded") << "state " << j;
     EXPECT_EQ(down.status, "Solve_Succeeded") << "state " << j;
-    // The trajectory's first row holds U(0).
-    finite_difference.col(j) = (up.trajectory.controls.row(0) - down.trajectory.controls.row(0)).transpose() / (2 * step);
+    control_difference.col(j) = (control_at(up, time) - control_at(down, time)) / (2 * step);
+    solver.state_at(up, time, state_up);
+    solver.state_at(down, time, state_down);
+    state_difference.col(j) = (state_up - state_down) / (2 * step);
   }
+  const Eigen::MatrixXd finite_difference = control_difference * state_difference.inverse();
   const Eigen::VectorXd columns = Eigen::Map<const Eigen::VectorXd>(state_scale, nx);
-  comparison.kkt = control_scale.cwiseInverse().asDiagonal() * sensitivity.gain * columns.asDiagonal();
+  comparison.kkt = control_scale.cwiseInverse().asDiagonal() * gain * columns.asDiagonal();
   comparison.finite_difference = control_scale.cwiseInverse().asDiagonal() * finite_difference * columns.asDiagonal();
-  std::cout << "normalised KKT gain:\n" << comparison.kkt << "\nnormalised finite differences:\n"
+  std::cout << "t = " << time << " s: normalised KKT gain:\n" << comparison.kkt << "\nnormalised finite differences:\n"
             << comparison.finite_difference << "\n";
   return comparison;
 }
 
-// Rows: f1, f2, f3, omega1, omega2.
-TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
+// Rows: f1, f2, f3, omega1, omega2. At t = 0 the gain of U(0); at 3 s (inside the first
+// interval) and 13 s (the second) the fallback's gain along the plan.
+class GainAlongThePlan : public ::testing::TestWithParam<double> {};
+
+TEST_P(GainAlongThePlan, MatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Scenario scenario = testing::reference_scenario();
   // The reference docking's state after 60 s, where its first control is partly saturated.
   DockingSolver solver(scenario.problem, scenario.solver);
@@ -89,16 +109,18 @@ TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Eigen::VectorXd state = run.trajectory.states.row(6 * 4).transpose();
   ASSERT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
 
-  const GainComparison c = compare_gains(scenario, state);
+  const GainComparison c = compare_gains(scenario, state, GetParam());
   ASSERT_TRUE(c.kkt.allFinite());
   const double size = c.finite_difference.norm();
   const double difference = (c.kkt - c.finite_difference).norm();
   std::cout << "relative difference (Frobenius, normalised): " << difference / size << "\n";
   EXPECT_GT(size, 1e-2);  // the gain is not trivially zero here
-  // Measured: 2.2e-4. A one-per-cent bound leaves room for other machines' rounding.
+  // Measured at t = 0: 2.2e-4. A one-per-cent bound leaves room for other machines' rounding.
   EXPECT_LT(difference, 0.01 * size);
   EXPECT_LT((c.kkt - c.finite_difference).cwiseAbs().maxCoeff(), 0.01 * c.finite_difference.cwiseAbs().maxCoeff());
 }
+
+INSTANTIATE_TEST_SUITE_P(Sensitivity, GainAlongThePlan, ::testing::Values(0.0, 3.0, 13.0));
 
 // From the reference start every first control is at a limit (no thrust from the azimuths,
 // full tunnel thrust, full slew rates), so the exact gain is zero; the barrier gain must be too.
@@ -157,9 +179,9 @@ TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviation
 }
 
 // The assembled matrix against its definition, built here densely from the NLP's own
-// derivative routines and the barrier terms written out, and the gain against a dense solve
-// of the eight right-hand sides (the library solves the transposed system instead).
-TEST(KktSensitivity, MatrixAndGainMatchTheirDefinitionAtARandomPoint) {
+// derivative routines and the barrier terms written out, and d(primal)/dx0 against a dense solve
+// of the eight right-hand sides (UMFPACK's LU against Eigen's dense LU).
+TEST(KktSensitivity, MatrixAndPrimalDerivativeMatchTheirDefinitionAtARandomPoint) {
   const DockingProblem problem =
       testing::small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds, 1e5);
   internal::ScaledNlp nlp(problem, Scaling{});
@@ -174,8 +196,8 @@ TEST(KktSensitivity, MatrixAndGainMatchTheirDefinitionAtARandomPoint) {
   const Eigen::VectorXd z_upper = testing::random_multipliers(n, 6).cwiseAbs();
   constexpr double relax = 1e-8;
   internal::KktSensitivity kkt(nlp);
-  Eigen::MatrixXd gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
-  ASSERT_TRUE(kkt.compute(z.data(), lambda.data(), z_lower.data(), z_upper.data(), relax, gain));
+  Eigen::MatrixXd primal_derivative = Eigen::MatrixXd::Zero(n, layout.state_size());
+  ASSERT_TRUE(kkt.compute(z.data(), lambda.data(), z_lower.data(), z_upper.data(), relax, primal_derivative));
 
   std::vector<double> xl(n), xu(n), gl(m), gu(m), g(m);
   nlp.bounds(xl.data(), xu.data(), gl.data(), gu.data());
@@ -220,10 +242,9 @@ TEST(KktSensitivity, MatrixAndGainMatchTheirDefinitionAtARandomPoint) {
     right_hand_sides(n + layout.initial_condition() + j, j) = 1.0 / nlp.variable_scale()[layout.initial_state() + j];
   const Eigen::MatrixXd derivative = expected.fullPivLu().solve(right_hand_sides);
   ASSERT_LE((expected * derivative - right_hand_sides).norm(), 1e-10);
-  for (int u = 0; u < layout.control_size(); ++u) {
-    const Eigen::RowVectorXd row = nlp.variable_scale()[layout.control(0) + u] * derivative.row(layout.control(0) + u);
-    EXPECT_LE((gain.row(u) - row).norm(), 1e-8 * std::max(1.0, row.norm())) << "control " << u;
-  }
+  const Eigen::Map<const Eigen::VectorXd> scale(nlp.variable_scale().data(), n);
+  const Eigen::MatrixXd expected_derivative = scale.asDiagonal() * derivative.topRows(n);
+  EXPECT_LE((primal_derivative - expected_derivative).norm(), 1e-8 * std::max(1.0, expected_derivative.norm()));
 }
 
 }  // namespace

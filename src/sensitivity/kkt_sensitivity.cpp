@@ -58,12 +58,12 @@ KktSensitivity::KktSensitivity(ScaledNlp& nlp) : nlp_(nlp) {
     value_position_[e] = static_cast<int>(std::lower_bound(first, last, entries[e].row()) - matrix_.innerIndexPtr());
   }
 
-  // The KKT matrix is symmetric, so row u of K^-1 is (K^-1 e_u)^T: one solve per control
-  // (5) instead of one per state (8), each giving that control's whole row of the gain.
+  // d(KKT conditions)/dx0: only the initial-condition rows z(X00) - x0 / s_x depend on x0.
   const NlpLayout& layout = nlp.nlp().layout();
-  right_hand_side_ = Eigen::MatrixXd::Zero(n + m, layout.control_size());
-  for (int u = 0; u < layout.control_size(); ++u) right_hand_side_(layout.control(0) + u, u) = 1.0;
-  solution_ = Eigen::MatrixXd::Zero(n + m, layout.control_size());
+  right_hand_side_ = Eigen::MatrixXd::Zero(n + m, layout.state_size());
+  for (int j = 0; j < layout.state_size(); ++j)
+    right_hand_side_(n + layout.initial_condition() + j, j) = 1.0 / nlp.variable_scale()[layout.initial_state() + j];
+  solution_ = Eigen::MatrixXd::Zero(n + m, layout.state_size());
   // The solves need no iterative refinement: measured against re-solved finite differences the
   // gain is as accurate without it (2e-4), and each solve is six times cheaper.
   factorisation_.umfpackControl()(UMFPACK_IRSTEP) = 0;
@@ -121,7 +121,7 @@ void KktSensitivity::update_barrier_terms(const double* z, const double* lambda,
 }
 
 bool KktSensitivity::compute(const double* z, const double* lambda, const double* z_lower, const double* z_upper,
-                             double bound_relax_factor, Eigen::MatrixXd& gain) {
+                             double bound_relax_factor, Eigen::MatrixXd& primal_derivative) {
   const auto start = std::chrono::steady_clock::now();
   nlp_.set_point(z);
   if (!nlp_.jacobian_values(jacobian_.data()) || !nlp_.hessian_values(1.0, lambda, hessian_.data())) return false;
@@ -143,16 +143,10 @@ bool KktSensitivity::compute(const double* z, const double* lambda, const double
   solve_time_s_ = seconds_since(solve_start);
   if (factorisation_.info() != Eigen::Success) return false;
 
-  // d z/d x0_j = K^-1 e_(initial-condition row j) / s_x(j), so
-  // dU_u/dx0_j = s_u (K^-1 e_(U(0),u))_(initial-condition row j) / s_x(j).
-  const NlpLayout& layout = nlp_.nlp().layout();
-  const int first_row = nlp_.variable_count() + layout.initial_condition();
-  const auto rows = solution_.middleRows(first_row, layout.state_size());
-  if (!rows.allFinite()) return false;
-  const std::vector<double>& scale = nlp_.variable_scale();
-  for (int u = 0; u < layout.control_size(); ++u)
-    for (int j = 0; j < layout.state_size(); ++j)
-      gain(u, j) = scale[layout.control(0) + u] * rows(j, u) / scale[layout.initial_state() + j];
+  const auto primal_rows = solution_.topRows(nlp_.variable_count());
+  if (!primal_rows.allFinite()) return false;
+  const Eigen::Map<const Eigen::VectorXd> scale(nlp_.variable_scale().data(), nlp_.variable_count());
+  primal_derivative = scale.asDiagonal() * primal_rows;
   return true;
 }
 

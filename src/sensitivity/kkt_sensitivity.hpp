@@ -14,8 +14,8 @@
 // near a change of the active set the gain blends the two. The initial state enters only the
 // initial-condition rows g = z(X00) - x0 / s_x, hence
 //     KKT [dz/dx0 ; dlambda/dx0] = [0 ; diag(1 / s_x)]   (in those rows),
-// whose U(0) block, rescaled to physical units, is the gain dU(0)/dx0. The matrix being
-// symmetric, the gain's rows come from one solve per control, K w_u = e_(U(0), u).
+// solved for all state columns at once: the derivative of the whole primal solution (every
+// state node and control, physical units) with respect to x0, whose U(0) rows are the gain.
 //
 // The matrix is held in compressed columns whose structure is recorded once, at construction,
 // from the one fill routine; later fills write values in the same order. UMFPACK (SuiteSparse)
@@ -36,11 +36,11 @@ class KktSensitivity {
   explicit KktSensitivity(ScaledNlp& nlp);
 
   // At the scaled solution (z, lambda, z_lower, z_upper as Ipopt reports them, solved with
-  // Ipopt's `bound_relax_factor`) fills `gain` (controls x states, physical units, already
-  // sized) with dU(0)/dx0. Returns false, leaving `gain` as it was, when the factorisation
-  // fails or the result is not finite.
+  // Ipopt's `bound_relax_factor`) fills `primal_derivative` (variables x states, physical
+  // units, already sized) with d(primal)/dx0. Returns false, leaving it as it was, when the
+  // factorisation fails or the result is not finite.
   bool compute(const double* z, const double* lambda, const double* z_lower, const double* z_upper,
-               double bound_relax_factor, Eigen::MatrixXd& gain);
+               double bound_relax_factor, Eigen::MatrixXd& primal_derivative);
 
   // Assembling and numerically factoring the KKT matrix; the solves for all gain columns.
   double factor_time_s() const { return factor_time_s_; }
