@@ -379,8 +379,8 @@ int run_sensitivity(const std::vector<std::string>& arguments) {
     std::printf("KKT matrix          %d rows, %d nonzeros\n", sensitivity.kkt_dimension, sensitivity.kkt_nonzeros);
     std::printf("KKT factor          median %.6f s (first, with the symbolic analysis, %.6f s)\n", median(factor_times),
                 first_factor_time);
-    std::printf("KKT solve           median %.6f s for all %d rows of K\n", median(solve_times),
-                static_cast<int>(sensitivity.gain.rows()));
+    std::printf("KKT solve           median %.6f s (%d right-hand sides: d(primal)/dx0, K included)\n",
+                median(solve_times), static_cast<int>(sensitivity.gain.cols()));
     std::printf("feedback latency    median %.9f s over %zu advanced-step samples\n", median(latencies), latencies.size());
   }
   return ok ? 0 : 1;
