@@ -201,7 +201,7 @@ struct Controller::Implementation {
     } else {
       const double elapsed = time - plan_time;
       const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr &&
-                           solver.gain_at(plan, plan_gain, elapsed, fallback_gain);
+                           solver.gain_at(plan_gain, elapsed, fallback_gain);
       output.sensitivity_corrected =
           law.apply(solver, plan, elapsed, correct ? &fallback_gain : nullptr, measured, output.command);
     }

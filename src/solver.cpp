@@ -139,8 +139,7 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
   return ok;
 }
 
-bool DockingSolver::gain_at(const SolveResult& solution, const Sensitivity& sensitivity, double time,
-                            Eigen::Ref<Eigen::MatrixXd> gain) const {
+bool DockingSolver::gain_at(const Sensitivity& sensitivity, double time, Eigen::Ref<Eigen::MatrixXd> gain) const {
   const internal::DockingNlp& nlp = implementation_->nlp.nlp();
   const internal::NlpLayout& layout = nlp.layout();
   const int nx = layout.state_size(), nu = layout.control_size();
@@ -158,7 +157,7 @@ bool DockingSolver::gain_at(const SolveResult& solution, const Sensitivity& sens
   const int interval = std::clamp(static_cast<int>(std::floor(time / h + 1e-9)), 0, layout.intervals() - 1);
   // K = G Phi^-1, i.e. Phi^T K^T = G^T.
   const Eigen::FullPivLU<StateMatrix> lu(phi.transpose());
-  if (!lu.isInvertible() || !std::isfinite(solution.objective)) return false;
+  if (!lu.isInvertible()) return false;
   using ControlColumns = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxControls>;
   const ControlColumns transposed_gain =
       lu.solve(ControlColumns(sensitivity.primal_derivative.middleRows(layout.control(interval), nu).transpose()));

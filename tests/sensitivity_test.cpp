@@ -61,7 +61,7 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   EXPECT_EQ(sensitivity.gain.rows(), nu);
   EXPECT_EQ(sensitivity.gain.cols(), nx);
   Eigen::MatrixXd gain(nu, nx);
-  EXPECT_TRUE(solver.gain_at(nominal, sensitivity, time, gain));
+  EXPECT_TRUE(solver.gain_at(sensitivity, time, gain));
   // dX(0)/dx0 is the identity up to the rounding of the KKT solve.
   if (time == 0.0) EXPECT_LE((gain - sensitivity.gain).norm(), 1e-8 * std::max(1.0, sensitivity.gain.norm()));
 

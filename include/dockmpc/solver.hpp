@@ -120,12 +120,11 @@ class DockingSolver {
   // The gain's storage is allocated on the first call only.
   bool sensitivity(const SolveResult& solution, Sensitivity& sensitivity);
 
-  // The gain of the plan's control at `time` [s] from its start with respect to the plan's
-  // state then, along the family of solutions that `sensitivity` linearises (the neighbouring
-  // optimal feedback): dU(t)/dx0 (dX(t)/dx0)^-1. At time 0 it is sensitivity.gain. Writes
-  // `gain` (controls x states, not resized); false when dX(t)/dx0 is singular.
-  bool gain_at(const SolveResult& solution, const Sensitivity& sensitivity, double time,
-               Eigen::Ref<Eigen::MatrixXd> gain) const;
+  // The gain of a solution's control at `time` [s] from its start with respect to its state
+  // then, along the family of solutions that `sensitivity` (of that solution) linearises (the
+  // neighbouring optimal feedback): dU(t)/dx0 (dX(t)/dx0)^-1. At time 0 it is sensitivity.gain.
+  // Writes `gain` (controls x states, not resized); false when dX(t)/dx0 is singular.
+  bool gain_at(const Sensitivity& sensitivity, double time, Eigen::Ref<Eigen::MatrixXd> gain) const;
 
   // The state of a solution at `time` [s] from its start (its collocation polynomials; the
   // final state beyond the horizon), written into `state` (state_size() entries, not resized).
