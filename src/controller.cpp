@@ -118,7 +118,6 @@ struct Controller::Implementation {
         law(model) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
-    fallback_gain = Eigen::MatrixXd::Zero(model.control_size(), model.state_size());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
     last_command = zero_command;
   }
@@ -189,8 +188,10 @@ struct Controller::Implementation {
   }
 
   // The fallback: the previous plan's command at `time`, corrected for `measured` when allowed
-  // with the plan's gain at that time (the neighbouring optimal feedback, gain_at); the safe
-  // stop when there is no plan or too many failures in a row.
+  // with the plan's first-control gain K; the safe stop when there is no plan or too many
+  // failures in a row. (Not the plan's gain at that time, dU(t)/dx0 (dX(t)/dx0)^-1: where a
+  // state bound holds the plan, dX(t)/dx0 is near-singular and that gain explodes; measured,
+  // it drove the Trondheim approach past its speed limit into a run of failed solves.)
   ControllerOutput fail(ControllerStatus status, double time, ControllerOutput output,
                         const Eigen::VectorXd* measured = nullptr) {
     ++consecutive_failures;
@@ -199,11 +200,9 @@ struct Controller::Implementation {
     if (give_up) {
       output.command = zero_command;
     } else {
-      const double elapsed = time - plan_time;
-      const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr &&
-                           solver.gain_at(plan_gain, elapsed, fallback_gain);
+      const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr;
       output.sensitivity_corrected =
-          law.apply(solver, plan, elapsed, correct ? &fallback_gain : nullptr, measured, output.command);
+          law.apply(solver, plan, time - plan_time, correct ? &plan_gain.gain : nullptr, measured, output.command);
     }
     output.plan_start_time = plan_time;
     return output;
@@ -239,7 +238,6 @@ struct Controller::Implementation {
   Command zero_command;
   SolveResult plan;
   Sensitivity plan_gain;
-  Eigen::MatrixXd fallback_gain;  // the plan's gain at the fallback's time
   bool has_plan = false, plan_gain_valid = false;
   double plan_time = 0.0;
   // Advanced step: the plan solved for the predicted state at prepared_time, and its gain.

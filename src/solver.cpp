@@ -1,6 +1,5 @@
 #include "dockmpc/solver.hpp"
 
-#include <Eigen/LU>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 
@@ -137,32 +136,6 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
   sensitivity.kkt_dimension = im.kkt.dimension();
   sensitivity.kkt_nonzeros = im.kkt.nonzeros();
   return ok;
-}
-
-bool DockingSolver::gain_at(const Sensitivity& sensitivity, double time, Eigen::Ref<Eigen::MatrixXd> gain) const {
-  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
-  const internal::NlpLayout& layout = nlp.layout();
-  const int nx = layout.state_size(), nu = layout.control_size();
-  if (sensitivity.primal_derivative.rows() != layout.variable_count() || sensitivity.primal_derivative.cols() != nx ||
-      gain.rows() != nu || gain.cols() != nx)
-    return false;
-  // Phi = dX(t)/dx0 column by column from the collocation polynomials of d(primal)/dx0;
-  // G = dU(t)/dx0 from the rows of the control held at t.
-  using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxStates>;
-  StateMatrix phi(nx, nx);
-  for (int j = 0; j < nx; ++j)
-    internal::sample_state(layout, nlp.scheme(), nlp.interval_length(), sensitivity.primal_derivative.col(j), time,
-                           phi.col(j).data());
-  const double h = nlp.interval_length();
-  const int interval = std::clamp(static_cast<int>(std::floor(time / h + 1e-9)), 0, layout.intervals() - 1);
-  // K = G Phi^-1, i.e. Phi^T K^T = G^T.
-  const Eigen::FullPivLU<StateMatrix> lu(phi.transpose());
-  if (!lu.isInvertible()) return false;
-  using ControlColumns = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxControls>;
-  const ControlColumns transposed_gain =
-      lu.solve(ControlColumns(sensitivity.primal_derivative.middleRows(layout.control(interval), nu).transpose()));
-  gain = transposed_gain.transpose();
-  return true;
 }
 
 void DockingSolver::state_at(const SolveResult& solution, double time, Eigen::Ref<Eigen::VectorXd> state) const {

@@ -35,35 +35,25 @@ InitialGuess guess_from(const SolveResult& result) {
   return {result.primal, result.constraint_multipliers, result.lower_bound_multipliers, result.upper_bound_multipliers};
 }
 
-// The gain at `state`, of the plan's control at `time` with respect to the plan's state then
-// (at time 0: dU(0)/dx0), and its central-difference estimate from re-solved NLPs,
-// dU(t)/dx0 (dX(t)/dx0)^-1, both normalised to order one: rows divided by the control's
-// limit, columns multiplied by the state's scale.
+// The sensitivity at `state` and its central-difference estimate from re-solved NLPs, both
+// normalised to order one (rows divided by the variable's scale or the control's limit, columns
+// multiplied by the state's scale): the gain dU(0)/dx0, and the whole d(primal)/dx0.
 struct GainComparison {
   Eigen::MatrixXd kkt, finite_difference;
+  Eigen::MatrixXd primal_kkt, primal_finite_difference;
 };
 
-Eigen::VectorXd control_at(const SolveResult& result, double time) {
-  const Trajectory& t = result.trajectory;
-  int row = 0;
-  while (row + 1 < t.time.size() && t.time(row + 1) <= time + 1e-9) ++row;
-  return t.controls.row(row).transpose();
-}
-
-GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state, double time = 0.0) {
+GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state) {
   GainComparison comparison;
   DockingSolver solver(scenario.problem, tight(scenario.solver));
   const SolveResult nominal = solver.solve(state);
   EXPECT_EQ(nominal.status, "Solve_Succeeded");
   Sensitivity sensitivity;
   EXPECT_TRUE(solver.sensitivity(nominal, sensitivity));
-  const int nx = solver.state_size(), nu = solver.control_size();
+  const int nx = solver.state_size(), nu = solver.control_size(), n = solver.size().variables;
   EXPECT_EQ(sensitivity.gain.rows(), nu);
   EXPECT_EQ(sensitivity.gain.cols(), nx);
-  Eigen::MatrixXd gain(nu, nx);
-  EXPECT_TRUE(solver.gain_at(sensitivity, time, gain));
-  // dX(0)/dx0 is the identity up to the rounding of the KKT solve.
-  if (time == 0.0) EXPECT_LE((gain - sensitivity.gain).norm(), 1e-8 * std::max(1.0, sensitivity.gain.norm()));
+  EXPECT_EQ(sensitivity.primal_derivative.rows(), n);
 
   const double state_scale[] = {100.0, 100.0, 1.0, 3.0, 3.0, 0.02, 1.0, 1.0};
   Eigen::VectorXd control_scale(nu);
@@ -71,10 +61,9 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   control_scale << thrusters[0].max_force, thrusters[1].max_force, thrusters[2].max_force, thrusters[0].max_rate,
       thrusters[1].max_rate;
   warm_start_near(solver);
-  Eigen::MatrixXd control_difference(nu, nx), state_difference(nx, nx);
-  Eigen::VectorXd state_up(nx), state_down(nx);
+  Eigen::MatrixXd finite_difference(nu, nx), primal_difference(n, nx);
   for (int j = 0; j < nx; ++j) {
-    const double step = 1e-3 * state_scale[j];
+    const double step = 1e-4 * state_scale[j];  // 1 cm, 0.1 mrad, 0.3 mm/s, 2e-6 rad/s, 0.1 mrad
     Eigen::VectorXd plus = state, minus = state;
     plus(j) += step;
     minus(j) -= step;
@@ -82,25 +71,24 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
     const SolveResult down = solver.solve(minus, guess_from(nominal));
     EXPECT_EQ(up.status, "Solve_Succeeded") << "state " << j;
     EXPECT_EQ(down.status, "Solve_Succeeded") << "state " << j;
-    control_difference.col(j) = (control_at(up, time) - control_at(down, time)) / (2 * step);
-    solver.state_at(up, time, state_up);
-    solver.state_at(down, time, state_down);
-    state_difference.col(j) = (state_up - state_down) / (2 * step);
+    // The trajectory's first row holds U(0).
+    finite_difference.col(j) = (up.trajectory.controls.row(0) - down.trajectory.controls.row(0)).transpose() / (2 * step);
+    primal_difference.col(j) = (up.primal - down.primal) / (2 * step);
   }
-  const Eigen::MatrixXd finite_difference = control_difference * state_difference.inverse();
   const Eigen::VectorXd columns = Eigen::Map<const Eigen::VectorXd>(state_scale, nx);
-  comparison.kkt = control_scale.cwiseInverse().asDiagonal() * gain * columns.asDiagonal();
+  comparison.kkt = control_scale.cwiseInverse().asDiagonal() * sensitivity.gain * columns.asDiagonal();
   comparison.finite_difference = control_scale.cwiseInverse().asDiagonal() * finite_difference * columns.asDiagonal();
-  std::cout << "t = " << time << " s: normalised KKT gain:\n" << comparison.kkt << "\nnormalised finite differences:\n"
+  const internal::ScaledNlp scaled(scenario.problem, scenario.solver.scaling);
+  const Eigen::Map<const Eigen::VectorXd> rows(scaled.variable_scale().data(), n);
+  comparison.primal_kkt = rows.cwiseInverse().asDiagonal() * sensitivity.primal_derivative * columns.asDiagonal();
+  comparison.primal_finite_difference = rows.cwiseInverse().asDiagonal() * primal_difference * columns.asDiagonal();
+  std::cout << "normalised KKT gain:\n" << comparison.kkt << "\nnormalised finite differences:\n"
             << comparison.finite_difference << "\n";
   return comparison;
 }
 
-// Rows: f1, f2, f3, omega1, omega2. At t = 0 the gain of U(0); at 3 s (inside the first
-// interval) and 13 s (the second) the fallback's gain along the plan.
-class GainAlongThePlan : public ::testing::TestWithParam<double> {};
-
-TEST_P(GainAlongThePlan, MatchesResolvedFiniteDifferencesMidManoeuvre) {
+// Rows: f1, f2, f3, omega1, omega2.
+TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Scenario scenario = testing::reference_scenario();
   // The reference docking's state after 60 s, where its first control is partly saturated.
   DockingSolver solver(scenario.problem, scenario.solver);
@@ -109,18 +97,24 @@ TEST_P(GainAlongThePlan, MatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Eigen::VectorXd state = run.trajectory.states.row(6 * 4).transpose();
   ASSERT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
 
-  const GainComparison c = compare_gains(scenario, state, GetParam());
+  const GainComparison c = compare_gains(scenario, state);
   ASSERT_TRUE(c.kkt.allFinite());
   const double size = c.finite_difference.norm();
   const double difference = (c.kkt - c.finite_difference).norm();
-  std::cout << "relative difference (Frobenius, normalised): " << difference / size << "\n";
+  std::cout << "gain: relative difference (Frobenius, normalised): " << difference / size << "\n";
   EXPECT_GT(size, 1e-2);  // the gain is not trivially zero here
-  // Measured at t = 0: 2.2e-4. A one-per-cent bound leaves room for other machines' rounding.
+  // Measured: 5e-6 (2.2e-4 with steps of 1e-3 of the scales, whose truncation error dominates
+  // then). A one-per-cent bound leaves room for other machines' rounding.
   EXPECT_LT(difference, 0.01 * size);
   EXPECT_LT((c.kkt - c.finite_difference).cwiseAbs().maxCoeff(), 0.01 * c.finite_difference.cwiseAbs().maxCoeff());
-}
 
-INSTANTIATE_TEST_SUITE_P(Sensitivity, GainAlongThePlan, ::testing::Values(0.0, 3.0, 13.0));
+  // The whole plan's derivative, every state node and control. Measured: 7.5e-4 (1.1e-2 with
+  // steps of 1e-3 of the scales: the plan depends on x0 less linearly than U(0) does).
+  const double primal_size = c.primal_finite_difference.norm();
+  const double primal_difference = (c.primal_kkt - c.primal_finite_difference).norm();
+  std::cout << "d(primal)/dx0: relative difference (Frobenius, normalised): " << primal_difference / primal_size << "\n";
+  EXPECT_LT(primal_difference, 0.01 * primal_size);
+}
 
 // From the reference start every first control is at a limit (no thrust from the azimuths,
 // full tunnel thrust, full slew rates), so the exact gain is zero; the barrier gain must be too.

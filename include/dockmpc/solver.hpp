@@ -89,7 +89,8 @@ struct SolveResult {
 struct Sensitivity {
   Eigen::MatrixXd gain;         // dU(0)/dx0: one row per control, one column per state (SI units)
   // d(primal)/dx0: the whole solution's derivative, one row per NLP variable (physical units,
-  // NLP order), one column per state; gain is its U(0) rows.
+  // NLP order), one column per state (the tangential predictor of the whole plan); gain is its
+  // U(0) rows.
   Eigen::MatrixXd primal_derivative;
   double factor_time_s = 0.0;   // assembling and numerically factoring the KKT matrix (UMFPACK)
   double solve_time_s = 0.0;    // the solves for all columns of the gain
@@ -119,12 +120,6 @@ class DockingSolver {
   // was, when the solution does not fit this solver or the KKT matrix cannot be factored.
   // The gain's storage is allocated on the first call only.
   bool sensitivity(const SolveResult& solution, Sensitivity& sensitivity);
-
-  // The gain of a solution's control at `time` [s] from its start with respect to its state
-  // then, along the family of solutions that `sensitivity` (of that solution) linearises (the
-  // neighbouring optimal feedback): dU(t)/dx0 (dX(t)/dx0)^-1. At time 0 it is sensitivity.gain.
-  // Writes `gain` (controls x states, not resized); false when dX(t)/dx0 is singular.
-  bool gain_at(const Sensitivity& sensitivity, double time, Eigen::Ref<Eigen::MatrixXd> gain) const;
 
   // The state of a solution at `time` [s] from its start (its collocation polynomials; the
   // final state beyond the horizon), written into `state` (state_size() entries, not resized).
