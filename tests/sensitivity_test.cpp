@@ -87,17 +87,20 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   return comparison;
 }
 
+// The reference docking's state after 60 s (its interval-6 start), where the first control of a
+// plan from there is partly saturated.
+Eigen::VectorXd state_after_60s(const Scenario& scenario) {
+  DockingSolver solver(scenario.problem, scenario.solver);
+  const SolveResult run = solver.solve(scenario.initial_state);
+  EXPECT_EQ(run.status, "Solve_Succeeded");
+  EXPECT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
+  return run.trajectory.states.row(6 * 4).transpose();
+}
+
 // Rows: f1, f2, f3, omega1, omega2.
 TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Scenario scenario = testing::reference_scenario();
-  // The reference docking's state after 60 s, where its first control is partly saturated.
-  DockingSolver solver(scenario.problem, scenario.solver);
-  const SolveResult run = solver.solve(scenario.initial_state);
-  ASSERT_EQ(run.status, "Solve_Succeeded");
-  const Eigen::VectorXd state = run.trajectory.states.row(6 * 4).transpose();
-  ASSERT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
-
-  const GainComparison c = compare_gains(scenario, state);
+  const GainComparison c = compare_gains(scenario, state_after_60s(scenario));
   ASSERT_TRUE(c.kkt.allFinite());
   const double size = c.finite_difference.norm();
   const double difference = (c.kkt - c.finite_difference).norm();
@@ -131,10 +134,8 @@ TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
 // (the advanced step's command): the correction must remove most of the change.
 TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviations) {
   const Scenario scenario = testing::reference_scenario();
+  const Eigen::VectorXd state = state_after_60s(scenario);
   DockingSolver solver(scenario.problem, scenario.solver);
-  const SolveResult run = solver.solve(scenario.initial_state);
-  ASSERT_EQ(run.status, "Solve_Succeeded");
-  const Eigen::VectorXd state = run.trajectory.states.row(6 * 4).transpose();
   const SolveResult nominal = solver.solve(state);
   ASSERT_EQ(nominal.status, "Solve_Succeeded");
   Sensitivity sensitivity;
