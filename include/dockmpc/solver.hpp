@@ -93,7 +93,7 @@ struct Sensitivity {
   // U(0) rows.
   Eigen::MatrixXd primal_derivative;
   double factor_time_s = 0.0;   // assembling and numerically factoring the KKT matrix (UMFPACK)
-  double solve_time_s = 0.0;    // the solves for all columns of the gain
+  double solve_time_s = 0.0;    // the solves for primal_derivative, one per state (gain included)
   int kkt_dimension = 0;
   int kkt_nonzeros = 0;
 };
