@@ -100,7 +100,9 @@ class Controller {
   // The two halves of step() for the advanced-step scheme (with kSolveAtMeasurement, feedback()
   // solves and prepare() does nothing). feedback() returns the command for a measurement;
   // prepare() solves for the state predicted one sample_period after that measurement under
-  // that command and fills the output's solver fields.
+  // that command and fills the output's solver fields. The prepared plan is used by a
+  // measurement within a quarter of sample_period of the predicted time; a measurement further
+  // off (or after a failed preparation) gets the fallback, so the loop must run at sample_period.
   ControllerOutput feedback(double time, const Eigen::VectorXd& measured_state) noexcept;
   ControllerOutput prepare() noexcept;
 
