@@ -179,14 +179,6 @@ struct Controller::Implementation {
     return ok;
   }
 
-  void adopt(SolveResult&& result, double time, ControllerOutput& output) {
-    plan = std::move(result);
-    has_plan = true;
-    plan_time = time;
-    consecutive_failures = 0;
-    plan_gain_valid = compute_gain(plan, plan_gain, output);
-  }
-
   // The fallback: the previous plan's command at `time`, corrected for `measured` when allowed
   // with the plan's first-control gain K; the safe stop when there is no plan or too many
   // failures in a row. (Not the plan's gain at that time, dU(t)/dx0 (dX(t)/dx0)^-1: where a
