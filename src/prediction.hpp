@@ -4,9 +4,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <cmath>
 
 #include "dockmpc/vessel.hpp"
+#include "rk4.hpp"
 
 namespace dockmpc::internal {
 
@@ -16,15 +16,12 @@ inline StateVector<double> predict_state(const VesselModel& model, const StateVe
                                          const ControlVector<double>& control, double duration,
                                          double max_substep = 0.1) {
   StateVector<double> x = state;
-  const int steps = std::max(1, static_cast<int>(std::ceil(duration / max_substep - 1e-9)));
+  const int steps = substep_count(duration, max_substep);
   const double h = duration / steps;
   const auto& thrusters = model.parameters().thrusters;
+  auto derivative = [&](const StateVector<double>& at, double) { return model.state_derivative(at, control); };
   for (int step = 0; step < steps; ++step) {
-    const StateVector<double> k1 = model.state_derivative(x, control);
-    const StateVector<double> k2 = model.state_derivative(StateVector<double>(x + 0.5 * h * k1), control);
-    const StateVector<double> k3 = model.state_derivative(StateVector<double>(x + 0.5 * h * k2), control);
-    const StateVector<double> k4 = model.state_derivative(StateVector<double>(x + h * k3), control);
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    x = rk4_step(derivative, x, 0.0, h);
     for (int i = 0; i < model.thruster_count(); ++i)
       if (const int a = model.angle_state(i); a >= 0) x(a) = std::clamp(x(a), thrusters[i].min_angle, thrusters[i].max_angle);
   }

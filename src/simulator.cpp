@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "error.hpp"
+#include "rk4.hpp"
 
 namespace dockmpc {
 
@@ -78,7 +79,7 @@ void PlantSimulator::advance(const Command& command, double duration,
     const double w = a < command.azimuth_rates.size() && std::isfinite(command.azimuth_rates(a)) ? command.azimuth_rates(a) : 0.0;
     rates(a) = std::clamp(w, -limit, limit);
   }
-  const int steps = std::max(1, static_cast<int>(std::ceil(duration / max_substep_ - 1e-9)));
+  const int steps = internal::substep_count(duration, max_substep_);
   const double h = duration / steps;
   for (int step = 0; step < steps; ++step) {
     // Thrust lag, exact for a constant target over the sub-step.
@@ -94,11 +95,8 @@ void PlantSimulator::advance(const Command& command, double duration,
       const double headroom = step_rates(a) > 0 ? t.max_angle - angle : angle - t.min_angle;
       step_rates(a) = std::copysign(std::min(std::abs(step_rates(a)), std::max(0.0, headroom) / h), step_rates(a));
     }
-    const Eigen::VectorXd k1 = derivative(state_, forces_, step_rates, time_);
-    const Eigen::VectorXd k2 = derivative(state_ + 0.5 * h * k1, forces_, step_rates, time_ + 0.5 * h);
-    const Eigen::VectorXd k3 = derivative(state_ + 0.5 * h * k2, forces_, step_rates, time_ + 0.5 * h);
-    const Eigen::VectorXd k4 = derivative(state_ + h * k3, forces_, step_rates, time_ + h);
-    state_ += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    state_ = internal::rk4_step(
+        [&](const Eigen::VectorXd& x, double t) { return derivative(x, forces_, step_rates, t); }, state_, time_, h);
     time_ += h;
     if (observe) observe(time_, state_);
   }
