@@ -5,21 +5,13 @@
 #include <numbers>
 
 #include "dockmpc/region.hpp"
+#include "statistics.hpp"
 
 namespace dockmpc {
 namespace {
 
 double heading_error(double heading, double target) {
   return std::remainder(heading - target, 2.0 * std::numbers::pi);
-}
-
-double quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double position = q * (values.size() - 1);
-  const std::size_t low = static_cast<std::size_t>(std::floor(position));
-  const std::size_t high = std::min(values.size() - 1, low + 1);
-  return values[low] + (position - low) * (values[high] - values[low]);
 }
 
 // Smallest distance from a safety-boundary vertex to the region's boundary (negative outside).
@@ -95,13 +87,13 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   summary.final_position_error_m = std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1));
   summary.final_heading_error_deg = std::abs(heading_error(x(kHeading), problem.dock_pose(2))) * 180.0 / std::numbers::pi;
   summary.final_speed_m_s = std::hypot(x(kSurge), x(kSway));
-  summary.solve_time_median_s = quantile(solve_times, 0.5);
-  summary.solve_time_p95_s = quantile(solve_times, 0.95);
+  summary.solve_time_median_s = internal::quantile(solve_times, 0.5);
+  summary.solve_time_p95_s = internal::quantile(solve_times, 0.95);
   summary.solve_time_max_s = solve_times.empty() ? 0.0 : *std::max_element(solve_times.begin(), solve_times.end());
-  summary.feedback_latency_median_s = quantile(latencies, 0.5);
-  summary.feedback_latency_p95_s = quantile(latencies, 0.95);
+  summary.feedback_latency_median_s = internal::quantile(latencies, 0.5);
+  summary.feedback_latency_p95_s = internal::quantile(latencies, 0.95);
   summary.feedback_latency_max_s = latencies.empty() ? 0.0 : *std::max_element(latencies.begin(), latencies.end());
-  summary.iterations_median = quantile(iterations, 0.5);
+  summary.iterations_median = internal::quantile(iterations, 0.5);
   summary.iterations_max = iterations.empty() ? 0 : static_cast<int>(*std::max_element(iterations.begin(), iterations.end()));
   summary.success = summary.docked && summary.min_boundary_distance_m >= 0.0;
   return run;

@@ -20,6 +20,7 @@
 #include "dockmpc/controller.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
+#include "statistics.hpp"
 
 namespace {
 
@@ -291,12 +292,7 @@ int run_dock(const std::vector<std::string>& arguments) {
   return s.success ? 0 : 1;
 }
 
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const std::size_t middle = values.size() / 2;
-  return values.size() % 2 ? values[middle] : 0.5 * (values[middle - 1] + values[middle]);
-}
+double median(const std::vector<double>& values) { return dockmpc::internal::quantile(values, 0.5); }
 
 // The advanced-step latency, measured: the controller (scenario options, advanced step) flies
 // the nominal plant for `samples` samples; each feedback() after the first is timed.
