@@ -1,6 +1,7 @@
 #include "dockmpc/scenario.hpp"
 
 #include <cmath>
+#include <initializer_list>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -72,6 +73,21 @@ class ObjectReader {
     const json& value = at(key);
     if (!value.is_string()) throw_field_error(field(key), "must be a string, got " + value.dump());
     return value.get<std::string>();
+  }
+  // One of the named values `choices`, e.g. {{"cold", WarmStart::kCold}, ...}; `fallback` when absent.
+  template <class Value>
+  Value choice(const std::string& key, const char* fallback,
+               std::initializer_list<std::pair<const char*, Value>> choices) {
+    const std::string name = text(key, fallback);
+    std::string allowed;
+    int index = 0;
+    for (const auto& [candidate, value] : choices) {
+      if (name == candidate) return value;
+      allowed += std::string(index == 0 ? "" : index + 1 == static_cast<int>(choices.size()) ? " or " : ", ") +
+                 "\"" + candidate + "\"";
+      ++index;
+    }
+    throw_field_error(field(key), "must be " + allowed + ", got \"" + name + "\"");
   }
   Eigen::VectorXd vector(const std::string& key, int expected_size = -1) {
     const json& value = at(key);
@@ -259,12 +275,9 @@ Scenario read_scenario(const json& document) {
     tr.degree = t.integer("degree", tr.degree);
     tr.spatial_slack_penalty = t.number("spatial_slack_penalty", tr.spatial_slack_penalty);
     tr.spatial_backoff = t.number("spatial_backoff_m", tr.spatial_backoff);
-    const std::string spatial = t.text("spatial", "collocation_points_and_interval_ends");
-    if (spatial == "collocation_points_and_interval_ends") tr.spatial = SpatialPlacement::kCollocationPointsAndIntervalEnds;
-    else if (spatial == "interval_ends") tr.spatial = SpatialPlacement::kIntervalEnds;
-    else
-      throw_field_error("transcription.spatial",
-                        "must be \"collocation_points_and_interval_ends\" or \"interval_ends\", got \"" + spatial + "\"");
+    tr.spatial = t.choice<SpatialPlacement>("spatial", "collocation_points_and_interval_ends",
+                          {{"collocation_points_and_interval_ends", SpatialPlacement::kCollocationPointsAndIntervalEnds},
+                           {"interval_ends", SpatialPlacement::kIntervalEnds}});
   } else {
     r.mark_used("transcription");
   }
@@ -318,16 +331,14 @@ Scenario read_scenario(const json& document) {
     co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
     co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
     co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
-    const std::string warm = c.text("warm_start", "primal_dual");
-    if (warm == "primal_dual") co.warm_start = WarmStart::kShiftedPrimalDual;
-    else if (warm == "primal") co.warm_start = WarmStart::kShiftedPrimal;
-    else if (warm == "previous_primal_dual") co.warm_start = WarmStart::kPreviousPrimalDual;
-    else if (warm == "cold") co.warm_start = WarmStart::kCold;
-    else throw_field_error("closed_loop.warm_start", "must be \"primal_dual\", \"primal\", \"previous_primal_dual\" or \"cold\", got \"" + warm + "\"");
-    const std::string scheme = c.text("feedback", "solve_at_measurement");
-    if (scheme == "solve_at_measurement") co.feedback = FeedbackScheme::kSolveAtMeasurement;
-    else if (scheme == "advanced_step") co.feedback = FeedbackScheme::kAdvancedStep;
-    else throw_field_error("closed_loop.feedback", "must be \"solve_at_measurement\" or \"advanced_step\", got \"" + scheme + "\"");
+    co.warm_start = c.choice<WarmStart>("warm_start", "primal_dual",
+                             {{"primal_dual", WarmStart::kShiftedPrimalDual},
+                              {"primal", WarmStart::kShiftedPrimal},
+                              {"previous_primal_dual", WarmStart::kPreviousPrimalDual},
+                              {"cold", WarmStart::kCold}});
+    co.feedback = c.choice<FeedbackScheme>("feedback", "solve_at_measurement",
+                           {{"solve_at_measurement", FeedbackScheme::kSolveAtMeasurement},
+                            {"advanced_step", FeedbackScheme::kAdvancedStep}});
     co.sensitivity_fallback = c.boolean("sensitivity_fallback", co.sensitivity_fallback);
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
