@@ -22,6 +22,15 @@ G = 9.8
 NORTHERN_CLIPPER_MASS = 6000e3
 
 
+def save(fig, path, title=None):
+    """Titles, lays out, writes (120 dpi) and closes a figure."""
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def load_log(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -83,9 +92,7 @@ def map_figure(scenario, log, path):
     ax.plot([], [], "-", color="k", lw=0.7, label="safety boundary $S_b$ along the path")
     ax.set_title(f"{scenario.get('name', '')}: docking (layout approximate)")
     ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
 
 
 def pose_velocity_figure(scenario, log, path):
@@ -106,10 +113,7 @@ def pose_velocity_figure(scenario, log, path):
     axes[1].set_xlabel("time [s]")
     axes[1].legend(fontsize=8)
     axes[1].grid(alpha=0.3)
-    fig.suptitle(f"{scenario.get('name', '')}: pose error and velocity")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, f"{scenario.get('name', '')}: pose error and velocity")
 
 
 def forces_figure(scenario, log, path):
@@ -123,10 +127,7 @@ def forces_figure(scenario, log, path):
         ax.set_ylabel(f"$f_{i + 1}$ [kN]")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(f"{scenario.get('name', '')}: thruster forces (limits in red)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, f"{scenario.get('name', '')}: thruster forces (limits in red)")
 
 
 def azimuths_figure(scenario, log, path):
@@ -141,10 +142,7 @@ def azimuths_figure(scenario, log, path):
         ax.set_ylabel(rf"$\alpha_{a + 1}$ [deg]")
         ax.grid(alpha=0.3)
     axes[-1][0].set_xlabel("time [s]")
-    fig.suptitle(f"{scenario.get('name', '')}: azimuth angles (limits in red)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, f"{scenario.get('name', '')}: azimuth angles (limits in red)")
 
 
 def solver_figure(scenario, log, path):
@@ -162,10 +160,7 @@ def solver_figure(scenario, log, path):
     axes[1].set_ylabel("Ipopt iterations")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
-    fig.suptitle(f"{scenario.get('name', '')}: solve time and iterations per MPC step")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path, f"{scenario.get('name', '')}: solve time and iterations per MPC step")
 
 
 def gif(scenario, log, path):
