@@ -29,6 +29,8 @@ add_library(dockmpc
   src/solver.cpp
   src/warm_start.cpp
   src/ipopt/ipopt_adapter.cpp
+  src/ipm/interior_point.cpp
+  src/ipm/riccati_kkt.cpp
   src/sensitivity/kkt_sensitivity.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)

@@ -1,0 +1,297 @@
+#include "ipm/riccati_kkt.hpp"
+
+#include <cmath>
+
+namespace dockmpc::internal {
+
+RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
+    : map_(nlp), variable_count_(nlp.variable_count()), row_count_(nlp.constraint_count()) {
+  const int N = map_.stage_count() - 1;
+  stages_.resize(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    Stage& st = stages_[k];
+    st.dim = map_.dimensions(k);
+    const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free, nw = st.dim.size(), ny = nx + nv;
+    st.H = Eigen::MatrixXd::Zero(nw, nw);
+    st.G = Eigen::MatrixXd::Zero(ne, nw);
+    st.F = Eigen::MatrixXd::Zero(nx, nw);
+    st.E = Eigen::MatrixXd::Zero(nx, nx);
+    st.eliminated_block = Eigen::MatrixXd::Zero(ne, ne);
+    st.collocation_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(ne);
+    st.next_state_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nx);
+    st.Es = Eigen::MatrixXd::Zero(ne, nx);
+    st.Ev = Eigen::MatrixXd::Zero(ne, nv);
+    st.T = Eigen::MatrixXd::Zero(nw, ny);
+    st.T.topLeftCorner(nx, nx).setIdentity();
+    st.T.bottomRightCorner(nv, nv).setIdentity();
+    st.HT = Eigen::MatrixXd::Zero(nw, ny);
+    st.FT = Eigen::MatrixXd::Zero(nx, ny);
+    st.reduced = Eigen::MatrixXd::Zero(ny, ny);
+    st.A = Eigen::MatrixXd::Zero(nx, nx);
+    st.B = Eigen::MatrixXd::Zero(nx, nv);
+    st.PA = Eigen::MatrixXd::Zero(nx, nx);
+    st.PB = Eigen::MatrixXd::Zero(nx, nv);
+    st.Q = Eigen::MatrixXd::Zero(nx, nx);
+    st.S = Eigen::MatrixXd::Zero(nv, nx);
+    st.R = Eigen::MatrixXd::Zero(nv, nv);
+    st.K = Eigen::MatrixXd::Zero(nv, nx);
+    st.P = Eigen::MatrixXd::Zero(nx, nx);
+    st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
+    for (Eigen::VectorXd* v : {&st.r, &st.t0, &st.w, &st.rho}) v->setZero(nw);
+    for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc}) v->setZero(ne);
+    for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch}) v->setZero(nx);
+    st.kvec.setZero(nv);
+    st.g.setZero(ny);
+    st.y.setZero(ny);
+  }
+  const int nx = stages_[0].dim.state;
+  initial_ = Eigen::MatrixXd::Zero(nx, nx);
+  initial_lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(nx);
+  r_initial_.setZero(nx);
+  lambda_initial_.setZero(nx);
+
+  const int inequalities = static_cast<int>(map_.inequality_rows().size());
+  std::vector<int> count(inequalities, 0);
+  for (const StageMap::JacobianPlace& place : map_.jacobian())
+    if (place.kind == StageMap::RowKind::kInequality) ++count[place.row];
+  row_start_.assign(inequalities + 1, 0);
+  for (int i = 0; i < inequalities; ++i) row_start_[i + 1] = row_start_[i] + count[i];
+  row_entries_.resize(row_start_.back());
+  std::vector<int> next(row_start_.begin(), row_start_.end() - 1);
+  for (int e = 0; e < static_cast<int>(map_.jacobian().size()); ++e)
+    if (map_.jacobian()[e].kind == StageMap::RowKind::kInequality) row_entries_[next[map_.jacobian()[e].row]++] = e;
+}
+
+void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const double* sigma_z,
+                          const double* sigma_rows, double delta) {
+  for (Stage& st : stages_) {
+    st.H.setZero();
+    st.G.setZero();
+    st.F.setZero();
+    st.E.setZero();
+  }
+  initial_.setZero();
+  const auto& hessian_places = map_.hessian();
+  for (std::size_t e = 0; e < hessian_places.size(); ++e) {
+    const StageMap::HessianPlace& h = hessian_places[e];
+    stages_[h.stage].H(h.row, h.col) += hessian[e];
+    if (h.row != h.col) stages_[h.stage].H(h.col, h.row) += hessian[e];
+  }
+  for (int i = 0; i < static_cast<int>(map_.jacobian().size()); ++i) {
+    const StageMap::JacobianPlace& j = map_.jacobian()[i];
+    switch (j.kind) {
+      case StageMap::RowKind::kInitial: initial_(j.row, j.local) = jacobian[i]; break;
+      case StageMap::RowKind::kCollocation: stages_[j.stage].G(j.row, j.local) = jacobian[i]; break;
+      case StageMap::RowKind::kContinuity:
+        if (j.next) stages_[j.stage - 1].E(j.row, j.local) = jacobian[i];
+        else stages_[j.stage].F(j.row, j.local) = jacobian[i];
+        break;
+      case StageMap::RowKind::kInequality: break;
+    }
+  }
+  // Bound barrier and regularisation on the diagonal.
+  for (int i = 0; i < variable_count_; ++i) {
+    const StageEntry place = map_.variable(i);
+    stages_[place.stage].H(place.local, place.local) += sigma_z[i] + delta;
+  }
+  const std::vector<int>& rows = map_.inequality_rows();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double sigma = sigma_rows[rows[i]];
+    if (sigma == 0.0) continue;
+    for (int a = row_start_[i]; a < row_start_[i + 1]; ++a) {
+      const StageMap::JacobianPlace& pa = map_.jacobian()[row_entries_[a]];
+      Eigen::MatrixXd& H = stages_[pa.stage].H;
+      const double scaled = sigma * jacobian[row_entries_[a]];
+      for (int b = row_start_[i]; b < row_start_[i + 1]; ++b) {
+        const int eb = row_entries_[b];
+        H(pa.local, map_.jacobian()[eb].local) += scaled * jacobian[eb];
+      }
+    }
+  }
+}
+
+RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double* jacobian, const double* sigma_z,
+                                             const double* sigma_rows, double delta) {
+  assemble(hessian, jacobian, sigma_z, sigma_rows, delta);
+
+  const int N = static_cast<int>(stages_.size()) - 1;
+  for (int k = N; k >= 0; --k) {
+    Stage& st = stages_[k];
+    const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free;
+    if (k < N) {
+      // Eliminate the collocation states: e = -(e0 + Es s + Ev v).
+      st.eliminated_block = st.G.middleCols(nx, ne);
+      st.collocation_lu.compute(st.eliminated_block);
+      st.Es = st.collocation_lu.solve(st.G.leftCols(nx));
+      st.Ev = st.collocation_lu.solve(st.G.rightCols(nv));
+      st.T.middleRows(nx, ne).leftCols(nx) = -st.Es;
+      st.T.middleRows(nx, ne).rightCols(nv) = -st.Ev;
+      st.HT.noalias() = st.H * st.T;
+      st.reduced.noalias() = st.T.transpose() * st.HT;
+      st.FT.noalias() = st.F * st.T;
+      st.next_state_lu.compute(st.E);
+      st.A = st.next_state_lu.solve(st.FT.leftCols(nx));
+      st.A *= -1.0;
+      st.B = st.next_state_lu.solve(st.FT.rightCols(nv));
+      st.B *= -1.0;
+      const Eigen::MatrixXd& P = stages_[k + 1].P;
+      st.PA.noalias() = P * st.A;
+      st.PB.noalias() = P * st.B;
+      st.Q = st.reduced.topLeftCorner(nx, nx);
+      st.Q.noalias() += st.A.transpose() * st.PA;
+      st.S = st.reduced.bottomLeftCorner(nv, nx);
+      st.S.noalias() += st.B.transpose() * st.PA;
+      st.R = st.reduced.bottomRightCorner(nv, nv);
+      st.R.noalias() += st.B.transpose() * st.PB;
+    } else {
+      st.Q = st.H.topLeftCorner(nx, nx);
+      st.S = st.H.bottomLeftCorner(nv, nx);
+      st.R = st.H.bottomRightCorner(nv, nv);
+    }
+    if (nv > 0) {
+      st.R_cholesky.compute(st.R);
+      if (st.R_cholesky.info() != Eigen::Success) return Factorisation::kNotPositiveDefinite;
+      st.K = st.R_cholesky.solve(st.S);
+      st.K *= -1.0;
+      st.P = st.Q;
+      st.P.noalias() += st.S.transpose() * st.K;
+    } else {
+      st.P = st.Q;
+    }
+    for (int c = 0; c < nx; ++c)
+      for (int r = c + 1; r < nx; ++r) st.P(r, c) = st.P(c, r) = 0.5 * (st.P(r, c) + st.P(c, r));
+    if (!st.P.allFinite()) return Factorisation::kSingular;
+  }
+  initial_lu_.compute(initial_);
+  return Factorisation::kOk;
+}
+
+void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double* dlambda) {
+  const int N = static_cast<int>(stages_.size()) - 1;
+  // Gather: the QP is min 1/2 w'Hw + r'w s.t. rows + rhs = 0, with r = -b_z, rhs = -b_E.
+  for (int i = 0; i < variable_count_; ++i) {
+    const StageEntry place = map_.variable(i);
+    stages_[place.stage].r(place.local) = -b_z[i];
+  }
+  for (int row = 0; row < row_count_; ++row) {
+    const StageMap::RowPlace& place = map_.row(row);
+    switch (place.kind) {
+      case StageMap::RowKind::kInitial: r_initial_(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kCollocation: stages_[place.stage].rc(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kContinuity: stages_[place.stage].rd(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kInequality: break;
+    }
+  }
+  // Backward sweep.
+  for (int k = N; k >= 0; --k) {
+    Stage& st = stages_[k];
+    const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free;
+    Eigen::VectorXd& q = st.g;
+    if (k < N) {
+      st.e0 = st.collocation_lu.solve(st.rc);
+      st.t0.segment(nx, ne) = -st.e0;
+      st.rho.noalias() = st.H * st.t0;
+      st.rho += st.r;
+      q.noalias() = st.T.transpose() * st.rho;
+      st.b = st.rd;
+      st.b.noalias() += st.F.middleCols(nx, ne) * st.t0.segment(nx, ne);
+      st.scratch = st.b;
+      st.b = st.next_state_lu.solve(st.scratch);
+      st.b *= -1.0;
+      const Stage& next = stages_[k + 1];
+      st.pi = next.p;
+      st.pi.noalias() += next.P * st.b;
+      q.head(nx).noalias() += st.A.transpose() * st.pi;
+      q.tail(nv).noalias() += st.B.transpose() * st.pi;
+    } else {
+      q = st.r;
+    }
+    if (nv > 0) {
+      st.kvec = st.R_cholesky.solve(q.tail(nv));
+      st.kvec *= -1.0;
+      st.p = q.head(nx);
+      st.p.noalias() += st.S.transpose() * st.kvec;
+    } else {
+      st.p = q.head(nx);
+    }
+  }
+  // Forward sweep.
+  stages_[0].y.head(stages_[0].dim.state) = initial_lu_.solve(r_initial_);
+  stages_[0].y.head(stages_[0].dim.state) *= -1.0;
+  for (int k = 0; k <= N; ++k) {
+    Stage& st = stages_[k];
+    const int nx = st.dim.state, nv = st.dim.free;
+    st.y.tail(nv) = st.kvec;
+    st.y.tail(nv).noalias() += st.K * st.y.head(nx);
+    if (k < N) {
+      st.w = st.t0;
+      st.w.noalias() += st.T * st.y;
+      Stage& next = stages_[k + 1];
+      next.y.head(nx) = st.b;
+      next.y.head(nx).noalias() += st.A * st.y.head(nx);
+      next.y.head(nx).noalias() += st.B * st.y.tail(nv);
+    } else {
+      st.w = st.y;
+    }
+  }
+  // Multipliers, backwards from the stationarity of each stage.
+  for (int k = N; k >= 0; --k) {
+    Stage& st = stages_[k];
+    const int nx = st.dim.state, ne = st.dim.eliminated;
+    st.rho.noalias() = st.H * st.w;
+    st.rho += st.r;
+    if (k < N) {
+      st.rho.noalias() += st.F.transpose() * st.ld;
+      st.lc = st.collocation_lu.transpose().solve(st.rho.segment(nx, ne));
+      st.lc *= -1.0;
+      st.rho.head(nx).noalias() += st.G.leftCols(nx).transpose() * st.lc;
+    }
+    if (k > 0) {
+      Stage& previous = stages_[k - 1];
+      previous.ld = previous.next_state_lu.transpose().solve(st.rho.head(nx));
+      previous.ld *= -1.0;
+    } else {
+      lambda_initial_ = initial_lu_.transpose().solve(st.rho.head(nx));
+      lambda_initial_ *= -1.0;
+    }
+  }
+  // Scatter.
+  scatter_primal(dz);
+  for (int row = 0; row < row_count_; ++row) {
+    const StageMap::RowPlace& place = map_.row(row);
+    switch (place.kind) {
+      case StageMap::RowKind::kInitial: dlambda[row] = lambda_initial_(place.local); break;
+      case StageMap::RowKind::kCollocation: dlambda[row] = stages_[place.stage].lc(place.local); break;
+      case StageMap::RowKind::kContinuity: dlambda[row] = stages_[place.stage].ld(place.local); break;
+      case StageMap::RowKind::kInequality: dlambda[row] = 0.0; break;
+    }
+  }
+}
+
+void RiccatiKkt::tangent(const Eigen::Ref<const Eigen::VectorXd>& ds0, double* dz) {
+  const int N = static_cast<int>(stages_.size()) - 1;
+  stages_[0].y.head(stages_[0].dim.state) = ds0;
+  for (int k = 0; k <= N; ++k) {
+    Stage& st = stages_[k];
+    const int nx = st.dim.state, nv = st.dim.free;
+    st.y.tail(nv).noalias() = st.K * st.y.head(nx);
+    if (k < N) {
+      st.w.noalias() = st.T * st.y;
+      Stage& next = stages_[k + 1];
+      next.y.head(nx).noalias() = st.A * st.y.head(nx);
+      next.y.head(nx).noalias() += st.B * st.y.tail(nv);
+    } else {
+      st.w = st.y;
+    }
+  }
+  scatter_primal(dz);
+}
+
+void RiccatiKkt::scatter_primal(double* dz) const {
+  for (int i = 0; i < variable_count_; ++i) {
+    const StageEntry place = map_.variable(i);
+    dz[i] = stages_[place.stage].w(place.local);
+  }
+}
+
+}  // namespace dockmpc::internal

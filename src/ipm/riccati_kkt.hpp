@@ -1,0 +1,77 @@
+// The Newton step of the structured interior-point solver: the condensed KKT system
+//     [ H    J_E^T ] [ dz      ]   [ b_z ]
+//     [ J_E  0     ] [ dlambda ] = [ b_E ],   H = W + diag(sigma_z) + delta I + J_I^T diag(sigma_I) J_I,
+// solved by a Riccati recursion over the stages of StageMap (docs/formulation.md, "Structured
+// interior-point solver"). W is the Hessian of the Lagrangian (scaled NLP, its pattern's order),
+// J_E the equality rows' Jacobian (initial condition, collocation, continuity), J_I the
+// inequality rows', sigma_z the bound barrier diagonal, sigma_I the inequality rows' condensed
+// slack barrier. Per stage, the collocation states are eliminated through their square
+// collocation block, then the backward sweep factors R_k + B_k^T P_{k+1} B_k by Cholesky. That
+// every such block is positive definite is exactly the condition that the KKT matrix has the
+// inertia (n, m_E, 0) Ipopt asks for, so a failed Cholesky is the inertia test.
+//
+// factor() works on the matrices only; solve() then takes any right-hand side (the Newton step,
+// second-order corrections, the sensitivity). All blocks are sized at construction.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
+#include "ipm/stage_map.hpp"
+
+namespace dockmpc::internal {
+
+class RiccatiKkt {
+ public:
+  enum class Factorisation { kOk, kNotPositiveDefinite, kSingular };
+
+  explicit RiccatiKkt(const ScaledNlp& nlp);
+
+  const StageMap& map() const { return map_; }
+
+  // hessian: W's values (lower triangle, pattern order); jacobian: all rows' values (pattern
+  // order); sigma_z: one per variable; sigma_rows: one per constraint row (read on inequality rows).
+  Factorisation factor(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,
+                       double delta);
+  // Solves with the last factorisation; b_E is read and dlambda written on the equality rows
+  // only (inequality rows of dlambda are set to zero).
+  void solve(const double* b_z, const double* b_E, double* dz, double* dlambda);
+  // d(primal)/d(s_0) (scaled): the forward sweep from ds_0 with every other right-hand side zero.
+  void tangent(const Eigen::Ref<const Eigen::VectorXd>& ds0, double* dz);
+  // dv_0/ds_0 of the first stage (free variables of stage 0 x state, scaled): U(0)'s rows first.
+  const Eigen::MatrixXd& first_gain() const { return stages_[0].K; }
+
+ private:
+  struct Stage {
+    StageDimensions dim;
+    Eigen::MatrixXd H, G, F, E;   // stage Hessian; collocation, continuity rows; continuity on s_{k+1}
+    Eigen::MatrixXd eliminated_block;
+    Eigen::PartialPivLU<Eigen::MatrixXd> collocation_lu, next_state_lu;
+    Eigen::MatrixXd Es, Ev;       // G_e^-1 G_s, G_e^-1 G_v
+    Eigen::MatrixXd T, HT, FT;    // w = T y + t0; H T; F T
+    Eigen::MatrixXd reduced;      // T^T H T over y = (s, v)
+    Eigen::MatrixXd A, B;         // s_{k+1} = A s + B v + b
+    Eigen::MatrixXd PA, PB, Q, S, R, K, P;
+    Eigen::LLT<Eigen::MatrixXd> R_cholesky;
+    // Vectors of one solve.
+    Eigen::VectorXd r, rc, rd, e0, t0, g, b, kvec, p, pi, w, y, rho, lc, ld, scratch;
+  };
+
+  void assemble(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,
+                double delta);
+
+  void scatter_primal(double* dz) const;
+
+  StageMap map_;
+  int variable_count_, row_count_;
+  std::vector<Stage> stages_;
+  Eigen::MatrixXd initial_;  // J_ic on s_0
+  Eigen::PartialPivLU<Eigen::MatrixXd> initial_lu_;
+  Eigen::VectorXd r_initial_, lambda_initial_;
+  // Inequality row i's Jacobian entries: jacobian indices [row_start_[i], row_start_[i+1]).
+  std::vector<int> row_start_, row_entries_;
+};
+
+}  // namespace dockmpc::internal
