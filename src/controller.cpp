@@ -126,12 +126,16 @@ struct Controller::Implementation {
     return options.sensitivity_fallback || options.feedback == FeedbackScheme::kAdvancedStep;
   }
 
-  // Ipopt's budget and starting-point options for a warm or a cold solve.
-  void configure(bool warm, bool with_duals) {
+  // The budget of a warm or a cold solve, and the starting-point options of the backend.
+  void configure(bool warm, bool with_duals, InitialGuess& guess) {
+    const int iterations = iteration_limit_override ? iteration_limit
+                                                    : (warm ? options.max_iterations : options.cold_iterations);
+    solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
     const double barrier = warm ? options.warm_start_barrier : 0.1;
-    solver.set_ipopt_option("max_cpu_time", warm ? options.max_solve_time : options.cold_solve_time);
-    if (!iteration_limit_override)
-      solver.set_ipopt_option("max_iter", warm ? options.max_iterations : options.cold_iterations);
+    if (solver.backend() == SolverBackend::kRiccati) {
+      guess.barrier = warm ? barrier : 0.0;
+      return;
+    }
     solver.set_ipopt_option("mu_init", barrier);
     solver.set_ipopt_option("warm_start_bound_push", warm ? barrier : 1e-3);
     solver.set_ipopt_option("warm_start_slack_bound_push", warm ? barrier : 1e-3);
@@ -157,7 +161,7 @@ struct Controller::Implementation {
     } else {
       guess.primal = solver.trivial_guess(state);
     }
-    configure(warm, with_duals);
+    configure(warm, with_duals, guess);
     return solver.solve(state, guess);
   }
 
@@ -167,7 +171,7 @@ struct Controller::Implementation {
     output.solve_time_s = result.solve_time_s;
   }
   static ControllerStatus solved_status(const SolveResult& result) {
-    return result.status == "Solve_Succeeded" ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
+    return result.outcome == SolveStatus::kSolved ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
   }
 
   // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.
@@ -244,6 +248,7 @@ struct Controller::Implementation {
   bool awaiting_preparation = false;
   int consecutive_failures = 0;
   bool iteration_limit_override = false;
+  int iteration_limit = 0;
 };
 
 Controller::Controller(const DockingProblem& problem, const SolverOptions& solver_options,
@@ -262,7 +267,7 @@ void Controller::reset() {
 }
 void Controller::set_iteration_limit(int iterations) {
   implementation_->iteration_limit_override = iterations > 0;
-  if (iterations > 0) implementation_->solver.set_ipopt_option("max_iter", iterations);
+  implementation_->iteration_limit = iterations;
 }
 
 ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_state) noexcept {

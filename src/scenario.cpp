@@ -286,6 +286,8 @@ Scenario read_scenario(const json& document) {
   if (r.has("solver")) {
     ObjectReader o(r.at("solver"), "solver");
     SolverOptions& so = s.solver;
+    so.backend = o.choice<SolverBackend>("backend", "riccati",
+                                         {{"riccati", SolverBackend::kRiccati}, {"ipopt", SolverBackend::kIpopt}});
     so.tolerance = o.number("tolerance", so.tolerance);
     so.max_iterations = o.integer("max_iterations", so.max_iterations);
     so.max_cpu_time = o.number("max_cpu_time_s", so.max_cpu_time);
@@ -300,6 +302,14 @@ Scenario read_scenario(const json& document) {
       so.scaling.objective = sc.number("objective", so.scaling.objective);
     } else {
       o.mark_used("scaling");
+    }
+    if (o.has("riccati")) {
+      ObjectReader ri(o.at("riccati"), "solver.riccati");
+      so.riccati.barrier_init = ri.number("barrier_init", so.riccati.barrier_init);
+      so.riccati.adaptive_barrier = ri.boolean("adaptive_barrier", so.riccati.adaptive_barrier);
+      so.riccati.hand_over_to_ipopt = ri.boolean("hand_over_to_ipopt", so.riccati.hand_over_to_ipopt);
+    } else {
+      o.mark_used("riccati");
     }
     if (o.has("ipopt")) {
       const json& ipopt = o.at("ipopt");

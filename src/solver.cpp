@@ -8,9 +8,11 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 #include "error.hpp"
+#include "ipm/interior_point.hpp"
 #include "ipopt/ipopt_adapter.hpp"
 #include "nlp/scaled_nlp.hpp"
 #include "sensitivity/kkt_sensitivity.hpp"
@@ -44,7 +46,52 @@ std::string status_name(Ipopt::ApplicationReturnStatus status) {
   return "Unknown_Status";
 }
 
+SolveStatus outcome_of(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded: return SolveStatus::kSolved;
+    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kSolvedAcceptably;
+    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kMaximumIterations;
+    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaximumTime;
+    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
+    case Ipopt::Restoration_Failed:
+    case Ipopt::Search_Direction_Becomes_Too_Small: return SolveStatus::kNoProgress;
+    default: return SolveStatus::kFailed;
+  }
+}
+
+// The Riccati backend's ends, named as Ipopt names the same ends.
+std::pair<SolveStatus, const char*> outcome_of(internal::InteriorPointStatus status) {
+  using internal::InteriorPointStatus;
+  switch (status) {
+    case InteriorPointStatus::kSolved: return {SolveStatus::kSolved, "Solve_Succeeded"};
+    case InteriorPointStatus::kSolvedAcceptably: return {SolveStatus::kSolvedAcceptably, "Solved_To_Acceptable_Level"};
+    case InteriorPointStatus::kMaximumIterations: return {SolveStatus::kMaximumIterations, "Maximum_Iterations_Exceeded"};
+    case InteriorPointStatus::kMaximumTime: return {SolveStatus::kMaximumTime, "Maximum_CpuTime_Exceeded"};
+    case InteriorPointStatus::kRestorationNeeded: return {SolveStatus::kNoProgress, "Restoration_Needed"};
+    case InteriorPointStatus::kInertiaFailure: return {SolveStatus::kFailed, "Error_In_Step_Computation"};
+    case InteriorPointStatus::kEvaluationError: return {SolveStatus::kFailed, "Invalid_Number_Detected"};
+  }
+  return {SolveStatus::kFailed, "Unknown_Status"};
+}
+
 }  // namespace
+
+const char* to_string(SolverBackend backend) { return backend == SolverBackend::kIpopt ? "ipopt" : "riccati"; }
+
+const char* to_string(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kNotSolved: return "Not_Solved";
+    case SolveStatus::kSolved: return "Solve_Succeeded";
+    case SolveStatus::kSolvedAcceptably: return "Solved_To_Acceptable_Level";
+    case SolveStatus::kMaximumIterations: return "Maximum_Iterations_Exceeded";
+    case SolveStatus::kMaximumTime: return "Maximum_CpuTime_Exceeded";
+    case SolveStatus::kInfeasible: return "Infeasible_Problem_Detected";
+    case SolveStatus::kNoProgress: return "Restoration_Failed";
+    case SolveStatus::kInvalidInput: return "Invalid_Input";
+    case SolveStatus::kFailed: return "Error";
+  }
+  return "Unknown_Status";
+}
 
 bool SolverOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& message) {
@@ -63,6 +110,8 @@ bool SolverOptions::IsValid(std::string* error) const {
       return fail(std::string("solver.scaling.") + name + ": must be finite and > 0, got " + format_number(value));
   if (!(scaling.objective >= 0.0) || !std::isfinite(scaling.objective))
     return fail("solver.scaling.objective: must be finite and >= 0, got " + format_number(scaling.objective));
+  if (!(riccati.barrier_init > 0.0) || !std::isfinite(riccati.barrier_init))
+    return fail("solver.riccati.barrier_init: must be finite and > 0, got " + format_number(riccati.barrier_init));
   return true;
 }
 
@@ -71,7 +120,15 @@ struct DockingSolver::Implementation {
       : nlp(problem, options.scaling),
         adapter(new internal::IpoptAdapter(nlp)),
         application(IpoptApplicationFactory()),
-        kkt(nlp) {
+        kkt(nlp),
+        ipm(nlp),
+        backend(options.backend),
+        riccati(options.riccati) {
+    ipm_options.tolerance = options.tolerance;
+    ipm_options.max_iterations = options.max_iterations;
+    ipm_options.max_cpu_time = options.max_cpu_time;
+    ipm_options.print_level = options.print_level;
+    ipm_options.adaptive_barrier = options.riccati.adaptive_barrier;
     auto& o = *application->Options();
     o.SetStringValue("sb", "yes");
     o.SetIntegerValue("print_level", options.print_level);
@@ -97,7 +154,16 @@ struct DockingSolver::Implementation {
   Ipopt::SmartPtr<internal::IpoptAdapter> adapter;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> application;
   internal::KktSensitivity kkt;
+  internal::InteriorPointSolver ipm;
+  SolverBackend backend;
+  RiccatiOptions riccati;
+  internal::InteriorPointOptions ipm_options;
   std::vector<double> scaled_primal;
+  Eigen::VectorXd state_direction;
+
+  SolveResult solve_with_ipopt(const InitialGuess& guess);
+  SolveResult solve_with_riccati(const InitialGuess& guess);
+  void fill_trajectory(SolveResult& result);
 };
 
 DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
@@ -119,14 +185,39 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
   if (!solution.succeeded() || solution.primal.size() != n || solution.constraint_multipliers.size() != m ||
       solution.lower_bound_multipliers.size() != n || solution.upper_bound_multipliers.size() != n)
     return false;
-  double bound_relax_factor = 1e-8;
-  im.application->Options()->GetNumericValue("bound_relax_factor", bound_relax_factor, "");
   im.scaled_primal.resize(n);
   nlp.to_scaled(solution.primal.data(), im.scaled_primal.data());
   if (sensitivity.gain.rows() != layout.control_size() || sensitivity.gain.cols() != layout.state_size())
     sensitivity.gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
   if (sensitivity.primal_derivative.rows() != n || sensitivity.primal_derivative.cols() != layout.state_size())
     sensitivity.primal_derivative = Eigen::MatrixXd::Zero(n, layout.state_size());
+  if (im.backend == SolverBackend::kRiccati) {
+    // The same barrier KKT matrix, factored by the Riccati recursion; each column of
+    // d(primal)/dx0 is one forward sweep from ds_0 = e_j / s_x(j).
+    const auto start = std::chrono::steady_clock::now();
+    const bool factored = im.ipm.factor_at(im.scaled_primal.data(), solution.constraint_multipliers.data(),
+                                           solution.lower_bound_multipliers.data(),
+                                           solution.upper_bound_multipliers.data());
+    sensitivity.factor_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    sensitivity.kkt_dimension = n + m;
+    sensitivity.kkt_nonzeros = nlp.jacobian_pattern().size() + nlp.hessian_pattern().size();
+    if (!factored) return false;
+    const auto solve_start = std::chrono::steady_clock::now();
+    const std::vector<double>& scale = nlp.variable_scale();
+    im.state_direction.setZero(layout.state_size());
+    for (int j = 0; j < layout.state_size(); ++j) {
+      im.state_direction.setZero();
+      im.state_direction(j) = 1.0 / scale[layout.initial_state() + j];
+      im.ipm.kkt().tangent(im.state_direction, im.scaled_primal.data());
+      for (int i = 0; i < n; ++i) sensitivity.primal_derivative(i, j) = scale[i] * im.scaled_primal[i];
+    }
+    if (!sensitivity.primal_derivative.allFinite()) return false;
+    sensitivity.gain = sensitivity.primal_derivative.middleRows(layout.control(0), layout.control_size());
+    sensitivity.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    return true;
+  }
+  double bound_relax_factor = 1e-8;
+  im.application->Options()->GetNumericValue("bound_relax_factor", bound_relax_factor, "");
   const bool ok = im.kkt.compute(im.scaled_primal.data(), solution.constraint_multipliers.data(),
                                  solution.lower_bound_multipliers.data(), solution.upper_bound_multipliers.data(),
                                  bound_relax_factor, sensitivity.primal_derivative);
@@ -199,59 +290,129 @@ void DockingSolver::set_ipopt_option(const std::string& name, double value) {
 
 SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const InitialGuess& guess) {
   Implementation& im = *implementation_;
-  internal::ScaledNlp& nlp = im.nlp;
-  const internal::NlpLayout& layout = nlp.nlp().layout();
+  const internal::NlpLayout& layout = im.nlp.nlp().layout();
   SolveResult result;
+  result.backend = im.backend;
   if (initial_state.size() != layout.state_size() || !initial_state.allFinite()) {
     result.status = "Invalid_Initial_State";
+    result.outcome = SolveStatus::kInvalidInput;
     return result;
   }
   if (guess.primal.size() != layout.variable_count() || !guess.primal.allFinite()) {
     result.status = "Invalid_Initial_Guess";
+    result.outcome = SolveStatus::kInvalidInput;
     return result;
   }
-  nlp.nlp().set_initial_state(initial_state);
-  internal::IpoptAdapter& adapter = *im.adapter;
-  adapter.start_primal().resize(layout.variable_count());
-  nlp.to_scaled(guess.primal.data(), adapter.start_primal().data());
+  im.nlp.nlp().set_initial_state(initial_state);
+  if (im.backend == SolverBackend::kIpopt) return im.solve_with_ipopt(guess);
+  result = im.solve_with_riccati(guess);
+  if (result.outcome == SolveStatus::kNoProgress || result.outcome == SolveStatus::kFailed) {
+    if (!im.riccati.hand_over_to_ipopt) return result;
+    // Hand-over: Ipopt solves from the same guess, within what is left of the time budget.
+    const double left = im.ipm_options.max_cpu_time - result.solve_time_s;
+    if (left <= 0.0) return result;
+    im.application->Options()->SetNumericValue("max_cpu_time", left);
+    SolveResult ipopt = im.solve_with_ipopt(guess);
+    im.application->Options()->SetNumericValue("max_cpu_time", im.ipm_options.max_cpu_time);
+    ipopt.handed_over = true;
+    ipopt.iterations += result.iterations;
+    ipopt.solve_time_s += result.solve_time_s;
+    ipopt.callback_time_s += result.callback_time_s;
+    return ipopt;
+  }
+  return result;
+}
+
+SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess& guess) {
+  const internal::NlpLayout& layout = nlp.nlp().layout();
+  SolveResult result;
+  result.backend = SolverBackend::kRiccati;
+  scaled_primal.resize(layout.variable_count());
+  nlp.to_scaled(guess.primal.data(), scaled_primal.data());
+  const bool with_duals = guess.constraint_multipliers.size() == layout.constraint_count() &&
+                          guess.lower_bound_multipliers.size() == layout.variable_count() &&
+                          guess.upper_bound_multipliers.size() == layout.variable_count();
+  internal::InteriorPointStart start;
+  start.primal = scaled_primal.data();
+  if (with_duals) {
+    start.constraint_multipliers = guess.constraint_multipliers.data();
+    start.lower_multipliers = guess.lower_bound_multipliers.data();
+    start.upper_multipliers = guess.upper_bound_multipliers.data();
+  }
+  internal::InteriorPointOptions options = ipm_options;
+  options.barrier_init = riccati.barrier_init;
+  if (guess.barrier > 0.0) {
+    options.barrier_init = guess.barrier;
+    options.bound_push = options.bound_fraction = guess.barrier;
+    options.multiplier_push = guess.barrier;
+  }
+  const auto start_time = std::chrono::steady_clock::now();
+  const internal::InteriorPointStatus status = ipm.solve(options, start);
+  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  result.callback_time_s = ipm.evaluation_time_s();
+  std::tie(result.outcome, result.status) = outcome_of(status);
+  result.iterations = ipm.iterations();
+  result.primal.resize(layout.variable_count());
+  nlp.to_physical(ipm.primal().data(), result.primal.data());
+  result.objective = nlp.nlp().objective(result.primal.data());
+  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.constraint_multipliers().data(), layout.constraint_count());
+  result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.lower_multipliers().data(), layout.variable_count());
+  result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.upper_multipliers().data(), layout.variable_count());
+  fill_trajectory(result);
+  return result;
+}
+
+SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& guess) {
+  const internal::NlpLayout& layout = nlp.nlp().layout();
+  SolveResult result;
+  result.backend = SolverBackend::kIpopt;
+  internal::IpoptAdapter& ipopt = *adapter;
+  ipopt.start_primal().resize(layout.variable_count());
+  nlp.to_scaled(guess.primal.data(), ipopt.start_primal().data());
   const bool with_duals = guess.constraint_multipliers.size() == layout.constraint_count() &&
                           guess.lower_bound_multipliers.size() == layout.variable_count() &&
                           guess.upper_bound_multipliers.size() == layout.variable_count();
   if (with_duals) {
-    adapter.start_constraint_multipliers().assign(guess.constraint_multipliers.data(),
-                                                  guess.constraint_multipliers.data() + layout.constraint_count());
-    adapter.start_lower_multipliers().assign(guess.lower_bound_multipliers.data(),
-                                             guess.lower_bound_multipliers.data() + layout.variable_count());
-    adapter.start_upper_multipliers().assign(guess.upper_bound_multipliers.data(),
-                                             guess.upper_bound_multipliers.data() + layout.variable_count());
+    ipopt.start_constraint_multipliers().assign(guess.constraint_multipliers.data(),
+                                                guess.constraint_multipliers.data() + layout.constraint_count());
+    ipopt.start_lower_multipliers().assign(guess.lower_bound_multipliers.data(),
+                                           guess.lower_bound_multipliers.data() + layout.variable_count());
+    ipopt.start_upper_multipliers().assign(guess.upper_bound_multipliers.data(),
+                                           guess.upper_bound_multipliers.data() + layout.variable_count());
   }
-  im.application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
-  adapter.reset_statistics();
+  application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
+  ipopt.reset_statistics();
 
   const auto start = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus status;
   try {
-    status = im.application->OptimizeTNLP(im.adapter);
+    status = application->OptimizeTNLP(adapter);
   } catch (...) {
     status = Ipopt::NonIpopt_Exception_Thrown;
   }
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.callback_time_s = adapter.callback_seconds();
+  result.callback_time_s = ipopt.callback_seconds();
   result.status = status_name(status);
-  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = im.application->Statistics(); Ipopt::IsValid(statistics))
+  result.outcome = outcome_of(status);
+  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = application->Statistics(); Ipopt::IsValid(statistics))
     result.iterations = statistics->IterationCount();
-  if (adapter.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;
+  if (ipopt.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;
 
   result.primal.resize(layout.variable_count());
-  nlp.to_physical(adapter.final_primal().data(), result.primal.data());
+  nlp.to_physical(ipopt.final_primal().data(), result.primal.data());
   result.objective = nlp.nlp().objective(result.primal.data());
-  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(adapter.final_constraint_multipliers().data(),
+  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(ipopt.final_constraint_multipliers().data(),
                                                                     layout.constraint_count());
   result.lower_bound_multipliers =
-      Eigen::Map<const Eigen::VectorXd>(adapter.final_lower_multipliers().data(), layout.variable_count());
+      Eigen::Map<const Eigen::VectorXd>(ipopt.final_lower_multipliers().data(), layout.variable_count());
   result.upper_bound_multipliers =
-      Eigen::Map<const Eigen::VectorXd>(adapter.final_upper_multipliers().data(), layout.variable_count());
+      Eigen::Map<const Eigen::VectorXd>(ipopt.final_upper_multipliers().data(), layout.variable_count());
+  fill_trajectory(result);
+  return result;
+}
 
+void DockingSolver::Implementation::fill_trajectory(SolveResult& result) {
+  const internal::NlpLayout& layout = nlp.nlp().layout();
   const CollocationScheme& scheme = nlp.nlp().scheme();
   const double h = nlp.nlp().interval_length();
   const int nodes = layout.intervals() * (layout.degree() + 1) + 1;
@@ -270,7 +431,16 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
   trajectory.time(row) = layout.intervals() * h;
   trajectory.states.row(row) = result.primal.segment(layout.final_state(), layout.state_size()).transpose();
   trajectory.controls.row(row) = result.primal.segment(layout.control(layout.intervals() - 1), layout.control_size()).transpose();
-  return result;
+}
+
+SolverBackend DockingSolver::backend() const { return implementation_->backend; }
+
+void DockingSolver::set_limits(int max_iterations, double max_cpu_time) {
+  Implementation& im = *implementation_;
+  im.ipm_options.max_iterations = max_iterations;
+  im.ipm_options.max_cpu_time = max_cpu_time;
+  im.application->Options()->SetIntegerValue("max_iter", max_iterations);
+  im.application->Options()->SetNumericValue("max_cpu_time", max_cpu_time);
 }
 
 }  // namespace dockmpc

@@ -1,12 +1,18 @@
-// One optimal docking trajectory: the direct-collocation NLP of a DockingProblem solved by Ipopt.
+// One optimal docking trajectory: the direct-collocation NLP of a DockingProblem solved by one
+// of two backends on the same scaled NLP: dockmpc's structured interior-point solver (a Riccati
+// recursion over the collocation intervals, SolverBackend::kRiccati, the default) or Ipopt with
+// MUMPS (SolverBackend::kIpopt, the reference, and the fallback the Riccati backend hands over
+// to when its line search cannot progress).
 //
-// A DockingSolver is built once per problem (validation, the NLP's sparsity, Ipopt's set-up) and
-// then solved from any initial state [x, y, psi, u, v, r, alpha...] (SI units, radians), from the
-// trivial guess or from a supplied primal (and optionally dual) starting point. solve() never
-// throws for a numerical failure: the status says what happened.
+// A DockingSolver is built once per problem (validation, the NLP's sparsity, both solvers'
+// set-up) and then solved from any initial state [x, y, psi, u, v, r, alpha...] (SI units,
+// radians), from the trivial guess or from a supplied primal (and optionally dual) starting
+// point. solve() never throws for a numerical failure: the status says what happened.
 //
 // Primal vectors are in physical units in the NLP's variable order (docs/formulation.md); the
-// multipliers are those of the scaled NLP that Ipopt sees, for handing back as a warm start.
+// multipliers are those of the scaled NLP, in one convention for both backends (Ipopt's):
+// L = sigma f + lambda' g - z_L' (z - z_lower) - z_U' (z_upper - z), so a row or bound that holds
+// from above has a positive multiplier. They are for handing back as a warm start.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,12 +36,27 @@ struct Scaling {
   double objective = 0.0;
 };
 
+enum class SolverBackend {
+  kRiccati,  // dockmpc's interior-point solver with the Riccati recursion over the intervals
+  kIpopt,    // Ipopt 3.11 with MUMPS
+};
+const char* to_string(SolverBackend backend);
+
+// Options of the Riccati backend (docs/formulation.md, "Structured interior-point solver").
+struct RiccatiOptions {
+  double barrier_init = 0.1;      // mu of a cold start
+  bool adaptive_barrier = true;   // Mehrotra probing with Ipopt's fall-back to the monotone update
+  bool hand_over_to_ipopt = true; // when its line search cannot progress, Ipopt solves from the same guess
+};
+
 struct SolverOptions {
-  double tolerance = 1e-8;         // Ipopt's tol (scaled NLP)
+  SolverBackend backend = SolverBackend::kRiccati;
+  double tolerance = 1e-8;         // Ipopt's tol: the overall scaled KKT error, for both backends
   int max_iterations = 500;
   double max_cpu_time = 1e6;       // [s]
-  int print_level = 0;             // Ipopt's print_level
+  int print_level = 0;             // Ipopt's print_level; > 0 prints the Riccati backend's iterations
   Scaling scaling;
+  RiccatiOptions riccati;
   // Any other Ipopt option, passed through by name.
   std::map<std::string, std::string> ipopt_string_options;
   std::map<std::string, int> ipopt_integer_options;
@@ -62,15 +83,36 @@ struct NlpSize {
 
 struct InitialGuess {
   Eigen::VectorXd primal;  // physical units, NLP order
-  // Optional: all three, from a previous SolveResult, turn on Ipopt's warm_start_init_point.
+  // Optional: all three, from a previous SolveResult, make a warm start (Ipopt's
+  // warm_start_init_point; the Riccati backend starts from them).
   Eigen::VectorXd constraint_multipliers;
   Eigen::VectorXd lower_bound_multipliers;
   Eigen::VectorXd upper_bound_multipliers;
+  // The Riccati backend's starting barrier parameter and bound push (the distance the start is
+  // moved inside its bounds, and the smallest bound multiplier); 0 keeps the cold defaults.
+  double barrier = 0.0;
 };
 
+// How a solve ended, for either backend. The names (to_string) are Ipopt's where they mean the same.
+enum class SolveStatus {
+  kNotSolved,
+  kSolved,                  // Solve_Succeeded
+  kSolvedAcceptably,        // Solved_To_Acceptable_Level
+  kMaximumIterations,       // Maximum_Iterations_Exceeded
+  kMaximumTime,             // Maximum_CpuTime_Exceeded
+  kInfeasible,              // Infeasible_Problem_Detected
+  kNoProgress,              // Restoration_Failed / Search_Direction_Becomes_Too_Small
+  kInvalidInput,            // Invalid_Initial_State / Invalid_Initial_Guess
+  kFailed,                  // any other error of the linear algebra or the evaluations
+};
+const char* to_string(SolveStatus status);
+
 struct SolveResult {
-  std::string status = "Not_Solved";  // Ipopt's name of its return status, e.g. Solve_Succeeded
-  int iterations = 0;
+  std::string status = "Not_Solved";  // the name of how it ended, Ipopt's where it means the same
+  SolveStatus outcome = SolveStatus::kNotSolved;
+  SolverBackend backend = SolverBackend::kRiccati;  // the solver that produced this result
+  bool handed_over = false;       // the Riccati backend gave up and Ipopt solved from the same guess
+  int iterations = 0;             // of the solver that produced the result (both, with a hand-over)
   double objective = 0.0;         // the cost of PROBLEM.md section 2, physical units
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
@@ -80,7 +122,7 @@ struct SolveResult {
   Eigen::VectorXd upper_bound_multipliers;
   Trajectory trajectory;
 
-  bool succeeded() const { return status == "Solve_Succeeded" || status == "Solved_To_Acceptable_Level"; }
+  bool succeeded() const { return outcome == SolveStatus::kSolved || outcome == SolveStatus::kSolvedAcceptably; }
 };
 
 // How the first control of a solution changes with the initial state, from the KKT system at
@@ -92,7 +134,9 @@ struct Sensitivity {
   // NLP order), one column per state (the tangential predictor of the whole plan); gain is its
   // U(0) rows.
   Eigen::MatrixXd primal_derivative;
-  double factor_time_s = 0.0;   // assembling and numerically factoring the KKT matrix (UMFPACK)
+  // Assembling and numerically factoring the KKT matrix (UMFPACK with Ipopt, the Riccati
+  // recursion with the Riccati backend).
+  double factor_time_s = 0.0;
   double solve_time_s = 0.0;    // the solves for primal_derivative, one per state (gain included)
   int kkt_dimension = 0;
   int kkt_nonzeros = 0;
@@ -129,7 +173,11 @@ class DockingSolver {
   int state_size() const;
   int control_size() const;
 
-  // Changes Ipopt options between solves (e.g. an iteration limit for one step).
+  SolverBackend backend() const;
+  // Iteration and time limits of the following solves, for either backend.
+  void set_limits(int max_iterations, double max_cpu_time);
+
+  // Changes Ipopt options between solves (the Ipopt backend, and Ipopt after a hand-over).
   void set_ipopt_option(const std::string& name, const std::string& value);
   void set_ipopt_option(const std::string& name, int value);
   void set_ipopt_option(const std::string& name, double value);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <cstdlib>
 
 namespace dockmpc::internal {
 namespace {
@@ -25,7 +26,6 @@ constexpr double kFirstDelta = 1e-4, kMinDelta = 1e-20, kMaxDelta = 1e40;
 constexpr double kDeltaDecrease = 1.0 / 3.0, kDeltaIncrease = 8.0, kDeltaFirstIncrease = 100.0;
 constexpr double kMonotoneInitFactor = 0.8;  // adaptive_mu_monotone_init_factor
 constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_fact
-constexpr int kKktReductionIterations = 4;   // adaptive_mu_kkterror_red_iters
 
 bool finite_bound(double b) { return std::isfinite(b); }
 
@@ -52,6 +52,7 @@ InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
   jacobian_.assign(nlp.jacobian_pattern().size(), 0.0);
   hessian_.assign(nlp.hessian_pattern().size(), 0.0);
   filter_.reserve(1000);
+  progress_filter_.reserve(1000);
 }
 
 bool InteriorPointSolver::time_up() const {
@@ -390,8 +391,7 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   const double theta_start = infeasibility(g_, s_);
   const double theta_max = 1e4 * std::max(1.0, theta_start), theta_min = 1e-4 * std::max(1.0, theta_start);
   bool free_mode = options.adaptive_barrier;
-  double kkt_references[kKktReductionIterations];
-  int kkt_reference_count = 0;
+  progress_filter_.clear();
   double fixed_mode_reference = 0.0;
   int acceptable_count = 0;
 
@@ -410,27 +410,28 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     if (iterations_ >= options.max_iterations) return InteriorPointStatus::kMaximumIterations;
     if (time_up()) return InteriorPointStatus::kMaximumTime;
 
-    // The barrier parameter.
+    // The barrier parameter. Free mode (Mehrotra probing) lasts while each iterate is
+    // acceptable to a filter of (infeasibility, objective) pairs of the earlier free iterates
+    // (Ipopt's obj-constr-filter globalisation); otherwise the monotone update takes over from
+    // mu = 0.8 x the average complementarity until the overall error has fallen below the
+    // value at the switch.
+    const double theta_now = infeasibility(g_, s_);
     if (free_mode) {
-      // Ipopt's kkt-error globalisation: stay free while the overall error keeps falling.
-      double reference = 0.0;
-      for (int i = 0; i < kkt_reference_count; ++i) reference = std::max(reference, kkt_references[i]);
-      if (kkt_reference_count == kKktReductionIterations && overall > kKktReduction * reference) {
+      bool progress = true;
+      for (const auto& [theta_j, f_j] : progress_filter_)
+        if (!(theta_now <= (1.0 - kGammaTheta) * theta_j || f_ <= f_j - kGammaPhi * theta_j)) progress = false;
+      if (progress) {
+        progress_filter_.emplace_back(theta_now, f_);
+      } else {
         free_mode = false;
         fixed_mode_reference = overall;
         mu_ = std::max(kMuMin, kMonotoneInitFactor * average_complementarity());
         filter_.clear();
-      } else {
-        if (kkt_reference_count == kKktReductionIterations) {
-          std::copy(kkt_references + 1, kkt_references + kKktReductionIterations, kkt_references);
-          --kkt_reference_count;
-        }
-        kkt_references[kkt_reference_count++] = overall;
       }
-    } else if (options.adaptive_barrier && overall <= kKktReduction * fixed_mode_reference && overall < 1e-2) {
+    } else if (options.adaptive_barrier && overall <= kKktReduction * fixed_mode_reference) {
       free_mode = true;
-      kkt_reference_count = 0;
-      kkt_references[kkt_reference_count++] = overall;
+      progress_filter_.clear();
+      progress_filter_.emplace_back(theta_now, f_);
     }
     if (!free_mode) {
       for (;;) {
@@ -444,7 +445,8 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
 
     if (!compute_step(mu_)) return InteriorPointStatus::kInertiaFailure;
     if (free_mode) {
-      const double mu = probe_barrier(options.tolerance / 10.0);
+      static const double safeguard = getenv("SAFE") ? atof(getenv("SAFE")) : 0.0;
+      const double mu = std::max(probe_barrier(options.tolerance / 10.0), safeguard * std::min(1.0, overall));
       if (mu != mu_) filter_.clear();
       mu_ = mu;
       solve_condensed(mu_, c_.data());
@@ -532,6 +534,8 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     }
     if (!accepted) return InteriorPointStatus::kRestorationNeeded;
     if (!f_type) filter_.emplace_back((1.0 - kGammaTheta) * theta, phi - kGammaPhi * theta);
+    if (options.print_level > 1)
+      std::fprintf(stderr, "      alpha %.3e (max %.3e) dual %.3e %s\n", alpha, alpha_max, alpha_dual, f_type ? "f" : "h");
 
     // Accept: primal and lambda with the primal step length, bound multipliers with the dual one.
     for (int i = 0; i < n_; ++i) {

@@ -125,7 +125,7 @@ class InteriorPointSolver {
   int iterations_ = 0, inertia_corrections_ = 0;
   double evaluation_time_s_ = 0.0, linear_algebra_time_s_ = 0.0;
   std::chrono::steady_clock::time_point start_time_;
-  std::vector<std::pair<double, double>> filter_;
+  std::vector<std::pair<double, double>> filter_, progress_filter_;
 };
 
 }  // namespace dockmpc::internal
