@@ -16,10 +16,17 @@ namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
-// Tightly converged solves: the finite differences below divide solution changes by small steps.
+// Ipopt's solves with the UMFPACK sensitivity, tightly converged: the finite differences below
+// divide solution changes by small steps (and warm_start_near sets Ipopt's options).
 SolverOptions tight(SolverOptions options) {
+  options.backend = SolverBackend::kIpopt;
   options.tolerance = 1e-10;
   options.max_iterations = 3000;
+  return options;
+}
+
+SolverOptions with_ipopt(SolverOptions options) {
+  options.backend = SolverBackend::kIpopt;
   return options;
 }
 
@@ -90,7 +97,7 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
 // The reference docking's state after 60 s (its interval-6 start), where the first control of a
 // plan from there is partly saturated.
 Eigen::VectorXd state_after_60s(const Scenario& scenario) {
-  DockingSolver solver(scenario.problem, scenario.solver);
+  DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
   const SolveResult run = solver.solve(scenario.initial_state);
   EXPECT_EQ(run.status, "Solve_Succeeded");
   EXPECT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
@@ -135,7 +142,7 @@ TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
 TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviations) {
   const Scenario scenario = testing::reference_scenario();
   const Eigen::VectorXd state = state_after_60s(scenario);
-  DockingSolver solver(scenario.problem, scenario.solver);
+  DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
   const SolveResult nominal = solver.solve(state);
   ASSERT_EQ(nominal.status, "Solve_Succeeded");
   Sensitivity sensitivity;
@@ -240,6 +247,43 @@ TEST(KktSensitivity, MatrixAndPrimalDerivativeMatchTheirDefinitionAtARandomPoint
   const Eigen::Map<const Eigen::VectorXd> scale(nlp.variable_scale().data(), n);
   const Eigen::MatrixXd expected_derivative = scale.asDiagonal() * derivative.topRows(n);
   EXPECT_LE((primal_derivative - expected_derivative).norm(), 1e-8 * std::max(1.0, expected_derivative.norm()));
+}
+
+// The Riccati backend's gain and plan derivative, from its own recursion over the same barrier
+// KKT matrix, equal UMFPACK's at the same primal-dual point: Ipopt's solution of the reference
+// docking from its state after 60 s, and the Riccati backend's own solution from there.
+TEST(Sensitivity, RiccatiGainEqualsUmfpackGain) {
+  const Scenario scenario = testing::reference_scenario();
+  const Eigen::VectorXd state = state_after_60s(scenario);
+  DockingSolver ipopt(scenario.problem, tight(scenario.solver));
+  SolverOptions riccati_options = scenario.solver;
+  riccati_options.backend = SolverBackend::kRiccati;
+  riccati_options.tolerance = 1e-10;
+  DockingSolver riccati(scenario.problem, riccati_options);
+  const SolveResult from_ipopt = ipopt.solve(state);
+  const SolveResult from_riccati = riccati.solve(state);
+  ASSERT_EQ(from_ipopt.status, "Solve_Succeeded");
+  ASSERT_EQ(from_riccati.status, "Solve_Succeeded");
+  ASSERT_EQ(from_riccati.backend, SolverBackend::kRiccati);
+  const internal::ScaledNlp scaled(scenario.problem, scenario.solver.scaling);
+  const int n = ipopt.size().variables, nx = ipopt.state_size();
+  const Eigen::Map<const Eigen::VectorXd> rows(scaled.variable_scale().data(), n);
+  const Eigen::VectorXd columns = rows.segment(0, nx);  // X(0,0)'s scales
+  for (const SolveResult* solution : {&from_ipopt, &from_riccati}) {
+    Sensitivity umfpack, recursion;
+    ASSERT_TRUE(ipopt.sensitivity(*solution, umfpack));
+    ASSERT_TRUE(riccati.sensitivity(*solution, recursion));
+    // Normalised as in compare_gains: rows by the variables' scales, columns by the states'.
+    const Eigen::MatrixXd a = rows.cwiseInverse().asDiagonal() * umfpack.primal_derivative * columns.asDiagonal();
+    const Eigen::MatrixXd b = rows.cwiseInverse().asDiagonal() * recursion.primal_derivative * columns.asDiagonal();
+    const Eigen::MatrixXd gain_a = a.middleRows(scaled.nlp().layout().control(0), ipopt.control_size());
+    const Eigen::MatrixXd gain_b = b.middleRows(scaled.nlp().layout().control(0), ipopt.control_size());
+    EXPECT_GT(gain_a.norm(), 1e-2);
+    EXPECT_LT((gain_a - gain_b).norm(), 1e-6 * gain_a.norm()) << "gain, from " << to_string(solution->backend);
+    EXPECT_LT((a - b).norm(), 1e-6 * a.norm()) << "d(primal)/dx0, from " << to_string(solution->backend);
+    std::cout << "from " << to_string(solution->backend) << ": gain difference " << (gain_a - gain_b).norm() / gain_a.norm()
+              << ", plan derivative difference " << (a - b).norm() / a.norm() << "\n";
+  }
 }
 
 }  // namespace

@@ -88,6 +88,7 @@ std::string ipopt_derivative_check(const DockingProblem& problem, const SolverOp
       (std::filesystem::temp_directory_path() / ("dockmpc_derivative_test_" + level + ".txt")).string();
   std::filesystem::remove(log);
   SolverOptions options = base;
+  options.backend = SolverBackend::kIpopt;
   options.max_iterations = 0;
   options.ipopt_string_options["derivative_test"] = level;
   options.ipopt_string_options["output_file"] = log;
