@@ -350,6 +350,7 @@ SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess
   const internal::InteriorPointStatus status = ipm.solve(options, start);
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   result.callback_time_s = ipm.evaluation_time_s();
+  result.barrier = ipm.barrier();
   std::tie(result.outcome, result.status) = outcome_of(status);
   result.iterations = ipm.iterations();
   result.primal.resize(layout.variable_count());
@@ -392,6 +393,7 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
   }
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.callback_time_s = ipopt.callback_seconds();
+  result.barrier = ipopt.final_barrier();
   result.status = status_name(status);
   result.outcome = outcome_of(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = application->Statistics(); Ipopt::IsValid(statistics))

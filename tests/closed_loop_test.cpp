@@ -14,8 +14,18 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-TEST(ClosedLoop, ReferenceCaseDocksWithoutBoundaryViolation) {
-  const Scenario s = testing::reference_scenario();
+// Every closed-loop test runs with both backends.
+class ClosedLoop : public ::testing::TestWithParam<SolverBackend> {
+ protected:
+  Scenario scenario() const {
+    Scenario s = testing::reference_scenario();
+    s.solver.backend = GetParam();
+    return s;
+  }
+};
+
+TEST_P(ClosedLoop, ReferenceCaseDocksWithoutBoundaryViolation) {
+  const Scenario s = scenario();
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, s.simulation, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
   EXPECT_TRUE(summary.docked);
@@ -30,8 +40,8 @@ TEST(ClosedLoop, ReferenceCaseDocksWithoutBoundaryViolation) {
               summary.fallbacks, summary.steps, summary.solve_time_median_s);
 }
 
-TEST(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
-  const Scenario s = testing::reference_scenario();
+TEST_P(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
+  const Scenario s = scenario();
   SimulationSettings settings = s.simulation;
   settings.time_limit = 250.0;
   settings.disturbances.current = Eigen::Vector2d(0.2, 0.0);  // across the approach (which runs mostly east-west)
@@ -50,8 +60,8 @@ TEST(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
 
 // Failures forced at 16 steps (two in a row at 31-32): each falls back to the previous plan
 // corrected by its sensitivity gain, and the hull stays inside the region throughout.
-TEST(ClosedLoop, ForcedSolverFailuresFallBackWithSensitivityAndStayInside) {
-  const Scenario s = testing::reference_scenario();
+TEST_P(ClosedLoop, ForcedSolverFailuresFallBackWithSensitivityAndStayInside) {
+  const Scenario s = scenario();
   SimulationSettings settings = s.simulation;
   settings.time_limit = 80.0;
   for (int step = 5; step < 60; step += 4) settings.forced_failure_steps.push_back(step);
@@ -87,8 +97,8 @@ void expect_within_limits(const VesselParameters& vessel, const Sample& sample) 
 // Advanced step: the NLP is solved for the predicted next state during each sample, and the
 // measurement only gets the clipped sensitivity correction; with three preparations forced to
 // fail in a row the controller falls back (sensitivity-corrected) and still docks.
-TEST(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
-  const Scenario s = testing::reference_scenario();
+TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
+  const Scenario s = scenario();
   ControllerOptions options = s.controller;
   options.feedback = FeedbackScheme::kAdvancedStep;
   SimulationSettings settings = s.simulation;
@@ -136,8 +146,8 @@ TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
   EXPECT_EQ(after.command.forces, output.command.forces);
 }
 
-TEST(Controller, WarmStartNeedsFewerIterationsThanColdFromTheSameState) {
-  const Scenario s = testing::reference_scenario();
+TEST_P(ClosedLoop, WarmStartNeedsFewerIterationsThanColdFromTheSameState) {
+  const Scenario s = scenario();
   Controller warm(s.problem, s.solver, s.controller);
   const ControllerOutput first = warm.step(0.0, s.initial_state);
   ASSERT_EQ(first.status, ControllerStatus::kSolved);
@@ -193,6 +203,9 @@ TEST(Heading, DockHeadingIsUnwrappedNearTheMeasuredHeading) {
   nlp.set_initial_state(x0);
   EXPECT_NEAR(nlp.cost().target()(2), kPi / 2 + 4 * kPi, 1e-12);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
 
 }  // namespace
 }  // namespace dockmpc

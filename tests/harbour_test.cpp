@@ -99,7 +99,8 @@ TEST_P(Harbour, RegionIsConvexClearOfLandAndHoldsTheHullAtStartAndBerth) {
 
 struct Recorded {
   const char* harbour;
-  double time_to_dock_s;
+  SolverBackend backend;
+  double time_to_dock_s;  // as first recorded with this backend
 };
 
 class HarbourDocking : public ::testing::TestWithParam<Recorded> {};
@@ -107,7 +108,8 @@ class HarbourDocking : public ::testing::TestWithParam<Recorded> {};
 // A generous CPU budget makes the run depend on Ipopt's iterations, not on the machine's load.
 TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
   const Recorded recorded = GetParam();
-  const Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + recorded.harbour + ".json");
+  Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + recorded.harbour + ".json");
+  s.solver.backend = recorded.backend;
   ControllerOptions controller = s.controller;
   controller.max_solve_time = 30.0;
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, controller, s.simulation, s.initial_state);
@@ -133,8 +135,13 @@ TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
-                         ::testing::Values(Recorded{"trondheim", 289.0}, Recorded{"lundevagen", 269.0}),
-                         [](const auto& info) { return std::string(info.param.harbour); });
+                         ::testing::Values(Recorded{"trondheim", SolverBackend::kIpopt, 289.0},
+                                           Recorded{"lundevagen", SolverBackend::kIpopt, 269.0},
+                                           Recorded{"trondheim", SolverBackend::kRiccati, 290.0},
+                                           Recorded{"lundevagen", SolverBackend::kRiccati, 322.0}),
+                         [](const auto& info) {
+                           return std::string(info.param.harbour) + "_" + to_string(info.param.backend);
+                         });
 
 }  // namespace
 }  // namespace dockmpc

@@ -116,6 +116,7 @@ struct SolveResult {
   double objective = 0.0;         // the cost of PROBLEM.md section 2, physical units
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
+  double barrier = 0.0;           // the barrier parameter mu at the end
   Eigen::VectorXd primal;
   Eigen::VectorXd constraint_multipliers;
   Eigen::VectorXd lower_bound_multipliers;

@@ -1,5 +1,7 @@
 #include "ipopt/ipopt_adapter.hpp"
 
+#include <IpIpoptData.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -114,8 +116,9 @@ bool IpoptAdapter::eval_h(Ipopt::Index, const Ipopt::Number* x, bool new_x, Ipop
 void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
                                      const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                                      const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number,
-                                     const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
+                                     const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
   final_status_ = status;
+  final_barrier_ = ip_data ? ip_data->curr_mu() : 0.0;
   final_primal_.assign(x, x + n);
   final_z_lower_.assign(z_L, z_L + n);
   final_z_upper_.assign(z_U, z_U + n);

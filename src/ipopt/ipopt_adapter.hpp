@@ -31,6 +31,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   const std::vector<double>& final_constraint_multipliers() const { return final_lambda_; }
   const std::vector<double>& final_lower_multipliers() const { return final_z_lower_; }
   const std::vector<double>& final_upper_multipliers() const { return final_z_upper_; }
+  double final_barrier() const { return final_barrier_; }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override;
@@ -61,6 +62,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   std::vector<double> final_primal_, final_lambda_, final_z_lower_, final_z_upper_;
   Ipopt::SolverReturn final_status_ = Ipopt::UNASSIGNED;
   double callback_seconds_ = 0.0;
+  double final_barrier_ = 0.0;
 };
 
 }  // namespace dockmpc::internal

@@ -3,6 +3,7 @@
 // Run: build/tests/benchmarks/dockmpc_benchmarks --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 
 #include "dockmpc/scenario.hpp"
@@ -13,8 +14,14 @@ namespace {
 
 dockmpc::Scenario reference() { return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
 
+// The cold solve of the reference case by each backend (range(0): 0 Riccati, 1 Ipopt), with
+// the horizon's interval count range(1) (T = 10 s x N): time, iterations, time per iteration.
 void BM_ColdSolveReference(benchmark::State& state) {
-  const dockmpc::Scenario scenario = reference();
+  dockmpc::Scenario scenario = reference();
+  scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
+  scenario.solver.max_iterations = 3000;
+  scenario.problem.transcription.intervals = static_cast<int>(state.range(1));
+  scenario.problem.transcription.horizon = 10.0 * static_cast<double>(state.range(1));
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   int iterations = 0;
   double callbacks = 0.0, total = 0.0;
@@ -26,10 +33,20 @@ void BM_ColdSolveReference(benchmark::State& state) {
     total += result.solve_time_s;
     benchmark::DoNotOptimize(result.objective);
   }
-  state.counters["ipopt_iterations"] = iterations;
+  state.SetLabel(dockmpc::to_string(scenario.solver.backend));
+  state.counters["iterations"] = iterations;
+  state.counters["ms_per_iteration"] = 1e3 * total / state.iterations() / std::max(1, iterations);
   state.counters["callback_share"] = callbacks / total;
 }
-BENCHMARK(BM_ColdSolveReference)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_ColdSolveReference)
+    ->ArgsProduct({{0, 1}, {30}})
+    ->Args({0, 15})
+    ->Args({0, 60})
+    ->Args({0, 120})
+    ->Args({1, 15})
+    ->Args({1, 60})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 // A point near a solution: the trivial guess with motion and thrust everywhere.
 struct Evaluation {

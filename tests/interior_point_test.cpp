@@ -1,0 +1,122 @@
+// The Riccati backend against Ipopt on the same NLP: the same KKT point, the same objective from
+// the trivial guess over horizons, degrees, harbours and hard/soft spatial constraints, and a
+// clean hand-over from a bad guess.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "dockmpc/scenario.hpp"
+#include "dockmpc/solver.hpp"
+#include "nlp_fixtures.hpp"
+
+namespace dockmpc {
+namespace {
+
+SolverOptions with_backend(SolverOptions options, SolverBackend backend) {
+  options.backend = backend;
+  return options;
+}
+
+InitialGuess guess_from(const SolveResult& result) {
+  return {result.primal, result.constraint_multipliers, result.lower_bound_multipliers, result.upper_bound_multipliers};
+}
+
+// Started at Ipopt's primal-dual solution (Ipopt's own last iterate: honor_original_bounds off,
+// so that the point is not projected back onto the bounds) with Ipopt's final barrier
+// parameter, the Riccati backend stays there.
+TEST(InteriorPoint, StaysAtIpoptsKktPoint) {
+  const Scenario s = testing::reference_scenario();
+  SolverOptions ipopt_options = with_backend(s.solver, SolverBackend::kIpopt);
+  ipopt_options.ipopt_string_options["honor_original_bounds"] = "no";
+  DockingSolver ipopt(s.problem, ipopt_options);
+  const SolveResult reference = ipopt.solve(s.initial_state);
+  ASSERT_EQ(reference.status, "Solve_Succeeded");
+  ASSERT_GT(reference.barrier, 0.0);
+  DockingSolver riccati(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
+  InitialGuess start = guess_from(reference);
+  start.barrier = reference.barrier;
+  const SolveResult stayed = riccati.solve(s.initial_state, start);
+  ASSERT_EQ(stayed.status, "Solve_Succeeded");
+  EXPECT_FALSE(stayed.handed_over);
+  EXPECT_LE(stayed.iterations, 2);
+  EXPECT_NEAR(stayed.objective, reference.objective, 1e-9 * std::abs(reference.objective));
+  std::printf("from Ipopt's solution (mu %.2e): %d iterations, objective %.12e vs %.12e\n", reference.barrier,
+              stayed.iterations, stayed.objective, reference.objective);
+}
+
+struct Case {
+  const char* name;
+  const char* scenario;
+  int intervals = 0;  // 0: the scenario's
+  int degree = 0;
+  double slack_penalty = -1.0;  // < 0: the scenario's
+};
+
+class SameOptimum : public ::testing::TestWithParam<Case> {};
+
+// From the trivial guess both backends reach the same objective (1e-4 relative). The problem is
+// non-convex; where they reach different local optima, each solution is checked as a KKT point
+// by the other solver: warm-started there with a tiny barrier, it converges at once to the
+// same objective.
+TEST_P(SameOptimum, FromTheTrivialGuess) {
+  const Case c = GetParam();
+  Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + c.scenario + ".json");
+  if (c.intervals > 0) s.problem.transcription.intervals = c.intervals;
+  if (c.degree > 0) s.problem.transcription.degree = c.degree;
+  if (c.slack_penalty >= 0.0) s.problem.transcription.spatial_slack_penalty = c.slack_penalty;
+  s.solver.max_iterations = 3000;
+  DockingSolver ipopt(s.problem, with_backend(s.solver, SolverBackend::kIpopt));
+  DockingSolver riccati(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
+  const SolveResult a = ipopt.solve(s.initial_state);
+  const SolveResult b = riccati.solve(s.initial_state);
+  ASSERT_TRUE(a.succeeded()) << a.status;
+  ASSERT_TRUE(b.succeeded()) << b.status;
+  EXPECT_FALSE(b.handed_over);
+  const double difference = std::abs(a.objective - b.objective) / std::abs(a.objective);
+  std::printf("%s: ipopt %.8e (%d it, %.3f s), riccati %.8e (%d it, %.3f s), relative difference %.1e\n", c.name,
+              a.objective, a.iterations, a.solve_time_s, b.objective, b.iterations, b.solve_time_s, difference);
+  if (difference <= 1e-4) return;
+  std::printf("%s: different local optima; each checked by the other solver\n", c.name);
+  auto check_with = [&](DockingSolver& solver, const SolveResult& point) {
+    InitialGuess start = guess_from(point);
+    start.barrier = 1e-9;
+    solver.set_ipopt_option("mu_init", 1e-9);
+    solver.set_ipopt_option("warm_start_bound_push", 1e-9);
+    solver.set_ipopt_option("warm_start_slack_bound_push", 1e-9);
+    solver.set_ipopt_option("warm_start_mult_bound_push", 1e-9);
+    const SolveResult again = solver.solve(s.initial_state, start);
+    EXPECT_TRUE(again.succeeded()) << again.status;
+    EXPECT_LE(again.iterations, 15);
+    EXPECT_NEAR(again.objective, point.objective, 1e-6 * std::abs(point.objective));
+  };
+  check_with(ipopt, b);
+  check_with(riccati, a);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, SameOptimum,
+    ::testing::Values(Case{"reference_N10", "reference", 10}, Case{"reference_N30", "reference", 30},
+                      Case{"reference_N60", "reference", 60}, Case{"reference_N120", "reference", 120},
+                      Case{"reference_d1", "reference", 0, 1}, Case{"reference_d2", "reference", 0, 2},
+                      Case{"reference_d5", "reference", 0, 5}, Case{"reference_soft", "reference", 0, 0, 1e5},
+                      Case{"trondheim", "trondheim"}, Case{"lundevagen", "lundevagen"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+// A guess far from anything sensible (kilometres off, 20 m/s): the Riccati backend either
+// converges or hands over to Ipopt, and the result says which.
+TEST(InteriorPoint, BadGuessConvergesOrHandsOver) {
+  const Scenario s = testing::reference_scenario();
+  DockingSolver solver(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
+  InitialGuess bad;
+  bad.primal = solver.trivial_guess(s.initial_state);
+  for (int i = 0; i < bad.primal.size(); ++i) bad.primal(i) += (i % 8 < 2 ? 3000.0 : 20.0) * std::sin(7.0 * i);
+  const SolveResult result = solver.solve(s.initial_state, bad);
+  EXPECT_TRUE(result.succeeded()) << result.status;
+  EXPECT_EQ(result.backend, result.handed_over ? SolverBackend::kIpopt : SolverBackend::kRiccati);
+  std::printf("bad guess: %s after %d iterations, %s\n", result.status.c_str(), result.iterations,
+              result.handed_over ? "handed over to Ipopt" : "by the Riccati backend");
+}
+
+}  // namespace
+}  // namespace dockmpc
