@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <cstdlib>
 
 namespace dockmpc::internal {
 namespace {
@@ -51,6 +50,9 @@ InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
     v->assign(m_, 0.0);
   jacobian_.assign(nlp.jacobian_pattern().size(), 0.0);
   hessian_.assign(nlp.hessian_pattern().size(), 0.0);
+  zero_hessian_.assign(nlp.hessian_pattern().size(), 0.0);
+  affine_.copy_from(*this);
+  centre_.copy_from(*this);
   filter_.reserve(1000);
   progress_filter_.reserve(1000);
 }
@@ -317,6 +319,118 @@ double InteriorPointSolver::probe_barrier(double mu_floor) {
   return std::max(mu_floor, sigma * average);
 }
 
+// The step for any mu from two solves, since the right-hand side is affine in mu:
+// step(mu) = affine + mu centre.
+void InteriorPointSolver::store_affine_and_centre() {
+  solve_condensed(0.0, c_.data());
+  affine_.copy_from(*this);
+  solve_condensed(1.0, c_.data());
+  centre_.copy_from(*this);
+  centre_.subtract(affine_);
+}
+
+void InteriorPointSolver::combine_step(double mu) {
+  auto set = [&](std::vector<double>& out, const std::vector<double>& a, const std::vector<double>& c) {
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = a[i] + mu * c[i];
+  };
+  set(dx_, affine_.dx, centre_.dx);
+  set(ds_, affine_.ds, centre_.ds);
+  set(dlambda_, affine_.dlambda, centre_.dlambda);
+  set(dz_lower_, affine_.dz_lower, centre_.dz_lower);
+  set(dz_upper_, affine_.dz_upper, centre_.dz_upper);
+  set(dv_lower_, affine_.dv_lower, centre_.dv_lower);
+  set(dv_upper_, affine_.dv_upper, centre_.dv_upper);
+}
+
+// Ipopt's quality-function oracle: the mu = sigma mu_average whose step, cut by the fraction to
+// the boundary, minimises the linearised KKT error
+//   q = (1 - alpha_d)^2 |dual|^2 / n_d + (1 - alpha_p)^2 |primal|^2 / n_p + |complementarity(alpha)|^2 / n_c,
+// by golden section over log sigma in [1e-6, 100] (Ipopt's sigma_min and sigma_max). Leaves
+// the chosen step in the step vectors.
+double InteriorPointSolver::quality_function_barrier(double mu_floor, double mu_ceiling) {
+  const double average = average_complementarity();
+  store_affine_and_centre();
+  double dual_sq = 0.0, primal_sq = 0.0;
+  for (int i = 0; i < n_; ++i) dual_sq += std::pow(gradient_[i] + jt_[i] - z_lower_[i] + z_upper_[i], 2);
+  for (int r = 0; r < m_; ++r) {
+    primal_sq += c_[r] * c_[r];
+    if (is_inequality_[r]) dual_sq += std::pow(-lambda_[r] - v_lower_[r] + v_upper_[r], 2);
+  }
+  const int nd = n_ + static_cast<int>(inequality_.size()), np = m_;
+  auto quality = [&](double mu) {
+    combine_step(mu);
+    const double tau = std::max(kTauMin, 1.0 - mu);
+    const double ap = fraction_to_boundary(tau), ad = dual_fraction_to_boundary(tau);
+    double compl_sq = 0.0;
+    int count = 0;
+    auto add = [&](double distance, double multiplier) {
+      compl_sq += distance * distance * multiplier * multiplier;
+      ++count;
+    };
+    for (int i = 0; i < n_; ++i) {
+      if (finite_bound(x_lower_[i])) add(x_[i] + ap * dx_[i] - x_lower_[i], z_lower_[i] + ad * dz_lower_[i]);
+      if (finite_bound(x_upper_[i])) add(x_upper_[i] - x_[i] - ap * dx_[i], z_upper_[i] + ad * dz_upper_[i]);
+    }
+    for (int r : inequality_) {
+      if (finite_bound(g_lower_[r])) add(s_[r] + ap * ds_[r] - g_lower_[r], v_lower_[r] + ad * dv_lower_[r]);
+      if (finite_bound(g_upper_[r])) add(g_upper_[r] - s_[r] - ap * ds_[r], v_upper_[r] + ad * dv_upper_[r]);
+    }
+    return (1 - ad) * (1 - ad) * dual_sq / std::max(1, nd) + (1 - ap) * (1 - ap) * primal_sq / std::max(1, np) +
+           compl_sq / std::max(1, count);
+  };
+  if (!(average > 0.0)) {
+    combine_step(mu_floor);
+    return mu_floor;
+  }
+  double lo = std::log(std::max(1e-6, mu_floor / average)), hi = std::log(std::max(1e-6, std::min(100.0, mu_ceiling / average)));
+  if (hi <= lo) {
+    combine_step(std::exp(lo) * average);
+    return std::exp(lo) * average;
+  }
+  constexpr double kGolden = 0.6180339887498949;
+  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+  double qa = quality(std::exp(a) * average), qb = quality(std::exp(b) * average);
+  for (int step = 0; step < 12; ++step) {
+    if (qa <= qb) {
+      hi = b, b = a, qb = qa;
+      a = hi - kGolden * (hi - lo);
+      qa = quality(std::exp(a) * average);
+    } else {
+      lo = a, a = b, qa = qb;
+      b = lo + kGolden * (hi - lo);
+      qb = quality(std::exp(b) * average);
+    }
+  }
+  const double mu = std::exp(qa <= qb ? a : b) * average;
+  combine_step(mu);
+  return mu;
+}
+
+// Ipopt's least-squares constraint multipliers for a cold start: lambda minimising the dual
+// infeasibility |grad f + J' lambda - z_L + z_U|^2 (+ the slacks' part), from
+// [I J'; J 0] (dz, lambda) = (-(grad f - z_L + z_U), 0); dropped when larger than 1000.
+void InteriorPointSolver::least_squares_multipliers() {
+  std::fill(zero_hessian_.begin(), zero_hessian_.end(), 0.0);
+  std::fill(sigma_x_.begin(), sigma_x_.end(), 1.0);
+  for (int r = 0; r < m_; ++r) sigma_rows_[r] = is_inequality_[r] ? 1.0 : 0.0;
+  if (kkt_.factor(zero_hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), 0.0) !=
+      RiccatiKkt::Factorisation::kOk)
+    return;
+  for (int i = 0; i < n_; ++i) b_x_[i] = -(gradient_[i] - z_lower_[i] + z_upper_[i]);
+  for (int r : inequality_) r_s_[r] = -v_lower_[r] + v_upper_[r];
+  const SparsityPattern& pattern = nlp_.jacobian_pattern();
+  for (int e = 0; e < pattern.size(); ++e)
+    if (is_inequality_[pattern.rows[e]]) b_x_[pattern.cols[e]] -= jacobian_[e] * r_s_[pattern.rows[e]];
+  std::fill(b_c_.begin(), b_c_.end(), 0.0);
+  kkt_.solve(b_x_.data(), b_c_.data(), dx_.data(), dlambda_.data());
+  for (int r : inequality_) dlambda_[r] = r_s_[r];
+  for (int e = 0; e < pattern.size(); ++e)
+    if (is_inequality_[pattern.rows[e]]) dlambda_[pattern.rows[e]] += jacobian_[e] * dx_[pattern.cols[e]];
+  double largest = 0.0;
+  for (double v : dlambda_) largest = std::max(largest, std::abs(v));
+  if (largest <= 1000.0 && std::isfinite(largest)) std::copy(dlambda_.begin(), dlambda_.end(), lambda_.begin());
+}
+
 // Ipopt's initial point: every variable and slack at least min(kappa_1 max(1, |b|), kappa_2 (u - l))
 // inside its bounds.
 void InteriorPointSolver::push_into_bounds(const InteriorPointOptions& o) {
@@ -388,6 +502,11 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   if (!std::isfinite(f_)) return InteriorPointStatus::kEvaluationError;
   mu_ = options.barrier_init;
   filter_.clear();
+  if (!start.constraint_multipliers && options.least_squares_multipliers) {
+    evaluate_derivatives();
+    least_squares_multipliers();
+  }
+  const double mu_ceiling = 1000.0 * std::max(average_complementarity(), mu_);
   const double theta_start = infeasibility(g_, s_);
   const double theta_max = 1e4 * std::max(1.0, theta_start), theta_min = 1e-4 * std::max(1.0, theta_start);
   bool free_mode = options.adaptive_barrier;
@@ -445,11 +564,15 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
 
     if (!compute_step(mu_)) return InteriorPointStatus::kInertiaFailure;
     if (free_mode) {
-      static const double safeguard = getenv("SAFE") ? atof(getenv("SAFE")) : 0.0;
-      const double mu = std::max(probe_barrier(options.tolerance / 10.0), safeguard * std::min(1.0, overall));
+      double mu;
+      if (options.barrier_oracle == BarrierOracle::kProbing) {
+        mu = probe_barrier(options.tolerance / 10.0);
+        solve_condensed(mu, c_.data());
+      } else {
+        mu = quality_function_barrier(options.tolerance / 10.0, mu_ceiling);
+      }
       if (mu != mu_) filter_.clear();
       mu_ = mu;
-      solve_condensed(mu_, c_.data());
     }
     const double tau = std::max(kTauMin, 1.0 - mu_);
     const double alpha_max = fraction_to_boundary(tau);

@@ -25,6 +25,11 @@
 
 namespace dockmpc::internal {
 
+enum class BarrierOracle {
+  kQualityFunction,  // Ipopt's default: the mu minimising a linearised KKT error (golden section)
+  kProbing,          // Mehrotra's sigma = (mu_affine / mu_average)^3
+};
+
 struct InteriorPointOptions {
   double tolerance = 1e-8;
   double acceptable_tolerance = 1e-6;
@@ -35,6 +40,8 @@ struct InteriorPointOptions {
   int max_iterations = 500;
   double max_cpu_time = 1e6;  // [s] wall time of the solve
   bool adaptive_barrier = true;
+  BarrierOracle barrier_oracle = BarrierOracle::kQualityFunction;
+  bool least_squares_multipliers = true;  // cold starts: Ipopt's least-squares lambda
   double barrier_init = 0.1;
   double bound_push = 1e-2, bound_fraction = 1e-2;  // move the start this far inside its bounds
   double multiplier_push = 1.0;                     // smallest starting bound multiplier
@@ -98,6 +105,10 @@ class InteriorPointSolver {
   double directional_derivative(double mu) const;
   double average_complementarity() const;
   double probe_barrier(double mu_floor);
+  double quality_function_barrier(double mu_floor, double mu_ceiling);
+  void store_affine_and_centre();
+  void combine_step(double mu);
+  void least_squares_multipliers();
   void push_into_bounds(const InteriorPointOptions& options);
   void initialise_duals(const InteriorPointOptions& options, const InteriorPointStart& start);
   void safeguard_bound_multipliers(double mu);
@@ -120,6 +131,21 @@ class InteriorPointSolver {
   // Step and its linear algebra.
   std::vector<double> dx_, ds_, dlambda_, dz_lower_, dz_upper_, dv_lower_, dv_upper_;
   std::vector<double> sigma_x_, sigma_rows_, r_x_, r_s_, c_, c_soc_, b_x_, b_c_, jt_;
+  // A step's vectors, kept for the affine and centring steps of the quality-function oracle.
+  struct StepVectors {
+    std::vector<double> dx, ds, dlambda, dz_lower, dz_upper, dv_lower, dv_upper;
+    void copy_from(const InteriorPointSolver& s) {
+      dx = s.dx_, ds = s.ds_, dlambda = s.dlambda_, dz_lower = s.dz_lower_, dz_upper = s.dz_upper_;
+      dv_lower = s.dv_lower_, dv_upper = s.dv_upper_;
+    }
+    void subtract(const StepVectors& o) {
+      for (auto [a, b] : {std::pair{&dx, &o.dx}, {&ds, &o.ds}, {&dlambda, &o.dlambda}, {&dz_lower, &o.dz_lower},
+                          {&dz_upper, &o.dz_upper}, {&dv_lower, &o.dv_lower}, {&dv_upper, &o.dv_upper}})
+        for (std::size_t i = 0; i < a->size(); ++i) (*a)[i] -= (*b)[i];
+    }
+  };
+  StepVectors affine_, centre_;
+  std::vector<double> zero_hessian_;
   double delta_w_ = 0.0, last_delta_w_ = 0.0;
   double mu_ = 0.1;
   int iterations_ = 0, inertia_corrections_ = 0;

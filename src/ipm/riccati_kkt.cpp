@@ -19,11 +19,7 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.eliminated_block = Eigen::MatrixXd::Zero(ne, ne);
     st.collocation_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(ne);
     st.next_state_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nx);
-    st.Es = Eigen::MatrixXd::Zero(ne, nx);
-    st.Ev = Eigen::MatrixXd::Zero(ne, nv);
-    st.T = Eigen::MatrixXd::Zero(nw, ny);
-    st.T.topLeftCorner(nx, nx).setIdentity();
-    st.T.bottomRightCorner(nv, nv).setIdentity();
+    st.Ey = Eigen::MatrixXd::Zero(ne, ny);
     st.HT = Eigen::MatrixXd::Zero(nw, ny);
     st.FT = Eigen::MatrixXd::Zero(nx, ny);
     st.reduced = Eigen::MatrixXd::Zero(ny, ny);
@@ -37,12 +33,11 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.K = Eigen::MatrixXd::Zero(nv, nx);
     st.P = Eigen::MatrixXd::Zero(nx, nx);
     st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
-    for (Eigen::VectorXd* v : {&st.r, &st.t0, &st.w, &st.rho}) v->setZero(nw);
+    for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho}) v->setZero(nw);
     for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc}) v->setZero(ne);
     for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch}) v->setZero(nx);
     st.kvec.setZero(nv);
     st.g.setZero(ny);
-    st.y.setZero(ny);
   }
   const int nx = stages_[0].dim.state;
   initial_ = Eigen::MatrixXd::Zero(nx, nx);
@@ -119,16 +114,17 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
     Stage& st = stages_[k];
     const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free;
     if (k < N) {
-      // Eliminate the collocation states: e = -(e0 + Es s + Ev v).
-      st.eliminated_block = st.G.middleCols(nx, ne);
+      // Eliminate the collocation states: e = -(e0 + E_y y), w = T y + t0 with T = [I; -E_y].
+      const int ny = nx + nv;
+      st.eliminated_block = st.G.rightCols(ne);
       st.collocation_lu.compute(st.eliminated_block);
-      st.Es = st.collocation_lu.solve(st.G.leftCols(nx));
-      st.Ev = st.collocation_lu.solve(st.G.rightCols(nv));
-      st.T.middleRows(nx, ne).leftCols(nx) = -st.Es;
-      st.T.middleRows(nx, ne).rightCols(nv) = -st.Ev;
-      st.HT.noalias() = st.H * st.T;
-      st.reduced.noalias() = st.T.transpose() * st.HT;
-      st.FT.noalias() = st.F * st.T;
+      st.Ey = st.collocation_lu.solve(st.G.leftCols(ny));
+      st.HT = st.H.leftCols(ny);
+      st.HT.noalias() -= st.H.rightCols(ne) * st.Ey;
+      st.reduced = st.HT.topRows(ny);
+      st.reduced.noalias() -= st.Ey.transpose() * st.HT.bottomRows(ne);
+      st.FT = st.F.leftCols(ny);
+      st.FT.noalias() -= st.F.rightCols(ne) * st.Ey;
       st.next_state_lu.compute(st.E);
       st.A = st.next_state_lu.solve(st.FT.leftCols(nx));
       st.A *= -1.0;
@@ -188,14 +184,15 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
     const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free;
     Eigen::VectorXd& q = st.g;
     if (k < N) {
+      // q = T'(r + H t0) with t0 = (0, -e0); b = -E^-1 (r_d + F t0).
+      const int ny = nx + nv;
       st.e0 = st.collocation_lu.solve(st.rc);
-      st.t0.segment(nx, ne) = -st.e0;
-      st.rho.noalias() = st.H * st.t0;
-      st.rho += st.r;
-      q.noalias() = st.T.transpose() * st.rho;
-      st.b = st.rd;
-      st.b.noalias() += st.F.middleCols(nx, ne) * st.t0.segment(nx, ne);
-      st.scratch = st.b;
+      st.rho = st.r;
+      st.rho.noalias() -= st.H.rightCols(ne) * st.e0;
+      q = st.rho.head(ny);
+      q.noalias() -= st.Ey.transpose() * st.rho.tail(ne);
+      st.scratch = st.rd;
+      st.scratch.noalias() -= st.F.rightCols(ne) * st.e0;
       st.b = st.next_state_lu.solve(st.scratch);
       st.b *= -1.0;
       const Stage& next = stages_[k + 1];
@@ -215,25 +212,10 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
       st.p = q.head(nx);
     }
   }
-  // Forward sweep.
-  stages_[0].y.head(stages_[0].dim.state) = initial_lu_.solve(r_initial_);
-  stages_[0].y.head(stages_[0].dim.state) *= -1.0;
-  for (int k = 0; k <= N; ++k) {
-    Stage& st = stages_[k];
-    const int nx = st.dim.state, nv = st.dim.free;
-    st.y.tail(nv) = st.kvec;
-    st.y.tail(nv).noalias() += st.K * st.y.head(nx);
-    if (k < N) {
-      st.w = st.t0;
-      st.w.noalias() += st.T * st.y;
-      Stage& next = stages_[k + 1];
-      next.y.head(nx) = st.b;
-      next.y.head(nx).noalias() += st.A * st.y.head(nx);
-      next.y.head(nx).noalias() += st.B * st.y.tail(nv);
-    } else {
-      st.w = st.y;
-    }
-  }
+  // Forward sweep: y_k = (s_k, v_k) in the head of w_k, then e_k.
+  stages_[0].w.head(stages_[0].dim.state) = initial_lu_.solve(r_initial_);
+  stages_[0].w.head(stages_[0].dim.state) *= -1.0;
+  forward(true);
   // Multipliers, backwards from the stationarity of each stage.
   for (int k = N; k >= 0; --k) {
     Stage& st = stages_[k];
@@ -242,7 +224,7 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
     st.rho += st.r;
     if (k < N) {
       st.rho.noalias() += st.F.transpose() * st.ld;
-      st.lc = st.collocation_lu.transpose().solve(st.rho.segment(nx, ne));
+      st.lc = st.collocation_lu.transpose().solve(st.rho.tail(ne));
       st.lc *= -1.0;
       st.rho.head(nx).noalias() += st.G.leftCols(nx).transpose() * st.lc;
     }
@@ -269,22 +251,33 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
 }
 
 void RiccatiKkt::tangent(const Eigen::Ref<const Eigen::VectorXd>& ds0, double* dz) {
+  stages_[0].w.head(stages_[0].dim.state) = ds0;
+  forward(false);
+  scatter_primal(dz);
+}
+
+// v_k = K_k s_k (+ k_k), e_k = -(E_y y_k) (- e0_k), s_{k+1} = A s_k + B v_k (+ b_k), from s_0 in w_0.
+void RiccatiKkt::forward(bool affine) {
   const int N = static_cast<int>(stages_.size()) - 1;
-  stages_[0].y.head(stages_[0].dim.state) = ds0;
   for (int k = 0; k <= N; ++k) {
     Stage& st = stages_[k];
-    const int nx = st.dim.state, nv = st.dim.free;
-    st.y.tail(nv).noalias() = st.K * st.y.head(nx);
-    if (k < N) {
-      st.w.noalias() = st.T * st.y;
-      Stage& next = stages_[k + 1];
-      next.y.head(nx).noalias() = st.A * st.y.head(nx);
-      next.y.head(nx).noalias() += st.B * st.y.tail(nv);
-    } else {
-      st.w = st.y;
-    }
+    const int nx = st.dim.state, nv = st.dim.free, ne = st.dim.eliminated, ny = nx + nv;
+    auto s = st.w.head(nx);
+    auto v = st.w.segment(nx, nv);
+    if (affine) v = st.kvec;
+    else v.setZero();
+    v.noalias() += st.K * s;
+    if (k == N) break;
+    auto e = st.w.tail(ne);
+    if (affine) e = -st.e0;
+    else e.setZero();
+    e.noalias() -= st.Ey * st.w.head(ny);
+    auto next = stages_[k + 1].w.head(nx);
+    if (affine) next = st.b;
+    else next.setZero();
+    next.noalias() += st.A * s;
+    next.noalias() += st.B * v;
   }
-  scatter_primal(dz);
 }
 
 void RiccatiKkt::scatter_primal(double* dz) const {

@@ -44,25 +44,27 @@ class RiccatiKkt {
   const Eigen::MatrixXd& first_gain() const { return stages_[0].K; }
 
  private:
+  // One stage's blocks, w = [y | e] with y = [s | v]: the collocation states are e = -(e0 + E_y y).
   struct Stage {
     StageDimensions dim;
-    Eigen::MatrixXd H, G, F, E;   // stage Hessian; collocation, continuity rows; continuity on s_{k+1}
+    Eigen::MatrixXd H, G, F, E;   // stage Hessian; collocation rows; continuity rows; continuity on s_{k+1}
     Eigen::MatrixXd eliminated_block;
     Eigen::PartialPivLU<Eigen::MatrixXd> collocation_lu, next_state_lu;
-    Eigen::MatrixXd Es, Ev;       // G_e^-1 G_s, G_e^-1 G_v
-    Eigen::MatrixXd T, HT, FT;    // w = T y + t0; H T; F T
-    Eigen::MatrixXd reduced;      // T^T H T over y = (s, v)
+    Eigen::MatrixXd Ey;           // G_e^-1 G_y
+    Eigen::MatrixXd HT, FT;       // H T and F T, T = [I; -E_y]
+    Eigen::MatrixXd reduced;      // T' H T over y
     Eigen::MatrixXd A, B;         // s_{k+1} = A s + B v + b
     Eigen::MatrixXd PA, PB, Q, S, R, K, P;
     Eigen::LLT<Eigen::MatrixXd> R_cholesky;
     // Vectors of one solve.
-    Eigen::VectorXd r, rc, rd, e0, t0, g, b, kvec, p, pi, w, y, rho, lc, ld, scratch;
+    Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch;
   };
 
   void assemble(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,
                 double delta);
 
   void scatter_primal(double* dz) const;
+  void forward(bool affine);
 
   StageMap map_;
   int variable_count_, row_count_;

@@ -2,7 +2,7 @@
 // in the stage structure that the Riccati recursion works on (docs/formulation.md, "Structured
 // interior-point solver").
 //
-// Stage k = 0..N holds the vector w_k = [s_k | e_k | v_k]:
+// Stage k = 0..N holds the vector w_k = [s_k | v_k | e_k] (y_k = [s_k | v_k] stays in the recursion):
 //   s_k  the state at the start of interval k, X(k,0) (the final state X(N,0) for k = N);
 //   e_k  the collocation states X(k,1..d), eliminated through their collocation rows (k < N);
 //   v_k  the free variables: U(k) (k < N) and the slacks of the spatial nodes that lie in
@@ -26,6 +26,7 @@ struct StageDimensions {
   int eliminated = 0;  // e_k
   int free = 0;        // v_k
   int size() const { return state + eliminated + free; }
+  int kept() const { return state + free; }  // y_k = [s_k | v_k], first in w_k; e_k follows
 };
 
 // The place of an entry in a stage's dense blocks.
@@ -73,16 +74,15 @@ class StageMap {
       for (int i = 0; i < nx; ++i) variable_place_[layout.state(k, 0) + i] = {k, i};
       if (k == N) break;
       for (int j = 1; j <= d; ++j)
-        for (int i = 0; i < nx; ++i) variable_place_[layout.state(k, j) + i] = {k, nx + (j - 1) * nx + i};
-      for (int i = 0; i < layout.control_size(); ++i)
-        variable_place_[layout.control(k) + i] = {k, nx + stages_[k].eliminated + i};
+        for (int i = 0; i < nx; ++i) variable_place_[layout.state(k, j) + i] = {k, stages_[k].kept() + (j - 1) * nx + i};
+      for (int i = 0; i < layout.control_size(); ++i) variable_place_[layout.control(k) + i] = {k, nx + i};
       next_free[k] = layout.control_size();
     }
     if (layout.soft_spatial())
       for (int k = 0; k < N; ++k)
         for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) {
           const int owner = owner_of_slack(k, s);
-          variable_place_[layout.slack(k, s)] = {owner, nx + stages_[owner].eliminated + next_free[owner]++};
+          variable_place_[layout.slack(k, s)] = {owner, nx + next_free[owner]++};
         }
     for (const StageEntry& place : variable_place_)
       if (place.stage < 0) throw std::logic_error("StageMap: a variable has no stage");
