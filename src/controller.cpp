@@ -153,11 +153,12 @@ struct Controller::Implementation {
   SolveResult solve_from(double time, const Eigen::VectorXd& state) {
     const bool warm = has_plan && options.warm_start != WarmStart::kCold;
     const bool with_duals = warm && (options.warm_start == WarmStart::kShiftedPrimalDual ||
+                                     options.warm_start == WarmStart::kFixedGrid ||
                                      options.warm_start == WarmStart::kPreviousPrimalDual);
     const double shift = options.warm_start == WarmStart::kPreviousPrimalDual ? 0.0 : time - plan_time;
     InitialGuess guess;
     if (warm) {
-      guess = solver.shifted_guess(plan, shift, state, with_duals);
+      guess = solver.shifted_guess(plan, shift, state, with_duals, options.warm_start == WarmStart::kFixedGrid);
     } else {
       guess.primal = solver.trivial_guess(state);
     }

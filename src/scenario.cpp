@@ -341,8 +341,9 @@ Scenario read_scenario(const json& document) {
     co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
     co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
     co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
-    co.warm_start = c.choice<WarmStart>("warm_start", "primal_dual",
+    co.warm_start = c.choice<WarmStart>("warm_start", "fixed_grid",
                              {{"primal_dual", WarmStart::kShiftedPrimalDual},
+                              {"fixed_grid", WarmStart::kFixedGrid},
                               {"primal", WarmStart::kShiftedPrimal},
                               {"previous_primal_dual", WarmStart::kPreviousPrimalDual},
                               {"cold", WarmStart::kCold}});

@@ -16,6 +16,7 @@
 #include "ipopt/ipopt_adapter.hpp"
 #include "nlp/scaled_nlp.hpp"
 #include "sensitivity/kkt_sensitivity.hpp"
+#include "nlp/time_grid.hpp"
 #include "warm_start.hpp"
 
 namespace dockmpc {
@@ -72,6 +73,13 @@ std::pair<SolveStatus, const char*> outcome_of(internal::InteriorPointStatus sta
     case InteriorPointStatus::kEvaluationError: return {SolveStatus::kFailed, "Invalid_Number_Detected"};
   }
   return {SolveStatus::kFailed, "Unknown_Status"};
+}
+
+// The grid a solution or a guess lives on: the problem's, with its first interval (0: uniform).
+internal::TimeGrid grid_of(const internal::DockingNlp& nlp, double first_interval) {
+  internal::TimeGrid grid = nlp.grid();
+  grid.first = first_interval > 0.0 ? first_interval : nlp.interval_length();
+  return grid;
 }
 
 }  // namespace
@@ -187,6 +195,7 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
     return false;
   im.scaled_primal.resize(n);
   nlp.to_scaled(solution.primal.data(), im.scaled_primal.data());
+  nlp.nlp().set_first_interval(grid_of(nlp.nlp(), solution.first_interval_s).first);
   if (sensitivity.gain.rows() != layout.control_size() || sensitivity.gain.cols() != layout.state_size())
     sensitivity.gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
   if (sensitivity.primal_derivative.rows() != n || sensitivity.primal_derivative.cols() != layout.state_size())
@@ -232,7 +241,8 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
 void DockingSolver::state_at(const SolveResult& solution, double time, Eigen::Ref<Eigen::VectorXd> state) const {
   const internal::DockingNlp& nlp = implementation_->nlp.nlp();
   assert(solution.primal.size() == nlp.layout().variable_count() && state.size() == nlp.layout().state_size());
-  internal::sample_state(nlp.layout(), nlp.scheme(), nlp.interval_length(), solution.primal, time, state.data());
+  internal::sample_state(nlp.layout(), nlp.scheme(), grid_of(nlp, solution.first_interval_s), solution.primal, time,
+                         state.data());
 }
 
 NlpSize DockingSolver::size() const {
@@ -251,7 +261,7 @@ Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_stat
 }
 
 InitialGuess DockingSolver::shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
-                                          bool with_duals) const {
+                                          bool with_duals, bool fixed_grid) const {
   const internal::DockingNlp& nlp = implementation_->nlp.nlp();
   const internal::NlpLayout& layout = nlp.layout();
   InitialGuess guess;
@@ -260,12 +270,16 @@ InitialGuess DockingSolver::shifted_guess(const SolveResult& previous, double de
                                                                               : Eigen::VectorXd::Zero(layout.state_size()));
     return guess;
   }
-  internal::shift_primal(layout, nlp.scheme(), nlp.interval_length(), previous.primal, delta, initial_state(kHeading),
-                         guess.primal);
+  const internal::TimeGrid from = grid_of(nlp, previous.first_interval_s);
+  // On a fixed grid the first interval keeps at least one shift's length, so that the control
+  // sent now is still the plan's first one at the next sample.
+  const internal::TimeGrid to = fixed_grid ? internal::fixed_grid_shift(from, delta, delta) : grid_of(nlp, 0.0);
+  guess.first_interval_s = to.first;
+  internal::shift_primal(layout, nlp.scheme(), from, to, previous.primal, delta, initial_state(kHeading), guess.primal);
   guess.primal.segment(layout.initial_state(), layout.state_size()) = initial_state;
   nlp.initialise_slacks(guess.primal.data());
   if (with_duals && previous.constraint_multipliers.size() == layout.constraint_count())
-    internal::shift_duals(layout, nlp.interval_length(), delta, previous.constraint_multipliers,
+    internal::shift_duals(layout, from, to, delta, previous.constraint_multipliers,
                           previous.lower_bound_multipliers, previous.upper_bound_multipliers,
                           guess.constraint_multipliers, guess.lower_bound_multipliers, guess.upper_bound_multipliers);
   return guess;
@@ -304,6 +318,12 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     return result;
   }
   im.nlp.nlp().set_initial_state(initial_state);
+  if (!(guess.first_interval_s >= 0.0) || guess.first_interval_s > 2.0 * im.nlp.nlp().interval_length()) {
+    result.status = "Invalid_Initial_Guess";
+    result.outcome = SolveStatus::kInvalidInput;
+    return result;
+  }
+  im.nlp.nlp().set_first_interval(grid_of(im.nlp.nlp(), guess.first_interval_s).first);
   if (im.backend == SolverBackend::kIpopt) return im.solve_with_ipopt(guess);
   result = im.solve_with_riccati(guess);
   if (result.outcome == SolveStatus::kNoProgress || result.outcome == SolveStatus::kFailed) {
@@ -315,6 +335,7 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     SolveResult ipopt = im.solve_with_ipopt(guess);
     im.application->Options()->SetNumericValue("max_cpu_time", im.ipm_options.max_cpu_time);
     ipopt.handed_over = true;
+    ipopt.first_interval_s = result.first_interval_s;
     ipopt.iterations += result.iterations;
     ipopt.solve_time_s += result.solve_time_s;
     ipopt.callback_time_s += result.callback_time_s;
@@ -416,7 +437,8 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
 void DockingSolver::Implementation::fill_trajectory(SolveResult& result) {
   const internal::NlpLayout& layout = nlp.nlp().layout();
   const CollocationScheme& scheme = nlp.nlp().scheme();
-  const double h = nlp.nlp().interval_length();
+  const internal::TimeGrid& grid = nlp.nlp().grid();
+  result.first_interval_s = grid.first;
   const int nodes = layout.intervals() * (layout.degree() + 1) + 1;
   Trajectory& trajectory = result.trajectory;
   trajectory.time.resize(nodes);
@@ -425,12 +447,12 @@ void DockingSolver::Implementation::fill_trajectory(SolveResult& result) {
   int row = 0;
   for (int k = 0; k < layout.intervals(); ++k) {
     for (int j = 0; j <= layout.degree(); ++j, ++row) {
-      trajectory.time(row) = (k + scheme.point(j)) * h;
+      trajectory.time(row) = grid.start(k) + scheme.point(j) * grid.length(k);
       trajectory.states.row(row) = result.primal.segment(layout.state(k, j), layout.state_size()).transpose();
       trajectory.controls.row(row) = result.primal.segment(layout.control(k), layout.control_size()).transpose();
     }
   }
-  trajectory.time(row) = layout.intervals() * h;
+  trajectory.time(row) = grid.end();
   trajectory.states.row(row) = result.primal.segment(layout.final_state(), layout.state_size()).transpose();
   trajectory.controls.row(row) = result.primal.segment(layout.control(layout.intervals() - 1), layout.control_size()).transpose();
 }

@@ -7,27 +7,16 @@
 #include "dockmpc/vessel.hpp"
 
 namespace dockmpc::internal {
-namespace {
 
-// The interval holding time t (clamped to the horizon) and t's place in it.
-int interval_at(const NlpLayout& layout, double h, double t, double* tau = nullptr) {
-  const double position = t / h;
-  const int k = std::clamp(static_cast<int>(std::floor(position + 1e-9)), 0, layout.intervals() - 1);
-  if (tau) *tau = std::clamp(position - k, 0.0, 1.0);
-  return k;
-}
-
-}  // namespace
-
-void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, double h,
+void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, const TimeGrid& grid,
                   const Eigen::Ref<const Eigen::VectorXd>& primal, double t, double* out) {
   const int nx = layout.state_size();
-  if (t >= layout.intervals() * h - 1e-9) {
+  if (t >= grid.end() - 1e-9) {
     for (int i = 0; i < nx; ++i) out[i] = primal(layout.final_state() + i);
     return;
   }
   double tau = 0.0;
-  const int k = interval_at(layout, h, std::max(t, 0.0), &tau);
+  const int k = grid.locate(std::max(t, 0.0), &tau);
   for (int i = 0; i < nx; ++i) out[i] = 0.0;
   for (int r = 0; r <= layout.degree(); ++r) {
     const double weight = scheme.basis(r, tau);
@@ -35,18 +24,27 @@ void sample_state(const NlpLayout& layout, const CollocationScheme& scheme, doub
   }
 }
 
-void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, double h, const Eigen::VectorXd& previous,
-                  double delta, double heading, Eigen::VectorXd& shifted) {
+namespace {
+
+// The previous interval holding the middle of new interval k, delta later.
+int source_interval(const TimeGrid& from, const TimeGrid& to, int k, double delta) {
+  return from.locate(to.start(k) + 0.5 * to.length(k) + delta);
+}
+
+}  // namespace
+
+void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, const TimeGrid& from, const TimeGrid& to,
+                  const Eigen::VectorXd& previous, double delta, double heading, Eigen::VectorXd& shifted) {
   shifted = previous;
   const int d = layout.degree();
-  const double horizon = layout.intervals() * h;
-  auto sample = [&](double t, double* out) { sample_state(layout, scheme, h, previous, t, out); };
+  auto sample = [&](double t, double* out) { sample_state(layout, scheme, from, previous, t, out); };
   for (int k = 0; k < layout.intervals(); ++k) {
-    for (int j = 0; j <= d; ++j) sample((k + scheme.point(j)) * h + delta, shifted.data() + layout.state(k, j));
-    const int source = interval_at(layout, h, k * h + delta);
+    for (int j = 0; j <= d; ++j)
+      sample(to.start(k) + scheme.point(j) * to.length(k) + delta, shifted.data() + layout.state(k, j));
+    const int source = source_interval(from, to, k, delta);
     shifted.segment(layout.control(k), layout.control_size()) = previous.segment(layout.control(source), layout.control_size());
   }
-  sample(horizon + delta, shifted.data() + layout.final_state());
+  sample(to.end() + delta, shifted.data() + layout.final_state());
   const double turns = std::round((heading - shifted(layout.initial_state() + kHeading)) / (2.0 * std::numbers::pi));
   if (turns != 0.0) {
     for (int k = 0; k < layout.intervals(); ++k)
@@ -55,15 +53,15 @@ void shift_primal(const NlpLayout& layout, const CollocationScheme& scheme, doub
   }
 }
 
-void shift_duals(const NlpLayout& layout, double h, double delta, const Eigen::VectorXd& constraints,
-                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, Eigen::VectorXd& shifted_constraints,
-                 Eigen::VectorXd& shifted_lower, Eigen::VectorXd& shifted_upper) {
+void shift_duals(const NlpLayout& layout, const TimeGrid& from, const TimeGrid& to, double delta,
+                 const Eigen::VectorXd& constraints, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                 Eigen::VectorXd& shifted_constraints, Eigen::VectorXd& shifted_lower, Eigen::VectorXd& shifted_upper) {
   shifted_constraints = constraints;
   shifted_lower = lower;
   shifted_upper = upper;
   const int nx = layout.state_size(), d = layout.degree();
   for (int k = 0; k < layout.intervals(); ++k) {
-    const int source = interval_at(layout, h, k * h + delta);
+    const int source = source_interval(from, to, k, delta);
     if (source == k) continue;
     shifted_constraints.segment(layout.interval_constraints(k), layout.constraints_per_interval()) =
         constraints.segment(layout.interval_constraints(source), layout.constraints_per_interval());
@@ -77,6 +75,13 @@ void shift_duals(const NlpLayout& layout, double h, double delta, const Eigen::V
     if (layout.soft_spatial())
       for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) copy(layout.slack(k, s), layout.slack(source, s), 1);
   }
+}
+
+TimeGrid fixed_grid_shift(const TimeGrid& from, double delta, double shortest) {
+  TimeGrid to = from;
+  to.first = from.first - delta;
+  while (to.first < shortest - 1e-9 * from.rest) to.first += from.rest;
+  return to;
 }
 
 }  // namespace dockmpc::internal

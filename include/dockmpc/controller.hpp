@@ -37,6 +37,8 @@ enum class ControllerStatus { kSolved, kSolvedAcceptably, kFallback, kSafeStop, 
 const char* to_string(ControllerStatus status);
 
 enum class WarmStart {
+  kFixedGrid,          // the grid stays fixed in time (the first interval shortens): the shifted
+                       // primal-dual solution lies on the new grid
   kShiftedPrimalDual,  // previous primal re-sampled at t + dt, duals shifted by whole intervals
   kShiftedPrimal,      // the primal only; Ipopt initialises the duals
   kPreviousPrimalDual, // the previous primal and duals as they were (no time shift), X(0,0) replaced
@@ -56,7 +58,7 @@ struct ControllerOptions {
   double cold_solve_time = 20.0;   // [s]
   int cold_iterations = 1000;
   int max_consecutive_failures = 10;
-  WarmStart warm_start = WarmStart::kShiftedPrimalDual;
+  WarmStart warm_start = WarmStart::kFixedGrid;
   // Replaces the problem's transcription.spatial_slack_penalty; 0 makes the constraints hard.
   double spatial_slack_penalty = 1e5;
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far

@@ -91,6 +91,9 @@ struct InitialGuess {
   // The Riccati backend's starting barrier parameter and bound push (the distance the start is
   // moved inside its bounds, and the smallest bound multiplier); 0 keeps the cold defaults.
   double barrier = 0.0;
+  // The length of the first collocation interval [s]; 0 is the uniform T / N. A receding horizon
+  // on a fixed grid shortens it by each sample (shifted_guess with fixed_grid).
+  double first_interval_s = 0.0;
 };
 
 // How a solve ended, for either backend. The names (to_string) are Ipopt's where they mean the same.
@@ -117,6 +120,7 @@ struct SolveResult {
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
   double barrier = 0.0;           // the barrier parameter mu at the end
+  double first_interval_s = 0.0;  // [s] the grid it was solved on: the first interval's length
   Eigen::VectorXd primal;
   Eigen::VectorXd constraint_multipliers;
   Eigen::VectorXd lower_bound_multipliers;
@@ -157,9 +161,12 @@ class DockingSolver {
   // Every state node equal to the initial state, every control zero (PROBLEM.md section 7).
   Eigen::VectorXd trivial_guess(const Eigen::VectorXd& initial_state) const;
   // A previous solution shifted forward by `delta` seconds (docs/formulation.md, warm start),
-  // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers.
+  // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers. With fixed_grid
+  // the interval boundaries stay where they are in time (the first interval shortens, and is
+  // dropped when less than delta would be left), so that the shifted plan lies on the new grid;
+  // otherwise the new grid is uniform and the plan is re-sampled on it.
   InitialGuess shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
-                             bool with_duals) const;
+                             bool with_duals, bool fixed_grid = false) const;
   // Fills `sensitivity` for `solution`, a result of this solver's last successful solve() (the
   // KKT matrix is evaluated at its primal-dual point). Returns false, leaving the gain as it
   // was, when the solution does not fit this solver or the KKT matrix cannot be factored.

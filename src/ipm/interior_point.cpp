@@ -529,12 +529,14 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     if (iterations_ >= options.max_iterations) return InteriorPointStatus::kMaximumIterations;
     if (time_up()) return InteriorPointStatus::kMaximumTime;
 
-    // The barrier parameter. Free mode (Mehrotra probing) lasts while each iterate is
-    // acceptable to a filter of (infeasibility, objective) pairs of the earlier free iterates
-    // (Ipopt's obj-constr-filter globalisation); otherwise the monotone update takes over from
-    // mu = 0.8 x the average complementarity until the overall error has fallen below the
-    // value at the switch.
+    // The barrier parameter. Free mode (the oracle's mu) lasts while each iterate is acceptable
+    // to a filter of (infeasibility, objective) pairs of the earlier free iterates (Ipopt's
+    // obj-constr-filter globalisation); otherwise the monotone update takes over from mu = 0.8 x
+    // the average complementarity, and free mode resumes only once a barrier problem has been
+    // solved with the overall error below its value at the switch (without that condition the
+    // two modes can trade places every iteration and cycle near the solution).
     const double theta_now = infeasibility(g_, s_);
+    const double mu_floor = options.tolerance / 10.0;
     if (free_mode) {
       bool progress = true;
       for (const auto& [theta_j, f_j] : progress_filter_)
@@ -544,7 +546,7 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
       } else {
         free_mode = false;
         fixed_mode_reference = overall;
-        mu_ = std::max(kMuMin, kMonotoneInitFactor * average_complementarity());
+        mu_ = std::max(mu_floor, kMonotoneInitFactor * average_complementarity());
         filter_.clear();
       }
     } else if (options.adaptive_barrier && overall <= kKktReduction * fixed_mode_reference) {
@@ -556,8 +558,8 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
       for (;;) {
         double barrier_dual, barrier_primal, barrier_complementarity, barrier_error;
         errors(mu_, barrier_dual, barrier_primal, barrier_complementarity, barrier_error);
-        if (barrier_error > kKappaEpsilon * mu_ || mu_ <= options.tolerance / 10.0) break;
-        mu_ = std::max(options.tolerance / 10.0, std::min(kKappaMu * mu_, std::pow(mu_, kThetaMu)));
+        if (barrier_error > kKappaEpsilon * mu_ || mu_ <= mu_floor) break;
+        mu_ = std::max(mu_floor, std::min(kKappaMu * mu_, std::pow(mu_, kThetaMu)));
         filter_.clear();
       }
     }

@@ -23,6 +23,7 @@
 #include "nlp/layout.hpp"
 #include "nlp/spatial.hpp"
 #include "nlp/stage_cost.hpp"
+#include "nlp/time_grid.hpp"
 
 namespace dockmpc::internal {
 
@@ -48,7 +49,8 @@ class DockingNlp {
         dock_pose_(problem.dock_pose),
         velocity_limit_(problem.velocity_limit),
         astern_limit_(problem.astern_limit),
-        initial_state_(StateVector<double>::Zero(model_.state_size())) {
+        initial_state_(StateVector<double>::Zero(model_.state_size())),
+        grid_{problem.transcription.intervals, interval_length(), interval_length()} {
     build_hessian_structure();
     set_initial_state(initial_state_);
   }
@@ -61,7 +63,11 @@ class DockingNlp {
   const CollocationScheme& scheme() const { return scheme_; }
   const NlpLayout& layout() const { return layout_; }
   const StageCost& cost() const { return cost_; }
+  // The uniform interval T / N; the grid may shorten the first one (set_first_interval).
   double interval_length() const { return transcription_.horizon / transcription_.intervals; }
+  const TimeGrid& grid() const { return grid_; }
+  // The first interval's length [s], in (0, T/N + T/N]; T/N restores the uniform grid.
+  void set_first_interval(double length) { grid_.first = length; }
   const StateVector<double>& initial_state() const { return initial_state_; }
 
   // The measured state the horizon starts from; the dock heading is re-unwrapped near its heading.
@@ -140,10 +146,9 @@ class DockingNlp {
   template <class Scalar>
   Scalar objective(const Scalar* z) const {
     Scalar total(0.0);
-    const double h = interval_length();
     for (int k = 0; k < layout_.intervals(); ++k)
       for (int j = 1; j <= layout_.degree(); ++j)
-        total += h * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k));
+        total += grid_.length(k) * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k));
     if (layout_.soft_spatial())
       for (int k = 0; k < layout_.intervals(); ++k)
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
@@ -154,9 +159,9 @@ class DockingNlp {
   template <class Scalar>
   void constraints(const Scalar* z, Scalar* g) const {
     const int nx = layout_.state_size();
-    const double h = interval_length();
     for (int i = 0; i < nx; ++i) g[layout_.initial_condition() + i] = z[layout_.initial_state() + i] - initial_state_(i);
     for (int k = 0; k < layout_.intervals(); ++k) {
+      const double h = grid_.length(k);
       for (int j = 1; j <= layout_.degree(); ++j) {
         const StateVector<Scalar> f = model_.state_derivative(state_of(z, k, j), control_of(z, k));
         for (int i = 0; i < nx; ++i) {
@@ -189,10 +194,10 @@ class DockingNlp {
 
   void objective_gradient(const double* z, double* gradient) const {
     std::fill(gradient, gradient + layout_.variable_count(), 0.0);
-    const double h = interval_length();
     StateVector<double> gx(layout_.state_size());
     ControlVector<double> gu(layout_.control_size());
     for (int k = 0; k < layout_.intervals(); ++k) {
+      const double h = grid_.length(k);
       gu.setZero();
       const auto u = control_of(z, k);
       for (int j = 1; j <= layout_.degree(); ++j) {
@@ -210,11 +215,11 @@ class DockingNlp {
   template <class Sink>
   void jacobian(const double* z, Sink& sink) const {
     const int nx = layout_.state_size();
-    const double h = interval_length();
     for (int i = 0; i < nx; ++i) sink(layout_.initial_condition() + i, layout_.initial_state() + i, 1.0);
     StateMatrix dfdx;
     StateByControl dfdu;
     for (int k = 0; k < layout_.intervals(); ++k) {
+      const double h = grid_.length(k);
       for (int j = 1; j <= layout_.degree(); ++j) {
         dynamics_jacobian(model_, state_of(z, k, j), control_of(z, k), dfdx, dfdu);
         const int row = layout_.collocation(k, j);
@@ -254,11 +259,11 @@ class DockingNlp {
   template <class Sink>
   void hessian(const double* z, double objective_factor, const double* multipliers, Sink& sink) const {
     const int nx = layout_.state_size(), nu = layout_.control_size();
-    const double h = interval_length();
     StateMatrix hxx;
     ControlByState hux;
     ControlMatrix huu;
     for (int k = 0; k < layout_.intervals(); ++k) {
+      const double h = grid_.length(k);
       huu.setZero(nu, nu);
       const auto u = control_of(z, k);
       for (int j = 1; j <= layout_.degree(); ++j) {
@@ -341,6 +346,7 @@ class DockingNlp {
   Eigen::Vector3d velocity_limit_;
   double astern_limit_;
   StateVector<double> initial_state_;
+  TimeGrid grid_;
   LocalPattern state_hessian_, control_state_hessian_, control_hessian_;
 };
 
