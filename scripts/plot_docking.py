@@ -157,7 +157,7 @@ def solver_figure(scenario, log, path):
     axes[0].legend(fontsize=8)
     axes[0].grid(alpha=0.3)
     axes[1].plot(t, log["iterations"], ".", ms=3)
-    axes[1].set_ylabel("Ipopt iterations")
+    axes[1].set_ylabel("solver iterations")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
     save(fig, path, f"{scenario.get('name', '')}: solve time and iterations per MPC step")

@@ -57,7 +57,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     if (time >= settings.time_limit - 1e-9) break;
     const bool forced = std::find(settings.forced_failure_steps.begin(), settings.forced_failure_steps.end(), step) !=
                         settings.forced_failure_steps.end();
-    controller.set_iteration_limit(forced ? 1 : 0);
+    controller.inject_solver_failure(forced);
     Sample sample;
     sample.time = time;
     sample.state = plant.state();

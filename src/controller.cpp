@@ -163,6 +163,12 @@ struct Controller::Implementation {
       guess.primal = solver.trivial_guess(state);
     }
     configure(warm, with_duals, guess);
+    if (injected_failure) {
+      SolveResult failed;
+      failed.status = "Injected_Failure";
+      failed.outcome = SolveStatus::kFailed;
+      return failed;
+    }
     return solver.solve(state, guess);
   }
 
@@ -249,6 +255,7 @@ struct Controller::Implementation {
   bool awaiting_preparation = false;
   int consecutive_failures = 0;
   bool iteration_limit_override = false;
+  bool injected_failure = false;
   int iteration_limit = 0;
 };
 
@@ -266,6 +273,8 @@ void Controller::reset() {
   implementation_->awaiting_preparation = false;
   implementation_->consecutive_failures = 0;
 }
+void Controller::inject_solver_failure(bool fail) { implementation_->injected_failure = fail; }
+
 void Controller::set_iteration_limit(int iterations) {
   implementation_->iteration_limit_override = iterations > 0;
   implementation_->iteration_limit = iterations;

@@ -28,7 +28,7 @@ struct SimulationSettings {
   double max_substep = 0.1;    // [s] RK4 sub-step of the plant
   Disturbances disturbances;
   DockingTolerances tolerances;
-  // Steps at which the solver gets an iteration limit of 1 (to test the fallback).
+  // Steps at which the solve is made to fail (Controller::inject_solver_failure, to test the fallback).
   std::vector<int> forced_failure_steps;
 };
 

@@ -115,6 +115,8 @@ class Controller {
   // Overrides Ipopt's iteration limit for the following steps (e.g. to force failures in
   // tests); 0 returns to the limits of the options.
   void set_iteration_limit(int iterations);
+  // Fault injection for tests: while true, every solve is reported failed without running.
+  void inject_solver_failure(bool fail);
 
  private:
   struct Implementation;

@@ -706,7 +706,8 @@ bool InteriorPointSolver::factor_at(const double* z, const double* lambda, const
     if (finite_bound(g_upper_[r])) sigma += std::max(lambda[r], 0.0) / distance(g_upper_[r] - g_[r], g_upper_[r]);
     sigma_rows_[r] = sigma;
   }
-  return kkt_.factor(hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), 0.0) ==
+  // The sensitivity needs the solve, not the inertia: an indefinite reduced block is factored by LU.
+  return kkt_.factor(hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), 0.0, false) ==
          RiccatiKkt::Factorisation::kOk;
 }
 

@@ -86,8 +86,8 @@ class InteriorPointSolver {
   int inertia_corrections() const { return inertia_corrections_; }
 
   // The barrier KKT matrix at a primal-dual point (scaled z, Ipopt's multipliers), factored by
-  // the Riccati recursion, with the slack distances taken from g(z) as the sensitivity does;
-  // false when it is not positive definite on the null space. Then kkt().first_gain() and
+  // the Riccati recursion, with the slack distances taken from g(z) as the sensitivity does
+  // (reduced blocks that are not positive definite factored by LU); false when it is singular. Then kkt().first_gain() and
   // kkt().tangent() give the sensitivity to the initial state.
   bool factor_at(const double* z, const double* lambda, const double* z_lower, const double* z_upper);
   RiccatiKkt& kkt() { return kkt_; }

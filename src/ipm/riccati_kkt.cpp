@@ -33,6 +33,7 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.K = Eigen::MatrixXd::Zero(nv, nx);
     st.P = Eigen::MatrixXd::Zero(nx, nx);
     st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
+    st.R_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nv);
     for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho}) v->setZero(nw);
     for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc}) v->setZero(ne);
     for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch}) v->setZero(nx);
@@ -106,7 +107,7 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
 }
 
 RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double* jacobian, const double* sigma_z,
-                                             const double* sigma_rows, double delta) {
+                                             const double* sigma_rows, double delta, bool definite) {
   assemble(hessian, jacobian, sigma_z, sigma_rows, delta);
 
   const int N = static_cast<int>(stages_.size()) - 1;
@@ -146,8 +147,15 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
     }
     if (nv > 0) {
       st.R_cholesky.compute(st.R);
-      if (st.R_cholesky.info() != Eigen::Success) return Factorisation::kNotPositiveDefinite;
-      st.K = st.R_cholesky.solve(st.S);
+      st.indefinite = st.R_cholesky.info() != Eigen::Success;
+      if (st.indefinite) {
+        if (definite) return Factorisation::kNotPositiveDefinite;
+        st.R_lu.compute(st.R);
+        if (!(std::abs(st.R_lu.determinant()) > 0.0)) return Factorisation::kSingular;
+        st.K = st.R_lu.solve(st.S);
+      } else {
+        st.K = st.R_cholesky.solve(st.S);
+      }
       st.K *= -1.0;
       st.P = st.Q;
       st.P.noalias() += st.S.transpose() * st.K;
@@ -204,7 +212,8 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
       q = st.r;
     }
     if (nv > 0) {
-      st.kvec = st.R_cholesky.solve(q.tail(nv));
+      if (st.indefinite) st.kvec = st.R_lu.solve(q.tail(nv));
+      else st.kvec = st.R_cholesky.solve(q.tail(nv));
       st.kvec *= -1.0;
       st.p = q.head(nx);
       st.p.noalias() += st.S.transpose() * st.kvec;

@@ -33,8 +33,10 @@ class RiccatiKkt {
 
   // hessian: W's values (lower triangle, pattern order); jacobian: all rows' values (pattern
   // order); sigma_z: one per variable; sigma_rows: one per constraint row (read on inequality rows).
+  // With definite = false an R^_k that is not positive definite is factored by LU instead (for
+  // the sensitivity, which needs a solve, not the inertia); kSingular if it is singular.
   Factorisation factor(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,
-                       double delta);
+                       double delta, bool definite = true);
   // Solves with the last factorisation; b_E is read and dlambda written on the equality rows
   // only (inequality rows of dlambda are set to zero).
   void solve(const double* b_z, const double* b_E, double* dz, double* dlambda);
@@ -56,6 +58,8 @@ class RiccatiKkt {
     Eigen::MatrixXd A, B;         // s_{k+1} = A s + B v + b
     Eigen::MatrixXd PA, PB, Q, S, R, K, P;
     Eigen::LLT<Eigen::MatrixXd> R_cholesky;
+    Eigen::PartialPivLU<Eigen::MatrixXd> R_lu;
+    bool indefinite = false;  // R^_k factored by R_lu
     // Vectors of one solve.
     Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch;
   };
