@@ -23,6 +23,7 @@ dockmpc_test(sensitivity_test)
 dockmpc_test(riccati_kkt_test)
 dockmpc_test(interior_point_test)
 dockmpc_test(warm_start_test)
+dockmpc_test(allocation_test)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -3,6 +3,19 @@
 #include <cmath>
 
 namespace dockmpc::internal {
+namespace {
+
+// x = A^-T b from A's factors P A = L U (A' = U' L' P): Eigen's lu.transpose().solve() copies
+// the factorisation, which allocates.
+void solve_transposed(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::Ref<const Eigen::VectorXd>& b,
+                      Eigen::VectorXd& x, Eigen::VectorXd& scratch) {
+  scratch = b;
+  lu.matrixLU().triangularView<Eigen::Upper>().transpose().solveInPlace(scratch);
+  lu.matrixLU().triangularView<Eigen::UnitLower>().transpose().solveInPlace(scratch);
+  x.noalias() = lu.permutationP().transpose() * scratch;
+}
+
+}  // namespace
 
 RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     : map_(nlp), variable_count_(nlp.variable_count()), row_count_(nlp.constraint_count()) {
@@ -35,7 +48,7 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
     st.R_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nv);
     for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho}) v->setZero(nw);
-    for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc}) v->setZero(ne);
+    for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc, &st.transposed_scratch}) v->setZero(ne);
     for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch}) v->setZero(nx);
     st.kvec.setZero(nv);
     st.g.setZero(ny);
@@ -233,16 +246,16 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
     st.rho += st.r;
     if (k < N) {
       st.rho.noalias() += st.F.transpose() * st.ld;
-      st.lc = st.collocation_lu.transpose().solve(st.rho.tail(ne));
+      solve_transposed(st.collocation_lu, st.rho.tail(ne), st.lc, st.transposed_scratch);
       st.lc *= -1.0;
       st.rho.head(nx).noalias() += st.G.leftCols(nx).transpose() * st.lc;
     }
     if (k > 0) {
       Stage& previous = stages_[k - 1];
-      previous.ld = previous.next_state_lu.transpose().solve(st.rho.head(nx));
+      solve_transposed(previous.next_state_lu, st.rho.head(nx), previous.ld, previous.scratch);
       previous.ld *= -1.0;
     } else {
-      lambda_initial_ = initial_lu_.transpose().solve(st.rho.head(nx));
+      solve_transposed(initial_lu_, st.rho.head(nx), lambda_initial_, st.scratch);
       lambda_initial_ *= -1.0;
     }
   }

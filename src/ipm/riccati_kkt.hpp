@@ -61,7 +61,7 @@ class RiccatiKkt {
     Eigen::PartialPivLU<Eigen::MatrixXd> R_lu;
     bool indefinite = false;  // R^_k factored by R_lu
     // Vectors of one solve.
-    Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch;
+    Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch, transposed_scratch;
   };
 
   void assemble(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,

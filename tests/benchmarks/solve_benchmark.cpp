@@ -15,20 +15,21 @@ namespace {
 dockmpc::Scenario reference() { return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
 
 // The cold solve of the reference case by each backend (range(0): 0 Riccati, 1 Ipopt), with
-// the horizon's interval count range(1) (T = 10 s x N): time, iterations, time per iteration.
+// range(1) intervals over its 300 s horizon: time, iterations, time per iteration.
 void BM_ColdSolveReference(benchmark::State& state) {
   dockmpc::Scenario scenario = reference();
   scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
   scenario.solver.max_iterations = 3000;
   scenario.problem.transcription.intervals = static_cast<int>(state.range(1));
-  scenario.problem.transcription.horizon = 10.0 * static_cast<double>(state.range(1));
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   int iterations = 0;
+  bool handed_over = false;
   double callbacks = 0.0, total = 0.0;
   for (auto _ : state) {
     const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
     if (!result.succeeded()) state.SkipWithError(result.status.c_str());
     iterations = result.iterations;
+    handed_over = result.handed_over;
     callbacks += result.callback_time_s;
     total += result.solve_time_s;
     benchmark::DoNotOptimize(result.objective);
@@ -37,6 +38,7 @@ void BM_ColdSolveReference(benchmark::State& state) {
   state.counters["iterations"] = iterations;
   state.counters["ms_per_iteration"] = 1e3 * total / state.iterations() / std::max(1, iterations);
   state.counters["callback_share"] = callbacks / total;
+  state.counters["handed_over"] = handed_over;
 }
 BENCHMARK(BM_ColdSolveReference)
     ->ArgsProduct({{0, 1}, {30}})

@@ -1,0 +1,55 @@
+// The Riccati backend allocates nothing per iteration: every buffer is sized when the solver is
+// built, and a solve allocates only the SolveResult it returns (its vectors and trajectory).
+// Counted by this test binary's own malloc, which forwards to glibc's.
+#include <gtest/gtest.h>
+
+#include <cstddef>
+
+#include "dockmpc/solver.hpp"
+#include "nlp_fixtures.hpp"
+
+extern "C" void* __libc_malloc(std::size_t size);
+namespace {
+long allocations = 0;
+}
+extern "C" void* malloc(std::size_t size) {
+  ++allocations;
+  return __libc_malloc(size);
+}
+
+namespace dockmpc {
+namespace {
+
+TEST(Allocation, RiccatiSolvesAllocateOnlyTheirResult) {
+  const Scenario s = testing::reference_scenario();
+  SolverOptions options = s.solver;
+  options.backend = SolverBackend::kRiccati;
+  DockingSolver solver(s.problem, options);
+  const SolveResult plan = solver.solve(s.initial_state);
+  ASSERT_TRUE(plan.succeeded());
+  Eigen::VectorXd state(solver.state_size());
+  solver.state_at(plan, 1.0, state);
+  InitialGuess guess = solver.shifted_guess(plan, 1.0, state, true, true);
+  guess.barrier = 1e-6;
+  solver.solve(state, guess);  // first use of every buffer
+
+  long before = allocations;
+  const SolveResult warm = solver.solve(state, guess);
+  const long warm_allocations = allocations - before;
+  InitialGuess cold;
+  cold.primal = solver.trivial_guess(state);
+  before = allocations;
+  const SolveResult from_scratch = solver.solve(state, cold);
+  const long cold_allocations = allocations - before;
+  ASSERT_TRUE(warm.succeeded());
+  ASSERT_TRUE(from_scratch.succeeded());
+  ASSERT_GT(from_scratch.iterations, warm.iterations + 10);
+  std::printf("warm solve: %d iterations, %ld allocations; cold solve: %d iterations, %ld allocations\n",
+              warm.iterations, warm_allocations, from_scratch.iterations, cold_allocations);
+  // The result's primal, three multiplier vectors and trajectory (time, states, controls).
+  EXPECT_LE(warm_allocations, 8);
+  EXPECT_EQ(cold_allocations, warm_allocations);
+}
+
+}  // namespace
+}  // namespace dockmpc
