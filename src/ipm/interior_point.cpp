@@ -51,6 +51,9 @@ InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
   jacobian_.assign(nlp.jacobian_pattern().size(), 0.0);
   hessian_.assign(nlp.hessian_pattern().size(), 0.0);
   zero_hessian_.assign(nlp.hessian_pattern().size(), 0.0);
+  for (auto* v : {&packed_distance_, &packed_distance_affine_, &packed_distance_centre_, &packed_multiplier_,
+                  &packed_multiplier_affine_, &packed_multiplier_centre_})
+    v->assign(2 * (n_ + m_), 0.0);
   affine_.copy_from(*this);
   centre_.copy_from(*this);
   filter_.reserve(1000);
@@ -345,7 +348,8 @@ void InteriorPointSolver::combine_step(double mu) {
 // Ipopt's quality-function oracle: the mu = sigma mu_average whose step, cut by the fraction to
 // the boundary, minimises the linearised KKT error
 //   q = (1 - alpha_d)^2 |dual|^2 / n_d + (1 - alpha_p)^2 |primal|^2 / n_p + |complementarity(alpha)|^2 / n_c,
-// by golden section over log sigma in [1e-6, 100] (Ipopt's sigma_min and sigma_max). Leaves
+// by golden section over log sigma in [1e-6, 100] (Ipopt's sigma_min and sigma_max, 12 section
+// steps). Leaves
 // the chosen step in the step vectors.
 double InteriorPointSolver::quality_function_barrier(double mu_floor, double mu_ceiling) {
   const double average = average_complementarity();
@@ -357,23 +361,49 @@ double InteriorPointSolver::quality_function_barrier(double mu_floor, double mu_
     if (is_inequality_[r]) dual_sq += std::pow(-lambda_[r] - v_lower_[r] + v_upper_[r], 2);
   }
   const int nd = n_ + static_cast<int>(inequality_.size()), np = m_;
+  // Every bound's distance and multiplier with their affine and centring steps, packed, so that
+  // each trial of the search is three passes over contiguous arrays.
+  int count = 0;
+  auto pack = [&](double distance, double distance_affine, double distance_centre, double multiplier,
+                  double multiplier_affine, double multiplier_centre) {
+    packed_distance_[count] = distance;
+    packed_distance_affine_[count] = distance_affine;
+    packed_distance_centre_[count] = distance_centre;
+    packed_multiplier_[count] = multiplier;
+    packed_multiplier_affine_[count] = multiplier_affine;
+    packed_multiplier_centre_[count] = multiplier_centre;
+    ++count;
+  };
+  for (int i = 0; i < n_; ++i) {
+    if (finite_bound(x_lower_[i]))
+      pack(x_[i] - x_lower_[i], affine_.dx[i], centre_.dx[i], z_lower_[i], affine_.dz_lower[i], centre_.dz_lower[i]);
+    if (finite_bound(x_upper_[i]))
+      pack(x_upper_[i] - x_[i], -affine_.dx[i], -centre_.dx[i], z_upper_[i], affine_.dz_upper[i], centre_.dz_upper[i]);
+  }
+  for (int r : inequality_) {
+    if (finite_bound(g_lower_[r]))
+      pack(s_[r] - g_lower_[r], affine_.ds[r], centre_.ds[r], v_lower_[r], affine_.dv_lower[r], centre_.dv_lower[r]);
+    if (finite_bound(g_upper_[r]))
+      pack(g_upper_[r] - s_[r], -affine_.ds[r], -centre_.ds[r], v_upper_[r], affine_.dv_upper[r], centre_.dv_upper[r]);
+  }
+  const double* d = packed_distance_.data();
+  const double* da = packed_distance_affine_.data();
+  const double* dc = packed_distance_centre_.data();
+  const double* z = packed_multiplier_.data();
+  const double* za = packed_multiplier_affine_.data();
+  const double* zc = packed_multiplier_centre_.data();
   auto quality = [&](double mu) {
-    combine_step(mu);
     const double tau = std::max(kTauMin, 1.0 - mu);
-    const double ap = fraction_to_boundary(tau), ad = dual_fraction_to_boundary(tau);
-    double compl_sq = 0.0;
-    int count = 0;
-    auto add = [&](double distance, double multiplier) {
-      compl_sq += distance * distance * multiplier * multiplier;
-      ++count;
-    };
-    for (int i = 0; i < n_; ++i) {
-      if (finite_bound(x_lower_[i])) add(x_[i] + ap * dx_[i] - x_lower_[i], z_lower_[i] + ad * dz_lower_[i]);
-      if (finite_bound(x_upper_[i])) add(x_upper_[i] - x_[i] - ap * dx_[i], z_upper_[i] + ad * dz_upper_[i]);
+    double ap = 1.0, ad = 1.0;
+    for (int b = 0; b < count; ++b) {
+      const double step = da[b] + mu * dc[b], multiplier_step = za[b] + mu * zc[b];
+      if (step < 0.0) ap = std::min(ap, -tau * d[b] / step);
+      if (multiplier_step < 0.0) ad = std::min(ad, -tau * z[b] / multiplier_step);
     }
-    for (int r : inequality_) {
-      if (finite_bound(g_lower_[r])) add(s_[r] + ap * ds_[r] - g_lower_[r], v_lower_[r] + ad * dv_lower_[r]);
-      if (finite_bound(g_upper_[r])) add(g_upper_[r] - s_[r] - ap * ds_[r], v_upper_[r] + ad * dv_upper_[r]);
+    double compl_sq = 0.0;
+    for (int b = 0; b < count; ++b) {
+      const double product = (d[b] + ap * (da[b] + mu * dc[b])) * (z[b] + ad * (za[b] + mu * zc[b]));
+      compl_sq += product * product;
     }
     return (1 - ad) * (1 - ad) * dual_sq / std::max(1, nd) + (1 - ap) * (1 - ap) * primal_sq / std::max(1, np) +
            compl_sq / std::max(1, count);
@@ -532,9 +562,8 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     // The barrier parameter. Free mode (the oracle's mu) lasts while each iterate is acceptable
     // to a filter of (infeasibility, objective) pairs of the earlier free iterates (Ipopt's
     // obj-constr-filter globalisation); otherwise the monotone update takes over from mu = 0.8 x
-    // the average complementarity, and free mode resumes only once a barrier problem has been
-    // solved with the overall error below its value at the switch (without that condition the
-    // two modes can trade places every iteration and cycle near the solution).
+    // the average complementarity, and free mode resumes once the overall error is below its
+    // value at the switch.
     const double theta_now = infeasibility(g_, s_);
     const double mu_floor = options.tolerance / 10.0;
     if (free_mode) {

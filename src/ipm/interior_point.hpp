@@ -146,6 +146,8 @@ class InteriorPointSolver {
   };
   StepVectors affine_, centre_;
   std::vector<double> zero_hessian_;
+  std::vector<double> packed_distance_, packed_distance_affine_, packed_distance_centre_, packed_multiplier_,
+      packed_multiplier_affine_, packed_multiplier_centre_;
   double delta_w_ = 0.0, last_delta_w_ = 0.0;
   double mu_ = 0.1;
   int iterations_ = 0, inertia_corrections_ = 0;

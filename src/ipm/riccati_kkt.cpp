@@ -1,9 +1,13 @@
 #include "ipm/riccati_kkt.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dockmpc::internal {
 namespace {
+
+constexpr int kMaxRefinements = 3;
+constexpr double kRefinementTolerance = 1e-13;
 
 // x = A^-T b from A's factors P A = L U (A' = U' L' P): Eigen's lu.transpose().solve() copies
 // the factorisation, which allocates.
@@ -47,9 +51,9 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.P = Eigen::MatrixXd::Zero(nx, nx);
     st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
     st.R_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nv);
-    for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho}) v->setZero(nw);
-    for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc, &st.transposed_scratch}) v->setZero(ne);
-    for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch}) v->setZero(nx);
+    for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho, &st.r0, &st.w_sum}) v->setZero(nw);
+    for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc, &st.transposed_scratch, &st.rc0, &st.lc_sum}) v->setZero(ne);
+    for (Eigen::VectorXd* v : {&st.rd, &st.b, &st.p, &st.pi, &st.ld, &st.scratch, &st.rd0, &st.ld_sum}) v->setZero(nx);
     st.kvec.setZero(nv);
     st.g.setZero(ny);
   }
@@ -57,7 +61,9 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
   initial_ = Eigen::MatrixXd::Zero(nx, nx);
   initial_lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(nx);
   r_initial_.setZero(nx);
+  r_initial0_.setZero(nx);
   lambda_initial_.setZero(nx);
+  lambda_initial_sum_.setZero(nx);
 
   const int inequalities = static_cast<int>(map_.inequality_rows().size());
   std::vector<int> count(inequalities, 0);
@@ -183,22 +189,8 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
   return Factorisation::kOk;
 }
 
-void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double* dlambda) {
+void RiccatiKkt::sweep() {
   const int N = static_cast<int>(stages_.size()) - 1;
-  // Gather: the QP is min 1/2 w'Hw + r'w s.t. rows + rhs = 0, with r = -b_z, rhs = -b_E.
-  for (int i = 0; i < variable_count_; ++i) {
-    const StageEntry place = map_.variable(i);
-    stages_[place.stage].r(place.local) = -b_z[i];
-  }
-  for (int row = 0; row < row_count_; ++row) {
-    const StageMap::RowPlace& place = map_.row(row);
-    switch (place.kind) {
-      case StageMap::RowKind::kInitial: r_initial_(place.local) = -b_E[row]; break;
-      case StageMap::RowKind::kCollocation: stages_[place.stage].rc(place.local) = -b_E[row]; break;
-      case StageMap::RowKind::kContinuity: stages_[place.stage].rd(place.local) = -b_E[row]; break;
-      case StageMap::RowKind::kInequality: break;
-    }
-  }
   // Backward sweep.
   for (int k = N; k >= 0; --k) {
     Stage& st = stages_[k];
@@ -258,6 +250,79 @@ void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double*
       solve_transposed(initial_lu_, st.rho.head(nx), lambda_initial_, st.scratch);
       lambda_initial_ *= -1.0;
     }
+  }
+}
+
+void RiccatiKkt::solve(const double* b_z, const double* b_E, double* dz, double* dlambda) {
+  // Gather: the QP is min 1/2 w'Hw + r'w s.t. rows + rhs = 0, with r = -b_z, rhs = -b_E.
+  for (int i = 0; i < variable_count_; ++i) {
+    const StageEntry place = map_.variable(i);
+    stages_[place.stage].r(place.local) = -b_z[i];
+  }
+  for (int row = 0; row < row_count_; ++row) {
+    const StageMap::RowPlace& place = map_.row(row);
+    switch (place.kind) {
+      case StageMap::RowKind::kInitial: r_initial_(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kCollocation: stages_[place.stage].rc(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kContinuity: stages_[place.stage].rd(place.local) = -b_E[row]; break;
+      case StageMap::RowKind::kInequality: break;
+    }
+  }
+  const int N = static_cast<int>(stages_.size()) - 1;
+  for (Stage& st : stages_) {
+    st.r0 = st.r;
+    st.rc0 = st.rc;
+    st.rd0 = st.rd;
+  }
+  r_initial0_ = r_initial_;
+  sweep();
+  // Iterative refinement (as Ipopt refines its steps): near the solution Sigma spans many
+  // orders of magnitude and one recursion leaves a residual that spoils the step. The
+  // correction solves the same system for the residual of the current solution.
+  double first = -1.0;
+  for (int refinement = 0; refinement < kMaxRefinements; ++refinement) {
+    for (Stage& st : stages_) {
+      st.w_sum = st.w;
+      st.lc_sum = st.lc;
+      st.ld_sum = st.ld;
+    }
+    lambda_initial_sum_ = lambda_initial_;
+    // r := r0 + H w + J' lambda, rc := rc0 + J w: minus the residual of each block.
+    double residual = 0.0, scale = 0.0;
+    for (int k = 0; k <= N; ++k) {
+      Stage& st = stages_[k];
+      const int nx = st.dim.state;
+      st.r = st.r0;
+      st.r.noalias() += st.H * st.w_sum;
+      if (k < N) {
+        st.r.noalias() += st.G.transpose() * st.lc_sum;
+        st.r.noalias() += st.F.transpose() * st.ld_sum;
+        st.rc = st.rc0;
+        st.rc.noalias() += st.G * st.w_sum;
+        st.rd = st.rd0;
+        st.rd.noalias() += st.F * st.w_sum;
+        st.rd.noalias() += st.E * stages_[k + 1].w_sum.head(nx);
+        residual = std::max({residual, st.rc.cwiseAbs().maxCoeff(), st.rd.cwiseAbs().maxCoeff()});
+        scale = std::max({scale, st.rc0.cwiseAbs().maxCoeff(), st.rd0.cwiseAbs().maxCoeff()});
+      }
+      if (k > 0) st.r.head(nx).noalias() += stages_[k - 1].E.transpose() * stages_[k - 1].ld_sum;
+      else st.r.head(nx).noalias() += initial_.transpose() * lambda_initial_sum_;
+      residual = std::max(residual, st.r.cwiseAbs().maxCoeff());
+      scale = std::max(scale, st.r0.cwiseAbs().maxCoeff());
+    }
+    r_initial_ = r_initial0_;
+    r_initial_.noalias() += initial_ * stages_[0].w_sum.head(stages_[0].dim.state);
+    residual = std::max(residual, r_initial_.cwiseAbs().maxCoeff());
+    scale = std::max(scale, r_initial0_.cwiseAbs().maxCoeff());
+    if (first < 0.0) first = residual;
+    if (!(residual > kRefinementTolerance * scale) || (refinement > 0 && residual > 0.5 * first)) break;
+    sweep();
+    for (Stage& st : stages_) {
+      st.w += st.w_sum;
+      st.lc += st.lc_sum;
+      st.ld += st.ld_sum;
+    }
+    lambda_initial_ += lambda_initial_sum_;
   }
   // Scatter.
   scatter_primal(dz);

@@ -11,7 +11,8 @@
 // inertia (n, m_E, 0) Ipopt asks for, so a failed Cholesky is the inertia test.
 //
 // factor() works on the matrices only; solve() then takes any right-hand side (the Newton step,
-// second-order corrections, the sensitivity). All blocks are sized at construction.
+// second-order corrections, the sensitivity) and refines its solution iteratively against the
+// residual of the stage blocks. All blocks are sized at construction.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -62,6 +63,8 @@ class RiccatiKkt {
     bool indefinite = false;  // R^_k factored by R_lu
     // Vectors of one solve.
     Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch, transposed_scratch;
+    // The right-hand side as given and the solution being refined.
+    Eigen::VectorXd r0, rc0, rd0, w_sum, lc_sum, ld_sum;
   };
 
   void assemble(const double* hessian, const double* jacobian, const double* sigma_z, const double* sigma_rows,
@@ -69,13 +72,14 @@ class RiccatiKkt {
 
   void scatter_primal(double* dz) const;
   void forward(bool affine);
+  void sweep();  // backward, forward and multiplier sweeps for the stage right-hand sides
 
   StageMap map_;
   int variable_count_, row_count_;
   std::vector<Stage> stages_;
   Eigen::MatrixXd initial_;  // J_ic on s_0
   Eigen::PartialPivLU<Eigen::MatrixXd> initial_lu_;
-  Eigen::VectorXd r_initial_, lambda_initial_;
+  Eigen::VectorXd r_initial_, lambda_initial_, r_initial0_, lambda_initial_sum_;
   // Inequality row i's Jacobian entries: jacobian indices [row_start_[i], row_start_[i+1]).
   std::vector<int> row_start_, row_entries_;
 };
