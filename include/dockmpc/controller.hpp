@@ -5,7 +5,7 @@
 // that state, warm-started from the previous plan shifted in time, and returns the command to
 // hold until the next sample: one force per thruster [N] and one rate per azimuth [rad/s].
 //
-// step() never throws. When Ipopt fails or runs out of its budget the command comes from the
+// step() never throws. When the solver fails or runs out of its budget the command comes from the
 // previous plan at the current time (status kFallback), optionally corrected by the plan's
 // sensitivity gain for the deviation of the measured state from the plan's; after more than
 // max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
@@ -40,7 +40,7 @@ enum class WarmStart {
   kFixedGrid,          // the grid stays fixed in time (the first interval shortens): the shifted
                        // primal-dual solution lies on the new grid
   kShiftedPrimalDual,  // previous primal re-sampled at t + dt, duals shifted by whole intervals
-  kShiftedPrimal,      // the primal only; Ipopt initialises the duals
+  kShiftedPrimal,      // the primal only; the solver initialises the duals
   kPreviousPrimalDual, // the previous primal and duals as they were (no time shift), X(0,0) replaced
   kCold,               // the trivial guess every time
 };
@@ -52,8 +52,8 @@ enum class FeedbackScheme {
 
 struct ControllerOptions {
   double sample_period = 1.0;      // [s], for the first warm start; later ones use the real time step
-  double max_solve_time = 1.0;     // [s] Ipopt's max_cpu_time per warm-started step
-  int max_iterations = 200;        // Ipopt's max_iter per warm-started step
+  double max_solve_time = 1.0;     // [s] time limit of a warm-started step's solve (either backend)
+  int max_iterations = 200;        // iteration limit of a warm-started step's solve
   // Budget of a cold solve (the first step, or after reset): planning before getting under way.
   double cold_solve_time = 20.0;   // [s]
   int cold_iterations = 1000;
@@ -64,7 +64,8 @@ struct ControllerOptions {
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
   // inside the region, since the plant moves between the spatial nodes too.
   double spatial_backoff = 0.25;
-  // Ipopt's mu_init and warm-start bound pushes for warm-started solves.
+  // The starting barrier parameter and bound pushes of warm-started solves (Ipopt's mu_init
+  // and warm-start pushes; the Riccati backend's mu and pushes).
   double warm_start_barrier = 1e-6;
   FeedbackScheme feedback = FeedbackScheme::kSolveAtMeasurement;
   // The fallback command is corrected by the last plan's sensitivity gain (and clipped); false
@@ -78,7 +79,7 @@ struct ControllerOptions {
 struct ControllerOutput {
   ControllerStatus status = ControllerStatus::kSafeStop;
   Command command;
-  std::string solver_status;  // Ipopt's status of this step's solve ("" when none ran)
+  std::string solver_status;  // the status name of this step's solve (SolveResult::status; "" when none ran)
   int iterations = 0;
   double solve_time_s = 0.0;
   double plan_start_time = 0.0;  // [s] time at which the plan's t = 0 lies
@@ -112,7 +113,7 @@ class Controller {
   const Trajectory& plan() const;
   // Forgets the previous plan: the next step starts cold.
   void reset();
-  // Overrides Ipopt's iteration limit for the following steps (e.g. to force failures in
+  // Overrides the solver's iteration limit for the following steps (e.g. to force failures in
   // tests); 0 returns to the limits of the options.
   void set_iteration_limit(int iterations);
   // Fault injection for tests: while true, every solve is reported failed without running.
