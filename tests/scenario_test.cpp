@@ -4,6 +4,8 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "dockmpc/controller.hpp"
 #include <numbers>
 #include <sstream>
 
@@ -59,6 +61,24 @@ void expect_error(const std::function<void(nlohmann::json&)>& change, const std:
   }
 }
 
+// The solver backend and its options, and the warm start, as a scenario selects them; the
+// defaults are the Riccati backend and the fixed-grid warm start.
+TEST(Scenario, SelectsTheBackendAndItsOptions) {
+  const Scenario defaults = parse_scenario(reference_text(), "reference.json");
+  EXPECT_EQ(defaults.solver.backend, SolverBackend::kRiccati);
+  EXPECT_EQ(defaults.controller.warm_start, WarmStart::kFixedGrid);
+  nlohmann::json document = nlohmann::json::parse(reference_text());
+  document["solver"] = {{"backend", "ipopt"},
+                        {"riccati", {{"barrier_init", 1e-3}, {"adaptive_barrier", false}, {"hand_over_to_ipopt", false}}}};
+  document["closed_loop"] = {{"warm_start", "primal_dual"}};
+  const Scenario s = parse_scenario(document.dump(), "chosen.json");
+  EXPECT_EQ(s.solver.backend, SolverBackend::kIpopt);
+  EXPECT_DOUBLE_EQ(s.solver.riccati.barrier_init, 1e-3);
+  EXPECT_FALSE(s.solver.riccati.adaptive_barrier);
+  EXPECT_FALSE(s.solver.riccati.hand_over_to_ipopt);
+  EXPECT_EQ(s.controller.warm_start, WarmStart::kShiftedPrimalDual);
+}
+
 TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
   expect_error([](auto& d) { d["transcription"]["intervals"] = 0; }, "transcription.intervals", "0");
   expect_error([](auto& d) { d["transcription"]["degree"] = 12; }, "transcription.degree", "12");
@@ -73,6 +93,9 @@ TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
   expect_error([](auto& d) { d["weigths"] = nlohmann::json::object(); }, "weigths", "not a known field");
   expect_error([](auto& d) { d["transcription"]["spatial"] = "everywhere"; }, "transcription.spatial", "everywhere");
   expect_error([](auto& d) { d["solver"] = {{"tolerance", -1.0}}; }, "solver.tolerance", "-1");
+  expect_error([](auto& d) { d["solver"] = {{"backend", "fatrop"}}; }, "solver.backend", "fatrop");
+  expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_init", -1.0}}}}; }, "solver.riccati.barrier_init", "-1");
+  expect_error([](auto& d) { d["closed_loop"] = {{"warm_start", "grid"}}; }, "closed_loop.warm_start", "grid");
 }
 
 TEST(Scenario, NotJsonAndMissingFilesAreNamed) {
