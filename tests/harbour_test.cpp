@@ -137,8 +137,8 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lun
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
                          ::testing::Values(Recorded{"trondheim", SolverBackend::kIpopt, 289.0},
                                            Recorded{"lundevagen", SolverBackend::kIpopt, 269.0},
-                                           Recorded{"trondheim", SolverBackend::kRiccati, 290.0},
-                                           Recorded{"lundevagen", SolverBackend::kRiccati, 322.0}),
+                                           Recorded{"trondheim", SolverBackend::kRiccati, 288.0},
+                                           Recorded{"lundevagen", SolverBackend::kRiccati, 276.0}),
                          [](const auto& info) {
                            return std::string(info.param.harbour) + "_" + to_string(info.param.backend);
                          });
