@@ -208,8 +208,9 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
                                            solution.lower_bound_multipliers.data(),
                                            solution.upper_bound_multipliers.data());
     sensitivity.factor_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    sensitivity.kkt_dimension = n + m;
-    sensitivity.kkt_nonzeros = nlp.jacobian_pattern().size() + nlp.hessian_pattern().size();
+    // The same KKT matrix as the UMFPACK path's, whose structure is recorded at construction.
+    sensitivity.kkt_dimension = im.kkt.dimension();
+    sensitivity.kkt_nonzeros = im.kkt.nonzeros();
     if (!factored) return false;
     const auto solve_start = std::chrono::steady_clock::now();
     const std::vector<double>& scale = nlp.variable_scale();

@@ -15,9 +15,11 @@ namespace {
 
 dockmpc::Scenario reference() { return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
 
-// The reference docking's state after 60 s, where the first control is partly saturated.
+// The reference docking's state after 60 s, where the first control is partly saturated; the
+// same KKT matrix factored by each backend's path (range(0): 0 the Riccati recursion, 1 UMFPACK).
 void BM_SensitivityReferenceAt60s(benchmark::State& state) {
-  const dockmpc::Scenario scenario = reference();
+  dockmpc::Scenario scenario = reference();
+  scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult run = solver.solve(scenario.initial_state);
   const dockmpc::SolveResult result = solver.solve(run.trajectory.states.row(24).transpose());
@@ -35,8 +37,9 @@ void BM_SensitivityReferenceAt60s(benchmark::State& state) {
   state.counters["solve_ms"] = 1e3 * solve / state.iterations();
   state.counters["kkt_rows"] = sensitivity.kkt_dimension;
   state.counters["kkt_nonzeros"] = sensitivity.kkt_nonzeros;
+  state.SetLabel(dockmpc::to_string(scenario.solver.backend));
 }
-BENCHMARK(BM_SensitivityReferenceAt60s)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SensitivityReferenceAt60s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One timed feedback() per iteration; the preparation (a warm solve) between them is not timed.
 void BM_AdvancedStepFeedbackReference(benchmark::State& state) {
