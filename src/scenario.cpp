@@ -307,6 +307,8 @@ Scenario read_scenario(const json& document) {
       ObjectReader ri(o.at("riccati"), "solver.riccati");
       so.riccati.barrier_init = ri.number("barrier_init", so.riccati.barrier_init);
       so.riccati.adaptive_barrier = ri.boolean("adaptive_barrier", so.riccati.adaptive_barrier);
+      so.riccati.probing_oracle = ri.choice<bool>("barrier_oracle", "quality_function",
+                                                  {{"quality_function", false}, {"probing", true}});
       so.riccati.hand_over_to_ipopt = ri.boolean("hand_over_to_ipopt", so.riccati.hand_over_to_ipopt);
     } else {
       o.mark_used("riccati");

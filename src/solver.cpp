@@ -137,6 +137,8 @@ struct DockingSolver::Implementation {
     ipm_options.max_cpu_time = options.max_cpu_time;
     ipm_options.print_level = options.print_level;
     ipm_options.adaptive_barrier = options.riccati.adaptive_barrier;
+    ipm_options.barrier_oracle =
+        options.riccati.probing_oracle ? internal::BarrierOracle::kProbing : internal::BarrierOracle::kQualityFunction;
     auto& o = *application->Options();
     o.SetStringValue("sb", "yes");
     o.SetIntegerValue("print_level", options.print_level);

@@ -69,13 +69,17 @@ TEST(Scenario, SelectsTheBackendAndItsOptions) {
   EXPECT_EQ(defaults.controller.warm_start, WarmStart::kFixedGrid);
   nlohmann::json document = nlohmann::json::parse(reference_text());
   document["solver"] = {{"backend", "ipopt"},
-                        {"riccati", {{"barrier_init", 1e-3}, {"adaptive_barrier", false}, {"hand_over_to_ipopt", false}}}};
+                        {"riccati",
+                         {{"barrier_init", 1e-3}, {"adaptive_barrier", false}, {"barrier_oracle", "probing"},
+                          {"hand_over_to_ipopt", false}}}};
   document["closed_loop"] = {{"warm_start", "primal_dual"}};
   const Scenario s = parse_scenario(document.dump(), "chosen.json");
   EXPECT_EQ(s.solver.backend, SolverBackend::kIpopt);
   EXPECT_DOUBLE_EQ(s.solver.riccati.barrier_init, 1e-3);
   EXPECT_FALSE(s.solver.riccati.adaptive_barrier);
   EXPECT_FALSE(s.solver.riccati.hand_over_to_ipopt);
+  EXPECT_TRUE(s.solver.riccati.probing_oracle);
+  EXPECT_FALSE(defaults.solver.riccati.probing_oracle);
   EXPECT_EQ(s.controller.warm_start, WarmStart::kShiftedPrimalDual);
 }
 
@@ -96,6 +100,8 @@ TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
   expect_error([](auto& d) { d["solver"] = {{"backend", "fatrop"}}; }, "solver.backend", "fatrop");
   expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_init", -1.0}}}}; }, "solver.riccati.barrier_init", "-1");
   expect_error([](auto& d) { d["closed_loop"] = {{"warm_start", "grid"}}; }, "closed_loop.warm_start", "grid");
+  expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_oracle", "loqo"}}}}; }, "solver.riccati.barrier_oracle",
+               "loqo");
 }
 
 TEST(Scenario, NotJsonAndMissingFilesAreNamed) {

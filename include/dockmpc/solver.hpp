@@ -45,7 +45,10 @@ const char* to_string(SolverBackend backend);
 // Options of the Riccati backend (docs/formulation.md, "Structured interior-point solver").
 struct RiccatiOptions {
   double barrier_init = 0.1;      // mu of a cold start
-  bool adaptive_barrier = true;   // Mehrotra probing with Ipopt's fall-back to the monotone update
+  bool adaptive_barrier = true;   // an oracle's mu, with Ipopt's fall-back to the monotone update
+  // The adaptive update's oracle: Ipopt's quality function (the mu minimising a linearised KKT
+  // error), or Mehrotra's probing rule (measured: 141 instead of 92-112 iterations cold).
+  bool probing_oracle = false;
   bool hand_over_to_ipopt = true; // when its line search cannot progress, Ipopt solves from the same guess
 };
 
