@@ -33,7 +33,6 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.G = Eigen::MatrixXd::Zero(ne, nw);
     st.F = Eigen::MatrixXd::Zero(nx, nw);
     st.E = Eigen::MatrixXd::Zero(nx, nx);
-    st.eliminated_block = Eigen::MatrixXd::Zero(ne, ne);
     st.collocation_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(ne);
     st.next_state_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nx);
     st.Ey = Eigen::MatrixXd::Zero(ne, ny);
@@ -75,17 +74,29 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
   std::vector<int> next(row_start_.begin(), row_start_.end() - 1);
   for (int e = 0; e < static_cast<int>(map_.jacobian().size()); ++e)
     if (map_.jacobian()[e].kind == StageMap::RowKind::kInequality) row_entries_[next[map_.jacobian()[e].row]++] = e;
-}
 
-void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const double* sigma_z,
-                          const double* sigma_rows, double delta) {
+  // The structural entries of each stage Hessian: one assembly with positive values everywhere
+  // (no cancellation) marks every entry an assembly can touch.
+  const std::vector<double> ones_hessian(map_.hessian().size(), 1.0), ones_jacobian(map_.jacobian().size(), 1.0),
+      ones_variables(variable_count_, 1.0), ones_rows(row_count_, 1.0);
+  assemble(ones_hessian.data(), ones_jacobian.data(), ones_variables.data(), ones_rows.data(), 1.0);
   for (Stage& st : stages_) {
+    for (int position = 0; position < st.H.size(); ++position)
+      if (st.H.data()[position] != 0.0) st.hessian_structure.push_back(position);
     st.H.setZero();
     st.G.setZero();
     st.F.setZero();
     st.E.setZero();
   }
   initial_.setZero();
+}
+
+void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const double* sigma_z,
+                          const double* sigma_rows, double delta) {
+  // G, F, E and J_ic are overwritten entry by entry (each pattern entry once; the rest stays
+  // zero from construction); H accumulates, so its structural entries are cleared first.
+  for (Stage& st : stages_)
+    for (int position : st.hessian_structure) st.H.data()[position] = 0.0;
   const auto& hessian_places = map_.hessian();
   for (std::size_t e = 0; e < hessian_places.size(); ++e) {
     const StageMap::HessianPlace& h = hessian_places[e];
@@ -136,8 +147,7 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
     if (k < N) {
       // Eliminate the collocation states: e = -(e0 + E_y y), w = T y + t0 with T = [I; -E_y].
       const int ny = nx + nv;
-      st.eliminated_block = st.G.rightCols(ne);
-      st.collocation_lu.compute(st.eliminated_block);
+      st.collocation_lu.compute(st.G.rightCols(ne));
       st.Ey = st.collocation_lu.solve(st.G.leftCols(ny));
       st.HT = st.H.leftCols(ny);
       st.HT.noalias() -= st.H.rightCols(ne) * st.Ey;

@@ -51,7 +51,7 @@ class RiccatiKkt {
   struct Stage {
     StageDimensions dim;
     Eigen::MatrixXd H, G, F, E;   // stage Hessian; collocation rows; continuity rows; continuity on s_{k+1}
-    Eigen::MatrixXd eliminated_block;
+    std::vector<int> hessian_structure;  // positions in H that an assembly writes
     Eigen::PartialPivLU<Eigen::MatrixXd> collocation_lu, next_state_lu;
     Eigen::MatrixXd Ey;           // G_e^-1 G_y
     Eigen::MatrixXd HT, FT;       // H T and F T, T = [I; -E_y]
