@@ -321,7 +321,10 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     return result;
   }
   im.nlp.nlp().set_initial_state(initial_state);
-  if (!(guess.first_interval_s >= 0.0) || guess.first_interval_s > 2.0 * im.nlp.nlp().interval_length()) {
+  // Any first interval up to the whole horizon T is a valid grid (the fixed-grid shift keeps it
+  // within [delta, T/N + delta)).
+  const double horizon = im.nlp.nlp().layout().intervals() * im.nlp.nlp().interval_length();
+  if (!(guess.first_interval_s >= 0.0) || guess.first_interval_s > horizon) {
     result.status = "Invalid_Initial_Guess";
     result.outcome = SolveStatus::kInvalidInput;
     return result;

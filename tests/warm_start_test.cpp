@@ -40,6 +40,10 @@ TEST(TimeGrid, FixedGridShiftShortensThenDropsTheFirstInterval) {
   EXPECT_DOUBLE_EQ(grid.first, 10.0);
   grid = internal::fixed_grid_shift(grid, 2.5, 2.5);
   EXPECT_DOUBLE_EQ(grid.first, 7.5);
+  // A sample longer than an interval drops several: 7.5 - 25 + 5 x 10, in [25, 35).
+  grid = internal::fixed_grid_shift(grid, 25.0, 25.0);
+  EXPECT_DOUBLE_EQ(grid.first, 32.5);
+  EXPECT_DOUBLE_EQ(grid.end(), 32.5 + 29 * 10.0);
 }
 
 // The largest scaled equality residual (dynamics rows) of a guess in the NLP it is meant for.
