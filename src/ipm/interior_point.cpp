@@ -111,19 +111,7 @@ void InteriorPointSolver::errors(double mu, double& dual, double& primal, double
   dual = primal = complementarity = 0.0;
   double multiplier_sum = 0.0, bound_multiplier_sum = 0.0;
   int bound_count = 0;
-  for (int i = 0; i < n_; ++i) {
-    dual = std::max(dual, std::abs(gradient_[i] + jt_[i] - z_lower_[i] + z_upper_[i]));
-    if (finite_bound(x_lower_[i])) {
-      complementarity = std::max(complementarity, std::abs((x_[i] - x_lower_[i]) * z_lower_[i] - mu));
-      bound_multiplier_sum += std::abs(z_lower_[i]);
-      ++bound_count;
-    }
-    if (finite_bound(x_upper_[i])) {
-      complementarity = std::max(complementarity, std::abs((x_upper_[i] - x_[i]) * z_upper_[i] - mu));
-      bound_multiplier_sum += std::abs(z_upper_[i]);
-      ++bound_count;
-    }
-  }
+  for (int i = 0; i < n_; ++i) dual = std::max(dual, std::abs(gradient_[i] + jt_[i] - z_lower_[i] + z_upper_[i]));
   for (int r = 0; r < m_; ++r) {
     multiplier_sum += std::abs(lambda_[r]);
     if (!is_inequality_[r]) {
@@ -132,34 +120,43 @@ void InteriorPointSolver::errors(double mu, double& dual, double& primal, double
     }
     primal = std::max(primal, std::abs(g_[r] - s_[r]));
     dual = std::max(dual, std::abs(-lambda_[r] - v_lower_[r] + v_upper_[r]));
-    if (finite_bound(g_lower_[r])) {
-      complementarity = std::max(complementarity, std::abs((s_[r] - g_lower_[r]) * v_lower_[r] - mu));
-      bound_multiplier_sum += std::abs(v_lower_[r]);
-      ++bound_count;
-    }
-    if (finite_bound(g_upper_[r])) {
-      complementarity = std::max(complementarity, std::abs((g_upper_[r] - s_[r]) * v_upper_[r] - mu));
-      bound_multiplier_sum += std::abs(v_upper_[r]);
-      ++bound_count;
-    }
   }
+  for_each_bound(*this, [&](double distance, double, double multiplier, double) {
+    complementarity = std::max(complementarity, std::abs(distance * multiplier - mu));
+    bound_multiplier_sum += std::abs(multiplier);
+    ++bound_count;
+  });
   const int unknowns = n_ + static_cast<int>(inequality_.size());
   const double s_d = std::max(kSMax, (multiplier_sum + bound_multiplier_sum) / std::max(1, m_ + unknowns)) / kSMax;
   const double s_c = std::max(kSMax, bound_multiplier_sum / std::max(1, bound_count)) / kSMax;
   overall = std::max({dual / s_d, primal, complementarity / s_c});
 }
 
+// Every finite bound of a variable or a slack, always in the same order:
+// visit(distance, distance step, multiplier, multiplier step) for the current step vectors.
+template <class Self, class Visit>
+void InteriorPointSolver::for_each_bound(Self& self, Visit&& visit) {
+  for (int i = 0; i < self.n_; ++i) {
+    if (finite_bound(self.x_lower_[i]))
+      visit(self.x_[i] - self.x_lower_[i], self.dx_[i], self.z_lower_[i], self.dz_lower_[i]);
+    if (finite_bound(self.x_upper_[i]))
+      visit(self.x_upper_[i] - self.x_[i], -self.dx_[i], self.z_upper_[i], self.dz_upper_[i]);
+  }
+  for (int r : self.inequality_) {
+    if (finite_bound(self.g_lower_[r]))
+      visit(self.s_[r] - self.g_lower_[r], self.ds_[r], self.v_lower_[r], self.dv_lower_[r]);
+    if (finite_bound(self.g_upper_[r]))
+      visit(self.g_upper_[r] - self.s_[r], -self.ds_[r], self.v_upper_[r], self.dv_upper_[r]);
+  }
+}
+
 double InteriorPointSolver::average_complementarity() const {
   double sum = 0.0;
   int count = 0;
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i])) sum += (x_[i] - x_lower_[i]) * z_lower_[i], ++count;
-    if (finite_bound(x_upper_[i])) sum += (x_upper_[i] - x_[i]) * z_upper_[i], ++count;
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r])) sum += (s_[r] - g_lower_[r]) * v_lower_[r], ++count;
-    if (finite_bound(g_upper_[r])) sum += (g_upper_[r] - s_[r]) * v_upper_[r], ++count;
-  }
+  for_each_bound(*this, [&](double distance, double, double multiplier, double) {
+    sum += distance * multiplier;
+    ++count;
+  });
   return count > 0 ? sum / count : 0.0;
 }
 
@@ -252,30 +249,17 @@ void InteriorPointSolver::solve_condensed(double mu, const double* constraints) 
 
 double InteriorPointSolver::fraction_to_boundary(double tau) const {
   double alpha = 1.0;
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i]) && dx_[i] < 0.0) alpha = std::min(alpha, -tau * (x_[i] - x_lower_[i]) / dx_[i]);
-    if (finite_bound(x_upper_[i]) && dx_[i] > 0.0) alpha = std::min(alpha, tau * (x_upper_[i] - x_[i]) / dx_[i]);
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r]) && ds_[r] < 0.0) alpha = std::min(alpha, -tau * (s_[r] - g_lower_[r]) / ds_[r]);
-    if (finite_bound(g_upper_[r]) && ds_[r] > 0.0) alpha = std::min(alpha, tau * (g_upper_[r] - s_[r]) / ds_[r]);
-  }
+  for_each_bound(*this, [&](double distance, double step, double, double) {
+    if (step < 0.0) alpha = std::min(alpha, -tau * distance / step);
+  });
   return alpha;
 }
 
 double InteriorPointSolver::dual_fraction_to_boundary(double tau) const {
   double alpha = 1.0;
-  auto limit = [&](double value, double step) {
-    if (step < 0.0) alpha = std::min(alpha, -tau * value / step);
-  };
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i])) limit(z_lower_[i], dz_lower_[i]);
-    if (finite_bound(x_upper_[i])) limit(z_upper_[i], dz_upper_[i]);
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r])) limit(v_lower_[r], dv_lower_[r]);
-    if (finite_bound(g_upper_[r])) limit(v_upper_[r], dv_upper_[r]);
-  }
+  for_each_bound(*this, [&](double, double, double multiplier, double step) {
+    if (step < 0.0) alpha = std::min(alpha, -tau * multiplier / step);
+  });
   return alpha;
 }
 
@@ -305,18 +289,10 @@ double InteriorPointSolver::probe_barrier(double mu_floor) {
   const double alpha_primal = fraction_to_boundary(1.0), alpha_dual = dual_fraction_to_boundary(1.0);
   double sum = 0.0;
   int count = 0;
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i]))
-      sum += (x_[i] + alpha_primal * dx_[i] - x_lower_[i]) * (z_lower_[i] + alpha_dual * dz_lower_[i]), ++count;
-    if (finite_bound(x_upper_[i]))
-      sum += (x_upper_[i] - x_[i] - alpha_primal * dx_[i]) * (z_upper_[i] + alpha_dual * dz_upper_[i]), ++count;
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r]))
-      sum += (s_[r] + alpha_primal * ds_[r] - g_lower_[r]) * (v_lower_[r] + alpha_dual * dv_lower_[r]), ++count;
-    if (finite_bound(g_upper_[r]))
-      sum += (g_upper_[r] - s_[r] - alpha_primal * ds_[r]) * (v_upper_[r] + alpha_dual * dv_upper_[r]), ++count;
-  }
+  for_each_bound(*this, [&](double distance, double step, double multiplier, double multiplier_step) {
+    sum += (distance + alpha_primal * step) * (multiplier + alpha_dual * multiplier_step);
+    ++count;
+  });
   const double affine = count > 0 ? sum / count : 0.0;
   const double sigma = average > 0.0 ? std::pow(std::clamp(affine / average, 0.0, 1.0), 3) : 0.0;
   return std::max(mu_floor, sigma * average);
@@ -498,17 +474,9 @@ void InteriorPointSolver::initialise_duals(const InteriorPointOptions& o, const 
 
 // Keeps every bound multiplier within a factor kappa_sigma of its primal-dual value mu / distance.
 void InteriorPointSolver::safeguard_bound_multipliers(double mu) {
-  auto clamp = [&](double& multiplier, double distance) {
+  for_each_bound(*this, [&](double distance, double, double& multiplier, double) {
     multiplier = std::clamp(multiplier, mu / (kKappaSigma * distance), kKappaSigma * mu / distance);
-  };
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i])) clamp(z_lower_[i], x_[i] - x_lower_[i]);
-    if (finite_bound(x_upper_[i])) clamp(z_upper_[i], x_upper_[i] - x_[i]);
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r])) clamp(v_lower_[r], s_[r] - g_lower_[r]);
-    if (finite_bound(g_upper_[r])) clamp(v_upper_[r], g_upper_[r] - s_[r]);
-  }
+  });
 }
 
 InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& options, const InteriorPointStart& start) {

@@ -113,6 +113,8 @@ class InteriorPointSolver {
   void initialise_duals(const InteriorPointOptions& options, const InteriorPointStart& start);
   void safeguard_bound_multipliers(double mu);
   bool time_up() const;
+  template <class Self, class Visit>
+  static void for_each_bound(Self& self, Visit&& visit);
 
   ScaledNlp& nlp_;
   RiccatiKkt kkt_;
