@@ -50,6 +50,35 @@ BENCHMARK(BM_ColdSolveReference)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// One warm step of the receding horizon by each backend (range(0): 0 Riccati, 1 Ipopt): the
+// reference plan shifted one second on its fixed grid, from the plan's own state at 1 s, warm
+// barrier 1e-6 (the controller's defaults for either backend).
+void BM_WarmStepReference(benchmark::State& state) {
+  dockmpc::Scenario scenario = reference();
+  scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
+  dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
+  const dockmpc::SolveResult plan = solver.solve(scenario.initial_state);
+  if (!plan.succeeded()) state.SkipWithError(plan.status.c_str());
+  Eigen::VectorXd next(solver.state_size());
+  solver.state_at(plan, 1.0, next);
+  dockmpc::InitialGuess guess = solver.shifted_guess(plan, 1.0, next, true, true);
+  guess.barrier = 1e-6;
+  if (scenario.solver.backend == dockmpc::SolverBackend::kIpopt) {
+    for (const char* name : {"mu_init", "warm_start_bound_push", "warm_start_slack_bound_push", "warm_start_mult_bound_push"})
+      solver.set_ipopt_option(name, 1e-6);
+  }
+  int iterations = 0;
+  for (auto _ : state) {
+    const dockmpc::SolveResult step = solver.solve(next, guess);
+    if (!step.succeeded()) state.SkipWithError(step.status.c_str());
+    iterations = step.iterations;
+    benchmark::DoNotOptimize(step.objective);
+  }
+  state.SetLabel(dockmpc::to_string(scenario.solver.backend));
+  state.counters["iterations"] = iterations;
+}
+BENCHMARK(BM_WarmStepReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // A point near a solution: the trivial guess with motion and thrust everywhere.
 struct Evaluation {
   Evaluation() : scenario(reference()), nlp(scenario.problem, dockmpc::Scaling{}) {
