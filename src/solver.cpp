@@ -173,7 +173,14 @@ struct DockingSolver::Implementation {
 
   SolveResult solve_with_ipopt(const InitialGuess& guess);
   SolveResult solve_with_riccati(const InitialGuess& guess);
-  void fill_trajectory(SolveResult& result);
+  bool has_duals(const InitialGuess& guess) const {
+    const internal::NlpLayout& layout = nlp.nlp().layout();
+    return guess.constraint_multipliers.size() == layout.constraint_count() &&
+           guess.lower_bound_multipliers.size() == layout.variable_count() &&
+           guess.upper_bound_multipliers.size() == layout.variable_count();
+  }
+  void fill_solution(const double* scaled, const double* lambda, const double* z_lower, const double* z_upper,
+                     SolveResult& result);
 };
 
 DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
@@ -356,9 +363,7 @@ SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess
   result.backend = SolverBackend::kRiccati;
   scaled_primal.resize(layout.variable_count());
   nlp.to_scaled(guess.primal.data(), scaled_primal.data());
-  const bool with_duals = guess.constraint_multipliers.size() == layout.constraint_count() &&
-                          guess.lower_bound_multipliers.size() == layout.variable_count() &&
-                          guess.upper_bound_multipliers.size() == layout.variable_count();
+  const bool with_duals = has_duals(guess);
   internal::InteriorPointStart start;
   start.primal = scaled_primal.data();
   if (with_duals) {
@@ -380,13 +385,8 @@ SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess
   result.barrier = ipm.barrier();
   std::tie(result.outcome, result.status) = outcome_of(status);
   result.iterations = ipm.iterations();
-  result.primal.resize(layout.variable_count());
-  nlp.to_physical(ipm.primal().data(), result.primal.data());
-  result.objective = nlp.nlp().objective(result.primal.data());
-  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.constraint_multipliers().data(), layout.constraint_count());
-  result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.lower_multipliers().data(), layout.variable_count());
-  result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(ipm.upper_multipliers().data(), layout.variable_count());
-  fill_trajectory(result);
+  fill_solution(ipm.primal().data(), ipm.constraint_multipliers().data(), ipm.lower_multipliers().data(),
+                ipm.upper_multipliers().data(), result);
   return result;
 }
 
@@ -397,9 +397,7 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
   internal::IpoptAdapter& ipopt = *adapter;
   ipopt.start_primal().resize(layout.variable_count());
   nlp.to_scaled(guess.primal.data(), ipopt.start_primal().data());
-  const bool with_duals = guess.constraint_multipliers.size() == layout.constraint_count() &&
-                          guess.lower_bound_multipliers.size() == layout.variable_count() &&
-                          guess.upper_bound_multipliers.size() == layout.variable_count();
+  const bool with_duals = has_duals(guess);
   if (with_duals) {
     ipopt.start_constraint_multipliers().assign(guess.constraint_multipliers.data(),
                                                 guess.constraint_multipliers.data() + layout.constraint_count());
@@ -426,22 +424,22 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = application->Statistics(); Ipopt::IsValid(statistics))
     result.iterations = statistics->IterationCount();
   if (ipopt.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;
-
-  result.primal.resize(layout.variable_count());
-  nlp.to_physical(ipopt.final_primal().data(), result.primal.data());
-  result.objective = nlp.nlp().objective(result.primal.data());
-  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(ipopt.final_constraint_multipliers().data(),
-                                                                    layout.constraint_count());
-  result.lower_bound_multipliers =
-      Eigen::Map<const Eigen::VectorXd>(ipopt.final_lower_multipliers().data(), layout.variable_count());
-  result.upper_bound_multipliers =
-      Eigen::Map<const Eigen::VectorXd>(ipopt.final_upper_multipliers().data(), layout.variable_count());
-  fill_trajectory(result);
+  fill_solution(ipopt.final_primal().data(), ipopt.final_constraint_multipliers().data(),
+                ipopt.final_lower_multipliers().data(), ipopt.final_upper_multipliers().data(), result);
   return result;
 }
 
-void DockingSolver::Implementation::fill_trajectory(SolveResult& result) {
+// The solution in physical units (primal, objective, trajectory on the grid it was solved on)
+// and the scaled NLP's multipliers, from either backend's final iterate.
+void DockingSolver::Implementation::fill_solution(const double* scaled, const double* lambda, const double* z_lower,
+                                                  const double* z_upper, SolveResult& result) {
   const internal::NlpLayout& layout = nlp.nlp().layout();
+  result.primal.resize(layout.variable_count());
+  nlp.to_physical(scaled, result.primal.data());
+  result.objective = nlp.nlp().objective(result.primal.data());
+  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(lambda, layout.constraint_count());
+  result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_lower, layout.variable_count());
+  result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_upper, layout.variable_count());
   const CollocationScheme& scheme = nlp.nlp().scheme();
   const internal::TimeGrid& grid = nlp.nlp().grid();
   result.first_interval_s = grid.first;
