@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "sensitivity/solution_barrier_terms.hpp"
+
 namespace dockmpc::internal {
 namespace {
 
@@ -686,23 +688,11 @@ bool InteriorPointSolver::factor_at(const double* z, const double* lambda, const
   std::copy(lambda, lambda + m_, lambda_.begin());
   evaluate_functions(x_, g_, f_);
   evaluate_derivatives();
-  // Distances to the bounds as Ipopt relaxes them, slack distances from g(z) (KktSensitivity).
-  std::vector<double>& xl = x_lower_;
-  nlp_.bounds(xl.data(), x_upper_.data(), g_lower_.data(), g_upper_.data());
-  const double relax = options_.bound_relax_factor;
-  auto distance = [&](double gap, double bound) { return std::max(gap, 0.0) + relax * std::max(1.0, std::abs(bound)); };
-  for (int i = 0; i < n_; ++i) {
-    double sigma = 0.0;
-    if (finite_bound(x_lower_[i])) sigma += z_lower[i] / distance(z[i] - x_lower_[i], x_lower_[i]);
-    if (finite_bound(x_upper_[i])) sigma += z_upper[i] / distance(x_upper_[i] - z[i], x_upper_[i]);
-    sigma_x_[i] = sigma;
-  }
-  for (int r : inequality_) {
-    double sigma = 0.0;
-    if (finite_bound(g_lower_[r])) sigma += std::max(-lambda[r], 0.0) / distance(g_[r] - g_lower_[r], g_lower_[r]);
-    if (finite_bound(g_upper_[r])) sigma += std::max(lambda[r], 0.0) / distance(g_upper_[r] - g_[r], g_upper_[r]);
-    sigma_rows_[r] = sigma;
-  }
+  // The barrier terms as the UMFPACK sensitivity takes them (slack distances from g(z)).
+  nlp_.bounds(x_lower_.data(), x_upper_.data(), g_lower_.data(), g_upper_.data());
+  solution_barrier_terms(n_, m_, z, g_.data(), lambda, z_lower, z_upper, x_lower_.data(), x_upper_.data(),
+                         g_lower_.data(), g_upper_.data(), options_.bound_relax_factor, sigma_x_.data(),
+                         sigma_rows_.data());
   // The sensitivity needs the solve, not the inertia: an indefinite reduced block is factored by LU.
   return kkt_.factor(hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), 0.0, false) ==
          RiccatiKkt::Factorisation::kOk;

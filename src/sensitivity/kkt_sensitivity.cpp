@@ -1,5 +1,7 @@
 #include "sensitivity/kkt_sensitivity.hpp"
 
+#include "sensitivity/solution_barrier_terms.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -90,34 +92,16 @@ void KktSensitivity::fill(Sink& sink) const {
 
 void KktSensitivity::update_barrier_terms(const double* z, const double* lambda, const double* z_lower,
                                           const double* z_upper, double bound_relax_factor) {
-  // Ipopt moves every finite bound outwards by bound_relax_factor * max(1, |bound|) and may
-  // return a point projected back onto the original bound, so distances are taken to the
-  // relaxed bounds.
-  auto relaxed_distance = [&](double gap, double bound) {
-    return std::max(gap, 0.0) + bound_relax_factor * std::max(1.0, std::abs(bound));
-  };
-  for (int i = 0; i < nlp_.variable_count(); ++i) {
-    double sigma = 0.0;
-    if (std::isfinite(variable_lower_[i]))
-      sigma += z_lower[i] / relaxed_distance(z[i] - variable_lower_[i], variable_lower_[i]);
-    if (std::isfinite(variable_upper_[i]))
-      sigma += z_upper[i] / relaxed_distance(variable_upper_[i] - z[i], variable_upper_[i]);
-    bound_diagonal_[i] = sigma;
-  }
-  for (int i = 0; i < nlp_.constraint_count(); ++i) {
-    const double lower = constraint_lower_[i], upper = constraint_upper_[i];
-    if (lower == upper) {
-      constraint_diagonal_[i] = 0.0;
-      continue;
-    }
-    // Ipopt's inequality multiplier is v_U - v_L of its slack's two bounds.
-    double sigma = 0.0;
-    if (std::isfinite(lower))
-      sigma += std::max(-lambda[i], 0.0) / relaxed_distance(constraint_values_[i] - lower, lower);
-    if (std::isfinite(upper))
-      sigma += std::max(lambda[i], 0.0) / relaxed_distance(upper - constraint_values_[i], upper);
-    constraint_diagonal_[i] = 1.0 / std::max(sigma, kSmallestMultiplier);
-  }
+  const int m = nlp_.constraint_count();
+  solution_barrier_terms(nlp_.variable_count(), m, z, constraint_values_.data(), lambda, z_lower, z_upper,
+                         variable_lower_.data(), variable_upper_.data(), constraint_lower_.data(),
+                         constraint_upper_.data(), bound_relax_factor, bound_diagonal_.data(),
+                         constraint_diagonal_.data());
+  // D = 1 / sigma on inequality rows (a zero multiplier leaves the row free), 0 on equalities.
+  for (int i = 0; i < m; ++i)
+    constraint_diagonal_[i] = constraint_lower_[i] == constraint_upper_[i]
+                                  ? 0.0
+                                  : 1.0 / std::max(constraint_diagonal_[i], kSmallestMultiplier);
 }
 
 bool KktSensitivity::compute(const double* z, const double* lambda, const double* z_lower, const double* z_upper,
