@@ -30,6 +30,17 @@ constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_fact
 
 bool finite_bound(double b) { return std::isfinite(b); }
 
+// total + the derivative of -mu ln(value - lower) - mu ln(upper - value) + kappa_d mu (distance
+// to a one-sided bound) over the finite bounds: the barrier's part of grad phi_mu.
+double add_barrier_gradient(double total, double value, double lower, double upper, double mu) {
+  const bool has_lower = finite_bound(lower), has_upper = finite_bound(upper);
+  if (has_lower && !has_upper) total += kBarrierDamping * mu;
+  if (has_upper && !has_lower) total -= kBarrierDamping * mu;
+  if (has_lower) total -= mu / (value - lower);
+  if (has_upper) total += mu / (upper - value);
+  return total;
+}
+
 }  // namespace
 
 InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
@@ -51,6 +62,9 @@ InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
                   &dv_upper_, &sigma_rows_, &r_s_, &c_, &c_soc_, &b_c_})
     v->assign(m_, 0.0);
   jacobian_.assign(nlp.jacobian_pattern().size(), 0.0);
+  for (int e = 0; e < nlp.jacobian_pattern().size(); ++e)
+    if (is_inequality_[nlp.jacobian_pattern().rows[e]]) inequality_entries_.push_back(e);
+  row_weights_.assign(m_, 0.0);
   hessian_.assign(nlp.hessian_pattern().size(), 0.0);
   zero_hessian_.assign(nlp.hessian_pattern().size(), 0.0);
   for (auto* v : {&packed_distance_, &packed_distance_affine_, &packed_distance_centre_, &packed_multiplier_,
@@ -205,47 +219,25 @@ bool InteriorPointSolver::compute_step(double mu) {
 // second-order correction's), from the last factorisation.
 void InteriorPointSolver::solve_condensed(double mu, const double* constraints) {
   const auto start = std::chrono::steady_clock::now();
-  auto damping = [&](double lower, double upper) {
-    const bool has_lower = finite_bound(lower), has_upper = finite_bound(upper);
-    return has_lower && !has_upper ? kBarrierDamping * mu : (has_upper && !has_lower ? -kBarrierDamping * mu : 0.0);
-  };
   for (int i = 0; i < n_; ++i) {
-    double r = gradient_[i] + jt_[i] + damping(x_lower_[i], x_upper_[i]);
-    if (finite_bound(x_lower_[i])) r -= mu / (x_[i] - x_lower_[i]);
-    if (finite_bound(x_upper_[i])) r += mu / (x_upper_[i] - x_[i]);
-    r_x_[i] = r;
-    b_x_[i] = -r;
+    r_x_[i] = add_barrier_gradient(gradient_[i] + jt_[i], x_[i], x_lower_[i], x_upper_[i], mu);
+    b_x_[i] = -r_x_[i];
   }
   for (int r : inequality_) {
-    double value = -lambda_[r] + damping(g_lower_[r], g_upper_[r]);
-    if (finite_bound(g_lower_[r])) value -= mu / (s_[r] - g_lower_[r]);
-    if (finite_bound(g_upper_[r])) value += mu / (g_upper_[r] - s_[r]);
-    r_s_[r] = value;
+    r_s_[r] = add_barrier_gradient(-lambda_[r], s_[r], g_lower_[r], g_upper_[r], mu);
+    row_weights_[r] = sigma_rows_[r] * constraints[r] + r_s_[r];
   }
-  const SparsityPattern& pattern = nlp_.jacobian_pattern();
-  for (int e = 0; e < pattern.size(); ++e) {
-    const int r = pattern.rows[e];
-    if (is_inequality_[r]) b_x_[pattern.cols[e]] -= jacobian_[e] * (sigma_rows_[r] * constraints[r] + r_s_[r]);
-  }
+  subtract_inequality_transposed(row_weights_.data(), b_x_.data());
   for (int r = 0; r < m_; ++r) b_c_[r] = is_inequality_[r] ? 0.0 : -constraints[r];
   kkt_.solve(b_x_.data(), b_c_.data(), dx_.data(), dlambda_.data());
-  // Recover the slack and inequality multiplier steps: ds = J_I dx + c_I, dlambda_I = D ds + r_s.
+  // Recover the slack and inequality multiplier steps: ds = J_I dx + c_I, dlambda_I = D ds + r_s,
+  // and the bound multipliers' dz = (mu - z d_step) / distance - z.
   for (int r : inequality_) ds_[r] = constraints[r];
-  for (int e = 0; e < pattern.size(); ++e)
-    if (is_inequality_[pattern.rows[e]]) ds_[pattern.rows[e]] += jacobian_[e] * dx_[pattern.cols[e]];
+  add_inequality_product(dx_.data(), ds_.data());
   for (int r : inequality_) dlambda_[r] = sigma_rows_[r] * ds_[r] + r_s_[r];
-  for (int i = 0; i < n_; ++i) {
-    dz_lower_[i] = finite_bound(x_lower_[i])
-                       ? (mu - z_lower_[i] * dx_[i]) / (x_[i] - x_lower_[i]) - z_lower_[i]
-                       : 0.0;
-    dz_upper_[i] = finite_bound(x_upper_[i])
-                       ? (mu + z_upper_[i] * dx_[i]) / (x_upper_[i] - x_[i]) - z_upper_[i]
-                       : 0.0;
-  }
-  for (int r : inequality_) {
-    dv_lower_[r] = finite_bound(g_lower_[r]) ? (mu - v_lower_[r] * ds_[r]) / (s_[r] - g_lower_[r]) - v_lower_[r] : 0.0;
-    dv_upper_[r] = finite_bound(g_upper_[r]) ? (mu + v_upper_[r] * ds_[r]) / (g_upper_[r] - s_[r]) - v_upper_[r] : 0.0;
-  }
+  for_each_bound(*this, [&](double distance, double step, double& multiplier, double& multiplier_step) {
+    multiplier_step = (mu - multiplier * step) / distance - multiplier;
+  });
   linear_algebra_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -268,18 +260,21 @@ double InteriorPointSolver::dual_fraction_to_boundary(double tau) const {
 // grad phi_mu' (dx, ds).
 double InteriorPointSolver::directional_derivative(double mu) const {
   double total = 0.0;
-  auto term = [&](double value, double lower, double upper) {
-    const bool has_lower = finite_bound(lower), has_upper = finite_bound(upper);
-    double g = 0.0;
-    if (has_lower) g -= mu / (value - lower);
-    if (has_upper) g += mu / (upper - value);
-    if (has_lower && !has_upper) g += kBarrierDamping * mu;
-    if (has_upper && !has_lower) g -= kBarrierDamping * mu;
-    return g;
-  };
-  for (int i = 0; i < n_; ++i) total += (gradient_[i] + term(x_[i], x_lower_[i], x_upper_[i])) * dx_[i];
-  for (int r : inequality_) total += term(s_[r], g_lower_[r], g_upper_[r]) * ds_[r];
+  for (int i = 0; i < n_; ++i) total += add_barrier_gradient(gradient_[i], x_[i], x_lower_[i], x_upper_[i], mu) * dx_[i];
+  for (int r : inequality_) total += add_barrier_gradient(0.0, s_[r], g_lower_[r], g_upper_[r], mu) * ds_[r];
   return total;
+}
+
+// out[col] -= J(row, col) w[row] over the inequality rows' Jacobian entries.
+void InteriorPointSolver::subtract_inequality_transposed(const double* row_weights, double* out) const {
+  const SparsityPattern& pattern = nlp_.jacobian_pattern();
+  for (int e : inequality_entries_) out[pattern.cols[e]] -= jacobian_[e] * row_weights[pattern.rows[e]];
+}
+
+// rows[row] += J(row, col) dz[col] over the inequality rows' Jacobian entries.
+void InteriorPointSolver::add_inequality_product(const double* dz, double* rows) const {
+  const SparsityPattern& pattern = nlp_.jacobian_pattern();
+  for (int e : inequality_entries_) rows[pattern.rows[e]] += jacobian_[e] * dz[pattern.cols[e]];
 }
 
 // Mehrotra's probing rule: the complementarity an affine-scaling step (mu = 0) would reach,
@@ -426,14 +421,11 @@ void InteriorPointSolver::least_squares_multipliers() {
     return;
   for (int i = 0; i < n_; ++i) b_x_[i] = -(gradient_[i] - z_lower_[i] + z_upper_[i]);
   for (int r : inequality_) r_s_[r] = -v_lower_[r] + v_upper_[r];
-  const SparsityPattern& pattern = nlp_.jacobian_pattern();
-  for (int e = 0; e < pattern.size(); ++e)
-    if (is_inequality_[pattern.rows[e]]) b_x_[pattern.cols[e]] -= jacobian_[e] * r_s_[pattern.rows[e]];
+  subtract_inequality_transposed(r_s_.data(), b_x_.data());
   std::fill(b_c_.begin(), b_c_.end(), 0.0);
   kkt_.solve(b_x_.data(), b_c_.data(), dx_.data(), dlambda_.data());
   for (int r : inequality_) dlambda_[r] = r_s_[r];
-  for (int e = 0; e < pattern.size(); ++e)
-    if (is_inequality_[pattern.rows[e]]) dlambda_[pattern.rows[e]] += jacobian_[e] * dx_[pattern.cols[e]];
+  add_inequality_product(dx_.data(), dlambda_.data());
   double largest = 0.0;
   for (double v : dlambda_) largest = std::max(largest, std::abs(v));
   if (largest <= 1000.0 && std::isfinite(largest)) std::copy(dlambda_.begin(), dlambda_.end(), lambda_.begin());

@@ -103,6 +103,8 @@ class InteriorPointSolver {
   double fraction_to_boundary(double tau) const;
   double dual_fraction_to_boundary(double tau) const;
   double directional_derivative(double mu) const;
+  void subtract_inequality_transposed(const double* row_weights, double* out) const;
+  void add_inequality_product(const double* dz, double* rows) const;
   double average_complementarity() const;
   double probe_barrier(double mu_floor);
   double quality_function_barrier(double mu_floor, double mu_ceiling);
@@ -123,6 +125,7 @@ class InteriorPointSolver {
   std::vector<double> x_lower_, x_upper_, g_lower_, g_upper_;
   std::vector<int> inequality_;  // the inequality rows
   std::vector<char> is_inequality_;
+  std::vector<int> inequality_entries_;  // the Jacobian entries of the inequality rows
   // Iterate.
   std::vector<double> x_, s_, lambda_, z_lower_, z_upper_, v_lower_, v_upper_;
   double f_ = 0.0;
@@ -132,7 +135,7 @@ class InteriorPointSolver {
   double f_trial_ = 0.0;
   // Step and its linear algebra.
   std::vector<double> dx_, ds_, dlambda_, dz_lower_, dz_upper_, dv_lower_, dv_upper_;
-  std::vector<double> sigma_x_, sigma_rows_, r_x_, r_s_, c_, c_soc_, b_x_, b_c_, jt_;
+  std::vector<double> sigma_x_, sigma_rows_, r_x_, r_s_, c_, c_soc_, b_x_, b_c_, jt_, row_weights_;
   // A step's vectors, kept for the affine and centring steps of the quality-function oracle.
   struct StepVectors {
     std::vector<double> dx, ds, dlambda, dz_lower, dz_upper, dv_lower, dv_upper;
