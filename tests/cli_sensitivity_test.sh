@@ -20,7 +20,7 @@ assert all(math.isfinite(v) for row in K for v in row)
 # the gain vanishes (normalised by the controls' limits and the states' scales).
 limits = [1.96e6, 1.96e6, 0.98e6, 0.2094, 0.2094]
 scales = [100, 100, 1, 3, 3, 0.02, 1, 1]
-assert max(abs(K[i][j]) * scales[j] / limits[i] for i in range(5) for j in range(8)) < 1e-3, K
+assert max(abs(K[i][j]) * scales[j] / limits[i] for i in range(5) for j in range(8)) < 1e-6, K
 for key in ("kkt_factor_time_s", "kkt_solve_time_s", "feedback_latency_s"):
     assert out[key] > 0.0, (key, out[key])
 assert out["feedback_latency_samples"] == 10, out["feedback_latency_samples"]

@@ -113,7 +113,7 @@ TEST(InteriorPoint, BadGuessConvergesOrHandsOver) {
   bad.primal = solver.trivial_guess(s.initial_state);
   for (int i = 0; i < bad.primal.size(); ++i) bad.primal(i) += (i % 8 < 2 ? 50.0 : 1.0) * std::sin(7.0 * i);
   const SolveResult result = solver.solve(s.initial_state, bad);
-  EXPECT_TRUE(result.succeeded() || result.handed_over) << result.status;
+  EXPECT_TRUE(result.succeeded()) << result.status;
   EXPECT_EQ(result.backend, result.handed_over ? SolverBackend::kIpopt : SolverBackend::kRiccati);
   std::printf("bad guess: %s after %d iterations, %s\n", result.status.c_str(), result.iterations,
               result.handed_over ? "handed over to Ipopt" : "by the Riccati backend");
