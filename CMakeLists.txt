@@ -32,6 +32,7 @@ add_library(dockmpc
   src/ipm/interior_point.cpp
   src/ipm/riccati_kkt.cpp
   src/sensitivity/kkt_sensitivity.cpp
+  src/estimation/disturbance_estimator.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc

@@ -163,6 +163,22 @@ def solver_figure(scenario, log, path):
     save(fig, path, f"{scenario.get('name', '')}: solve time and iterations per MPC step")
 
 
+def disturbance_figure(scenario, log, path):
+    """The controller's disturbance estimate b against what current and wind put on the hull."""
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
+    t = log["t"]
+    for ax, key, label, unit in zip(axes, ("bias_north_n", "bias_east_n", "bias_moment_nm"),
+                                    ("north force", "east force", "yaw moment"), ("kN", "kN", "MN m")):
+        scale = 1e-3 if unit == "kN" else 1e-6
+        ax.plot(t, [scale * v for v in log[key]], "-", lw=1.2, label="estimated")
+        ax.plot(t, [scale * v for v in log["true_" + key]], "--", lw=1.2, label="true (current and wind at rest)")
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    save(fig, path, f"{scenario.get('name', '')}: disturbance estimate")
+
+
 def gif(scenario, log, path):
     fig, ax = plt.subplots(figsize=(6, 5.5))
     draw_harbour(ax, scenario)
@@ -195,7 +211,8 @@ def main(argv):
     name = scenario.get("name", "docking")
     written = []
     for suffix, draw in (("map", map_figure), ("pose_velocity", pose_velocity_figure), ("forces", forces_figure),
-                         ("azimuths", azimuths_figure), ("solver", solver_figure)):
+                         ("azimuths", azimuths_figure), ("solver", solver_figure),
+                         ("disturbance", disturbance_figure)):
         path = os.path.join(output, f"{name}_{suffix}.png")
         draw(scenario, log, path)
         written.append(path)

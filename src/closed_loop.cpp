@@ -46,15 +46,25 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
            std::abs(x(kSway)) < tol.speed && std::abs(x(kYawRate)) < tol.yaw_rate;
   };
+  // The criterion is watched at every plant sub-step: `inside_since` is when it last became true
+  // (negative while it does not hold).
+  double inside_since = -1.0;
+  auto watch = [&](double time, const Eigen::VectorXd& x) {
+    const bool inside = docked(x);
+    if (inside && inside_since < 0.0) {
+      inside_since = time;
+      if (!summary.docked && time <= settings.time_limit + 1e-9) {
+        summary.docked = true;
+        summary.time_to_dock_s = time;
+      }
+    } else if (!inside) {
+      inside_since = -1.0;
+    }
+  };
+  watch(0.0, initial_state);
   std::vector<double> solve_times, iterations, latencies;
   for (int step = 0;; ++step) {
     const double time = plant.time();
-    if (docked(plant.state())) {
-      summary.docked = true;
-      summary.time_to_dock_s = time;
-      break;
-    }
-    if (time >= settings.time_limit - 1e-9) break;
     const bool forced = std::find(settings.forced_failure_steps.begin(), settings.forced_failure_steps.end(), step) !=
                         settings.forced_failure_steps.end();
     controller.inject_solver_failure(forced);
@@ -68,6 +78,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.solve_time_s = output.solve_time_s;
     sample.feedback_latency_s = output.feedback_latency_s;
     sample.sensitivity_corrected = output.sensitivity_corrected;
+    sample.disturbance_estimate = output.disturbance_estimate;
+    sample.disturbance_true = plant.disturbance_force();
     if (output.sensitivity_corrected) ++summary.sensitivity_corrected;
     solve_times.push_back(output.solve_time_s);
     latencies.push_back(output.feedback_latency_s);
@@ -76,12 +88,23 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
       ++summary.fallbacks;
     run.samples.push_back(sample);
     if (progress) progress(run.samples.back());
-    plant.advance(output.command, std::min(controller_options.sample_period, settings.time_limit - time),
-                  [&](double, const Eigen::VectorXd& x) {
+    // Stop once settled, at the time limit if the criterion was never met, or when a dwell begun
+    // within the time limit can no longer be completed.
+    const bool dwelt = inside_since >= 0.0 && time - inside_since >= settings.dwell_time - 1e-9;
+    const double deadline = settings.time_limit + (summary.docked ? settings.dwell_time : 0.0);
+    if (dwelt || time >= deadline - 1e-9) {
+      summary.settled = dwelt;
+      break;
+    }
+    plant.advance(output.command, std::min(controller_options.sample_period, deadline - time),
+                  [&](double t, const Eigen::VectorXd& x) {
                     summary.min_boundary_distance_m =
                         std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
+                    watch(t, x);
                   });
   }
+  summary.time_last_entered_s = inside_since;
+  summary.dwell_s = inside_since >= 0.0 ? plant.time() - inside_since : 0.0;
   const Eigen::VectorXd& x = plant.state();
   summary.steps = static_cast<int>(run.samples.size());
   summary.final_position_error_m = std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1));
@@ -95,7 +118,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   summary.feedback_latency_max_s = latencies.empty() ? 0.0 : *std::max_element(latencies.begin(), latencies.end());
   summary.iterations_median = internal::quantile(iterations, 0.5);
   summary.iterations_max = iterations.empty() ? 0 : static_cast<int>(*std::max_element(iterations.begin(), iterations.end()));
-  summary.success = summary.docked && summary.min_boundary_distance_m >= 0.0;
+  summary.success = summary.settled && summary.min_boundary_distance_m >= 0.0;
   return run;
 }
 

@@ -42,7 +42,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.spatial_backoff_m: must be finite and >= 0, got " + format_number(spatial_backoff));
   if (!(warm_start_barrier > 0.0) || !std::isfinite(warm_start_barrier))
     return fail("closed_loop.warm_start_barrier: must be finite and > 0, got " + format_number(warm_start_barrier));
-  return true;
+  return estimator.IsValid(error);
 }
 
 namespace {
@@ -115,11 +115,20 @@ struct Controller::Implementation {
       : options(checked(o)),
         model(problem.vessel),
         solver(with_soft_constraints(problem, o), with_budget(solver_options, o)),
+        estimator(problem.vessel, o.estimator),
         law(model) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
-    last_command = zero_command;
+    last_command = sent_command = zero_command;
+  }
+
+  // The state to plan from: the estimator's after it takes in the measurement (and the command
+  // held since the last one), with its disturbance handed to the solver; else the measurement.
+  const Eigen::VectorXd& estimate(double time, const Eigen::VectorXd& measured) {
+    if (!options.estimator.enabled || !estimator.update(time, measured, sent_command)) return measured;
+    solver.set_disturbance(estimator.disturbance());
+    return estimator.state();
   }
 
   bool uses_sensitivity() const {
@@ -237,6 +246,7 @@ struct Controller::Implementation {
   ControllerOptions options;
   VesselModel model;
   DockingSolver solver;
+  DisturbanceEstimator estimator;
   CommandLaw law;
   Command zero_command;
   SolveResult plan;
@@ -251,6 +261,7 @@ struct Controller::Implementation {
   // What prepare() predicts from: the last measurement, its time and the command sent.
   Eigen::VectorXd last_measurement;
   Command last_command;
+  Command sent_command;  // the last command returned, held by the plant until the next measurement
   double last_time = 0.0;
   bool awaiting_preparation = false;
   int consecutive_failures = 0;
@@ -267,6 +278,7 @@ Controller::~Controller() = default;
 
 const Trajectory& Controller::plan() const { return implementation_->plan.trajectory; }
 void Controller::reset() {
+  implementation_->estimator.reset();
   implementation_->has_plan = false;
   implementation_->has_prepared = false;
   implementation_->plan_gain_valid = false;
@@ -292,14 +304,18 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
   return output;
 }
 
-ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measured_state) noexcept {
+ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measurement) noexcept {
   Implementation& im = *implementation_;
   const auto start = std::chrono::steady_clock::now();
   ControllerOutput output;
   try {
     im.awaiting_preparation = false;
-    if (measured_state.size() != im.model.state_size() || !measured_state.allFinite() || !std::isfinite(time))
-      return im.fail(ControllerStatus::kInvalidMeasurement, time, output);
+    if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time)) {
+      output = im.fail(ControllerStatus::kInvalidMeasurement, time, output);
+      im.sent_command = output.command;
+      return output;
+    }
+    const Eigen::VectorXd& measured_state = im.estimate(time, measurement);
 
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
     if (!advanced || !im.has_plan) {
@@ -324,17 +340,22 @@ ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measur
       output = im.fail(ControllerStatus::kFallback, time, output, &measured_state);
       output.feedback_latency_s = seconds_since(start);
     }
-    if (advanced && output.status != ControllerStatus::kInvalidMeasurement) {
+    if (advanced) {
       im.last_measurement = measured_state;
       im.last_command = output.command;
       im.last_time = time;
       im.awaiting_preparation = true;
     }
+    output.disturbance_estimate = im.solver.disturbance();
+    output.planned_state = measured_state;
+    im.sent_command = output.command;
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.
     try {
-      return im.fail(ControllerStatus::kFallback, time, output);
+      output = im.fail(ControllerStatus::kFallback, time, output);
+      im.sent_command = output.command;
+      return output;
     } catch (...) {
       return output;
     }
@@ -354,7 +375,8 @@ ControllerOutput Controller::prepare() noexcept {
     for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.last_command.azimuth_rates(a);
     const double next_time = im.last_time + im.options.sample_period;
     const Eigen::VectorXd predicted =
-        internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period);
+        internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period,
+                                im.solver.disturbance());
     SolveResult result = im.solve_from(next_time, predicted);
     Implementation::record(result, output);
     output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;

@@ -1,5 +1,5 @@
-// The advanced-step prediction: where the nominal model says the vessel will be one sample
-// from now under the command it holds until then.
+// The advanced-step prediction: where the model (under the estimated disturbance b) says the
+// vessel will be one sample from now under the command it holds until then.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,12 +14,13 @@ namespace dockmpc::internal {
 // azimuth angles stop at their limits, as the plant's do. Fixed-capacity vectors: no heap.
 inline StateVector<double> predict_state(const VesselModel& model, const StateVector<double>& state,
                                          const ControlVector<double>& control, double duration,
+                                         const Eigen::Vector3d& bias = Eigen::Vector3d::Zero(),
                                          double max_substep = 0.1) {
   StateVector<double> x = state;
   const int steps = substep_count(duration, max_substep);
   const double h = duration / steps;
   const auto& thrusters = model.parameters().thrusters;
-  auto derivative = [&](const StateVector<double>& at, double) { return model.state_derivative(at, control); };
+  auto derivative = [&](const StateVector<double>& at, double) { return model.state_derivative(at, control, bias); };
   for (int step = 0; step < steps; ++step) {
     x = rk4_step(derivative, x, 0.0, h);
     for (int i = 0; i < model.thruster_count(); ++i)

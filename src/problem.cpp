@@ -39,6 +39,10 @@ CostWeights resolved_weights(const CostWeights& weights, const VesselParameters&
     throw_field_error("weights.singularity_weight", "must be finite and >= 0, got " + format_number(resolved.singularity_weight));
   if (!std::isfinite(resolved.singularity_epsilon) || resolved.singularity_epsilon <= 0.0)
     throw_field_error("weights.singularity_epsilon", "must be finite and > 0, got " + format_number(resolved.singularity_epsilon));
+  if (!(resolved.berth_weight >= 0.0) || !std::isfinite(resolved.berth_weight))
+    throw_field_error("weights.berth_weight", "must be finite and >= 0, got " + format_number(resolved.berth_weight));
+  if (!(resolved.berth_radius > 0.0) || !std::isfinite(resolved.berth_radius))
+    throw_field_error("weights.berth_radius_m", "must be finite and > 0, got " + format_number(resolved.berth_radius));
   return resolved;
 }
 

@@ -262,6 +262,8 @@ Scenario read_scenario(const json& document) {
     w.optional_vector("thruster_weights", model.thruster_count(), weights.thruster_weights);
     weights.singularity_weight = w.number("singularity_weight", weights.singularity_weight);
     weights.singularity_epsilon = w.number("singularity_epsilon", weights.singularity_epsilon);
+    weights.berth_weight = w.number("berth_weight", weights.berth_weight);
+    weights.berth_radius = w.number("berth_radius_m", weights.berth_radius);
   } else {
     r.mark_used("weights");
   }
@@ -355,6 +357,9 @@ Scenario read_scenario(const json& document) {
     co.sensitivity_fallback = c.boolean("sensitivity_fallback", co.sensitivity_fallback);
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
+    s.simulation.dwell_time = c.number("dwell_s", s.simulation.dwell_time);
+    if (!(s.simulation.dwell_time >= 0.0) || !std::isfinite(s.simulation.dwell_time))
+      throw_field_error("closed_loop.dwell_s", "must be finite and >= 0, got " + format_number(s.simulation.dwell_time));
     if (!(s.simulation.time_limit > 0.0))
       throw_field_error("closed_loop.time_limit_s", "must be > 0, got " + format_number(s.simulation.time_limit));
     if (!(s.simulation.max_substep > 0.0) || s.simulation.max_substep > 0.1)
@@ -380,6 +385,28 @@ Scenario read_scenario(const json& document) {
     PlantSimulator check(s.problem.vessel, di, s.simulation.max_substep);  // validates the disturbances
   } else {
     r.mark_used("disturbances");
+  }
+  if (r.has("estimator")) {
+    ObjectReader e(r.at("estimator"), "estimator");
+    EstimatorOptions& eo = s.controller.estimator;
+    eo.enabled = e.boolean("enabled", eo.enabled);
+    eo.position_std = e.number("position_std_m", eo.position_std);
+    eo.heading_std = e.number("heading_std_deg", eo.heading_std / kDegree) * kDegree;
+    eo.speed_std = e.number("speed_std_m_s", eo.speed_std);
+    eo.yaw_rate_std = e.number("yaw_rate_std_deg_s", eo.yaw_rate_std / kDegree) * kDegree;
+    eo.angle_std = e.number("angle_std_deg", eo.angle_std / kDegree) * kDegree;
+    eo.acceleration_std = e.number("acceleration_std", eo.acceleration_std);
+    eo.yaw_acceleration_std = e.number("yaw_acceleration_std", eo.yaw_acceleration_std);
+    eo.angle_rate_std = e.number("angle_rate_std", eo.angle_rate_std);
+    eo.bias_force_std = e.number("bias_force_std_n", eo.bias_force_std);
+    eo.bias_moment_std = e.number("bias_moment_std_nm", eo.bias_moment_std);
+    eo.initial_bias_force_std = e.number("initial_bias_force_std_n", eo.initial_bias_force_std);
+    eo.initial_bias_moment_std = e.number("initial_bias_moment_std_nm", eo.initial_bias_moment_std);
+    eo.max_gap_s = e.number("max_gap_s", eo.max_gap_s);
+    std::string error;
+    if (!eo.IsValid(&error)) throw std::invalid_argument(error);
+  } else {
+    r.mark_used("estimator");
   }
   return s;
 }

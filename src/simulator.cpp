@@ -102,6 +102,15 @@ void PlantSimulator::advance(const Command& command, double duration,
   }
 }
 
+Eigen::Vector3d PlantSimulator::disturbance_force() const {
+  const double c = std::cos(state_(kHeading)), s = std::sin(state_(kHeading));
+  const Eigen::Vector2d current = Eigen::Rotation2Dd(disturbances_.current_turn_rate * time_) * disturbances_.current;
+  const Eigen::Vector3d current_body(c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0);
+  const Eigen::Vector3d body = plant_damping_ * current_body;  // the damping of the water's motion past the hull
+  return {c * body.x() - s * body.y() + disturbances_.wind_force.x(), s * body.x() + c * body.y() + disturbances_.wind_force.y(),
+          body.z()};
+}
+
 Eigen::VectorXd PlantSimulator::measure() {
   Eigen::VectorXd measured = state_;
   if (disturbances_.measurement_noise.size() == 0) return measured;

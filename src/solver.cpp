@@ -192,6 +192,9 @@ DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions&
 DockingSolver::~DockingSolver() = default;
 
 int DockingSolver::state_size() const { return implementation_->nlp.nlp().layout().state_size(); }
+void DockingSolver::set_disturbance(const Eigen::Vector3d& bias) { implementation_->nlp.nlp().set_disturbance(bias); }
+Eigen::Vector3d DockingSolver::disturbance() const { return implementation_->nlp.nlp().disturbance(); }
+
 int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
 
 bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensitivity) {
@@ -327,7 +330,11 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     result.outcome = SolveStatus::kInvalidInput;
     return result;
   }
-  im.nlp.nlp().set_initial_state(initial_state);
+  // The dock heading on the branch the guess ends on: the trivial guess turns the short way, and
+  // a warm start keeps turning the way its plan does. (Unwrapped near the measured heading, a
+  // dock heading half a turn away flipped branch with every wobble of the heading, and each
+  // warm start then faced a plan a whole turn wrong: Lundevagen, 180 deg from its start.)
+  im.nlp.nlp().set_initial_state(initial_state, guess.primal(layout.final_state() + kHeading));
   // Any first interval up to the whole horizon T is a valid grid (the fixed-grid shift keeps it
   // within [delta, T/N + delta)).
   const double horizon = im.nlp.nlp().layout().intervals() * im.nlp.nlp().interval_length();

@@ -29,33 +29,18 @@ TEST_P(ClosedLoop, ReferenceCaseDocksWithoutBoundaryViolation) {
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, s.simulation, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
   EXPECT_TRUE(summary.docked);
+  EXPECT_TRUE(summary.settled);
   EXPECT_TRUE(summary.success);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
-  EXPECT_LT(summary.final_position_error_m, 1.0);
-  EXPECT_LT(summary.final_heading_error_deg, 2.0);
+  // At the end of the 10 s dwell. The reference's weights are fixed (PROBLEM.md section 7): its
+  // error decays with a time constant of about 10 s, from 1 m at entry to 0.33 m.
+  EXPECT_LT(summary.final_position_error_m, 0.5);
+  EXPECT_LT(summary.final_heading_error_deg, 0.5);
   EXPECT_LT(summary.time_to_dock_s, s.simulation.time_limit);
   RecordProperty("time_to_dock_s", std::to_string(summary.time_to_dock_s));
   RecordProperty("fallbacks", summary.fallbacks);
   std::printf("reference: docked in %.0f s, %d fallbacks in %d steps, solve median %.3f s\n", summary.time_to_dock_s,
               summary.fallbacks, summary.steps, summary.solve_time_median_s);
-}
-
-TEST_P(ClosedLoop, CurrentAndModelMismatchStayInsideTheRegion) {
-  const Scenario s = scenario();
-  SimulationSettings settings = s.simulation;
-  settings.time_limit = 250.0;
-  settings.disturbances.current = Eigen::Vector2d(0.2, 0.0);  // across the approach (which runs mostly east-west)
-  settings.disturbances.mass_scale = 1.1;
-  settings.disturbances.damping_scale = 0.9;
-  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, s.controller, settings, s.initial_state);
-  EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
-  EXPECT_TRUE(std::isfinite(run.summary.final_position_error_m));
-  // The controller has no disturbance estimate: it ends near the dock with an offset, not on it.
-  EXPECT_LT(run.summary.final_position_error_m, 30.0);
-  std::printf("current 0.2 m/s + 10 %% mismatch: final error %.2f m, %.2f deg after %.0f s; closest %.2f m\n",
-              run.summary.final_position_error_m, run.summary.final_heading_error_deg,
-              run.samples.empty() ? 0.0 : run.samples.back().time + 1.0, run.summary.min_boundary_distance_m);
-  RecordProperty("final_position_error_m", std::to_string(run.summary.final_position_error_m));
 }
 
 // Failures forced at 16 steps (two in a row at 31-32): each falls back to the previous plan
@@ -203,6 +188,80 @@ TEST(Heading, DockHeadingIsUnwrappedNearTheMeasuredHeading) {
   nlp.set_initial_state(x0);
   EXPECT_NEAR(nlp.cost().target()(2), kPi / 2 + 4 * kPi, 1e-12);
 }
+
+// The disturbed plant of issue 9: 0.3 m/s current, plant M 20 % heavier and D 20 % weaker than
+// the model's, a 1 s thrust lag, and the noise of DGNSS (0.1 m), a gyrocompass (0.1 deg), GNSS
+// Doppler velocity (0.02 m/s), a rate gyro (0.02 deg/s) and azimuth feedback (0.5 deg).
+SimulationSettings disturbed(SimulationSettings settings, double current_direction) {
+  Disturbances& d = settings.disturbances;
+  d.current = 0.3 * Eigen::Vector2d(std::cos(current_direction), std::sin(current_direction));
+  d.mass_scale = 1.2;
+  d.damping_scale = 0.8;
+  d.thrust_time_constant = 1.0;
+  d.measurement_noise.resize(8);
+  d.measurement_noise << 0.1, 0.1, 0.1 * kPi / 180, 0.02, 0.02, 0.02 * kPi / 180, 0.5 * kPi / 180, 0.5 * kPi / 180;
+  d.seed = 3;
+  return settings;
+}
+
+// RMS position error over the samples from `from` seconds on.
+double rms_position_error(const ClosedLoopRun& run, const Eigen::Vector3d& dock, double from) {
+  double sum = 0.0;
+  int count = 0;
+  for (const Sample& sample : run.samples) {
+    if (sample.time < from) continue;
+    sum += std::pow(std::hypot(sample.state(0) - dock(0), sample.state(1) - dock(1)), 2);
+    ++count;
+  }
+  return count ? std::sqrt(sum / count) : INFINITY;
+}
+
+// Holding the berth across a 0.3 m/s current: the plan under the estimated disturbance removes the
+// offset that planning without one leaves (measured: 0.09 m and 0.45 m at the end).
+TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
+  Scenario s = testing::reference_scenario();
+  Eigen::VectorXd at_berth = Eigen::VectorXd::Zero(8);
+  at_berth.head<3>() = s.problem.dock_pose;
+  SimulationSettings settings = disturbed(s.simulation, 0.0);  // from the north, across the hull
+  settings.time_limit = 1.0;
+  settings.dwell_time = 150.0;
+  ControllerOptions options = s.controller;
+  options.max_solve_time = 30.0;
+  double rms[2];
+  for (const bool estimate : {true, false}) {
+    options.estimator.enabled = estimate;
+    const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, at_berth);
+    rms[estimate] = rms_position_error(run, s.problem.dock_pose, 100.0);
+    EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+    std::printf("station keeping, estimator %s: RMS position error over the last 50 s %.3f m, final b %.0f N %.0f N %.0f N m\n",
+                estimate ? "on " : "off", rms[estimate], run.samples.back().disturbance_estimate(0),
+                run.samples.back().disturbance_estimate(1), run.samples.back().disturbance_estimate(2));
+  }
+  EXPECT_LT(rms[true], 0.5 * rms[false]) << "the estimator must remove most of the offset";
+  EXPECT_LT(rms[true], 0.2);
+}
+
+// The reference docking in that current from each of eight directions: docks, settles within the
+// criterion for the dwell and keeps the hull inside the region.
+class CurrentDirection : public ::testing::TestWithParam<int> {};
+
+TEST_P(CurrentDirection, ReferenceDocksSettlesAndStaysInside) {
+  const Scenario s = testing::reference_scenario();
+  ControllerOptions options = s.controller;
+  options.max_solve_time = 30.0;
+  const SimulationSettings settings = disturbed(s.simulation, GetParam() * kPi / 4);
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("current towards %3d deg: settled %d at %.1f s, final %.3f m %.3f deg, closest %.2f m, %d fallbacks\n",
+              GetParam() * 45, summary.settled, summary.time_to_dock_s, summary.final_position_error_m,
+              summary.final_heading_error_deg, summary.min_boundary_distance_m, summary.fallbacks);
+  EXPECT_TRUE(summary.settled);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(EightWays, CurrentDirection, ::testing::Range(0, 8),
+                         [](const auto& info) { return "towards_" + std::to_string(info.param * 45) + "_deg"; });
 
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),
                          [](const auto& info) { return std::string(to_string(info.param)); });

@@ -114,14 +114,19 @@ TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
   controller.max_solve_time = 30.0;
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, controller, s.simulation, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
-  std::printf("%s: docked %d in %.0f s, final %.2f m %.2f deg, closest %.2f m, %d fallbacks, median %d it\n",
-              recorded.harbour, summary.docked, summary.time_to_dock_s, summary.final_position_error_m,
+  std::printf("%s: docked %d in %.1f s, settled %d, final %.3f m %.3f deg, closest %.2f m, %d fallbacks, median %d it\n",
+              recorded.harbour, summary.docked, summary.time_to_dock_s, summary.settled, summary.final_position_error_m,
               summary.final_heading_error_deg, summary.min_boundary_distance_m, summary.fallbacks,
               static_cast<int>(summary.iterations_median));
   EXPECT_TRUE(summary.success);
+  EXPECT_TRUE(summary.settled);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
-  EXPECT_LT(summary.final_position_error_m, 1.0);
-  EXPECT_LT(summary.final_heading_error_deg, 2.0);
+  // Settled far inside the criterion (1 m, 2 deg) at the end of the dwell, in calm water.
+  EXPECT_LT(summary.final_position_error_m, 0.2);
+  EXPECT_LT(summary.final_heading_error_deg, 0.5);
+  ASSERT_FALSE(run.samples.empty());
+  EXPECT_NEAR(run.samples.back().time - summary.time_last_entered_s, summary.dwell_s, 1e-9)
+      << "the log's last row is the final state, at the end of the dwell";
   EXPECT_LE(summary.time_to_dock_s, 1.1 * recorded.time_to_dock_s) << "docking got slower than recorded";
   // Bow first in transit: while faster than 2 m/s the vessel moves ahead with a drift angle under
   // 37 degrees (u > 0.8 |(u, v)|); a ship turning at speed drifts, and the Lundevagen run slows
@@ -135,10 +140,10 @@ TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
-                         ::testing::Values(Recorded{"trondheim", SolverBackend::kIpopt, 289.0},
-                                           Recorded{"lundevagen", SolverBackend::kIpopt, 269.0},
-                                           Recorded{"trondheim", SolverBackend::kRiccati, 288.0},
-                                           Recorded{"lundevagen", SolverBackend::kRiccati, 276.0}),
+                         ::testing::Values(Recorded{"trondheim", SolverBackend::kIpopt, 190.0},
+                                           Recorded{"lundevagen", SolverBackend::kIpopt, 234.0},
+                                           Recorded{"trondheim", SolverBackend::kRiccati, 190.0},
+                                           Recorded{"lundevagen", SolverBackend::kRiccati, 236.0}),
                          [](const auto& info) {
                            return std::string(info.param.harbour) + "_" + to_string(info.param.backend);
                          });

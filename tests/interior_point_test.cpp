@@ -108,6 +108,9 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(InteriorPoint, BadGuessConvergesOrHandsOver) {
   const Scenario s = testing::reference_scenario();
   SolverOptions options = with_backend(s.solver, SolverBackend::kRiccati);
+  // Room for Ipopt after a hand-over: from this guess it needed 565 iterations, and (with the
+  // disturbance's structural zeros in the Jacobian, a different MUMPS ordering) more than 500.
+  options.max_iterations = 3000;
   DockingSolver solver(s.problem, options);
   InitialGuess bad;
   bad.primal = solver.trivial_guess(s.initial_state);

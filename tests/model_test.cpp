@@ -115,18 +115,23 @@ std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> check_points(const Vess
   return points;
 }
 
+// No disturbance, and a force bias of the size a 0.3 m/s current puts on Northern Clipper.
+std::vector<Eigen::Vector3d> check_biases() { return {Eigen::Vector3d::Zero(), Eigen::Vector3d(6e4, -8e4, 2.5e6)}; }
+
 TEST(ModelDerivatives, DynamicsJacobianMatchesAutodiffAndFiniteDifferences) {
   const VesselModel model(northern_clipper());
+  for (const Eigen::Vector3d& bias : check_biases())
   for (const auto& [x, u] : check_points(model)) {
     StateMatrix dfdx;
     StateByControl dfdu;
-    internal::dynamics_jacobian(model, x, u, dfdx, dfdu);
+    internal::dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
     Eigen::VectorXd xu(13);
     xu << x, u;
     const Eigen::MatrixXd ad = autodiff_jacobian(
-        [&](const ADVector& z) { return ADVector(model.state_derivative(z.head(8), z.tail(5))); }, xu);
+        [&](const ADVector& z) { return ADVector(model.state_derivative(z.head(8), z.tail(5), bias)); }, xu);
     const Eigen::MatrixXd fd = finite_difference_jacobian(
-        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd(model.state_derivative(z.head(8), z.tail(5))); }, xu);
+        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd(model.state_derivative(z.head(8), z.tail(5), bias)); },
+        xu);
     Eigen::MatrixXd analytic(8, 13);
     analytic << Eigen::MatrixXd(dfdx), Eigen::MatrixXd(dfdu);
     expect_matrix_near(analytic, ad, 1e-14, 1e-12, "df/d(x,u) vs autodiff");
@@ -138,15 +143,16 @@ TEST(ModelDerivatives, DynamicsHessianMatchesAutodiff) {
   const VesselModel model(northern_clipper());
   Eigen::VectorXd lambda(8);
   lambda << 0.3, -1.2, 0.7, 2.0, -0.5, 1.1, 0.9, -0.4;
+  for (const Eigen::Vector3d& bias : check_biases())
   for (const auto& [x, u] : check_points(model)) {
     StateMatrix hxx = StateMatrix::Zero(8, 8);
     ControlByState hux = ControlByState::Zero(5, 8);
-    internal::add_dynamics_hessian(model, x, u, lambda, 1.0, hxx, hux);
+    internal::add_dynamics_hessian(model, x, u, bias, lambda, 1.0, hxx, hux);
     Eigen::VectorXd xu(13);
     xu << x, u;
     const Eigen::MatrixXd ad = autodiff_hessian(
         [&](const AD2Vector& z) {
-          const auto f = model.state_derivative(z.head(8), z.tail(5));
+          const auto f = model.state_derivative(z.head(8), z.tail(5), bias);
           AD2 sum(0.0);
           for (int i = 0; i < 8; ++i) sum += lambda(i) * f(i);
           return sum;
@@ -162,7 +168,7 @@ TEST(ModelDerivatives, DynamicsHessianMatchesAutodiff) {
         [&](const Eigen::VectorXd& z) {
           StateMatrix a;
           StateByControl b;
-          internal::dynamics_jacobian(model, z.head(8), z.tail(5), a, b);
+          internal::dynamics_jacobian(model, z.head(8), z.tail(5), bias, a, b);
           Eigen::VectorXd gradient(13);
           gradient << Eigen::MatrixXd(a).transpose() * lambda, Eigen::MatrixXd(b).transpose() * lambda;
           return gradient;
@@ -176,6 +182,8 @@ TEST(ModelDerivatives, StageCostGradientAndHessianMatchAutodiff) {
   const VesselModel model(northern_clipper());
   CostWeights weights = resolved_weights(CostWeights{}, model.parameters());
   weights.thruster_weights << 1.0, 2.0, 0.5;  // exercise W != I
+  weights.berth_weight = 40.0;  // the berth pull, its radius of the order of the points' distances
+  weights.berth_radius = 8.0;
   internal::StageCost cost(model, weights);
   cost.set_target(Eigen::Vector3d(5.0, -3.0, kPi / 2));
   for (const auto& [x, u] : check_points(model)) {

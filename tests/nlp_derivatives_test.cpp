@@ -92,13 +92,19 @@ struct Case {
   SpatialPlacement placement;
   double heading, angle;
   double slack_penalty = 0.0;
+  double berth_weight = 0.0, berth_radius = 1.0;
+  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
 };
 
 class SmallNlpDerivatives : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   const Case c = GetParam();
-  const DockingNlp nlp(small_reference_problem(c.placement, c.slack_penalty));
+  DockingProblem problem = small_reference_problem(c.placement, c.slack_penalty);
+  problem.weights.berth_weight = c.berth_weight;
+  problem.weights.berth_radius = c.berth_radius;
+  DockingNlp nlp(problem);
+  nlp.set_disturbance(c.disturbance);
   const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
   for (unsigned seed : {1u, 2u}) {
     const Eigen::VectorXd z = random_point(nlp, seed, c.heading, c.angle);
@@ -153,7 +159,13 @@ INSTANTIATE_TEST_SUITE_P(
                            170.0 * kPi / 180.0 - 1e-6},
                       Case{"near_singular_thrusters", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, kPi / 2},
                       Case{"soft_spatial", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4},
-                      Case{"soft_spatial_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 1e4}),
+                      Case{"soft_spatial_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 1e4},
+                      // The random points lie 0-450 m from the berth: a radius of 150 m puts them in
+                      // the pull's quadratic, bending and linear parts alike.
+                      Case{"berth_pull", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 1.0, 150.0},
+                      // A force bias of the size of a 0.3 m/s current's, on the soft problem.
+                      Case{"disturbance", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
+                           Eigen::Vector3d(6e4, -8e4, 2.5e6)}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The full reference transcription (N = 30, d = 3): gradient and Jacobian against autodiff, and

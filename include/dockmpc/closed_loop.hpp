@@ -1,10 +1,12 @@
 // A closed-loop docking in simulation: the Controller at every sample, the PlantSimulator in
 // between, and the verdict of PROBLEM.md section 5.
 //
-// A docking succeeds when, at a sample within the time limit, |p - p_d| < 1 m,
-// |psi - psi_d| < 2 deg, |u|, |v| < 0.1 m/s and |r| < 0.2 deg/s, and no vertex of the safety
-// boundary S_b left the region S_s at any plant sub-step of the run. The run stops at the first
-// docked sample or at the time limit.
+// The docking criterion is |p - p_d| < 1 m, |psi - psi_d| < 2 deg, |u|, |v| < 0.1 m/s and
+// |r| < 0.2 deg/s. A docking succeeds (settles) when the criterion, first met within the time
+// limit, then holds at every plant sub-step for the dwell time with the controller running, and
+// no vertex of the safety boundary S_b left the region S_s at any plant sub-step of the run.
+// The run stops at the sample that completes the dwell (its row in the log is the final state),
+// at the time limit when the criterion was never met, or at the time limit plus the dwell.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,7 +26,8 @@ struct DockingTolerances {
 };
 
 struct SimulationSettings {
-  double time_limit = 600.0;   // [s]
+  double time_limit = 600.0;   // [s] by which the criterion must first be met
+  double dwell_time = 10.0;    // [s] for which it must then hold
   double max_substep = 0.1;    // [s] RK4 sub-step of the plant
   Disturbances disturbances;
   DockingTolerances tolerances;
@@ -32,8 +35,8 @@ struct SimulationSettings {
   std::vector<int> forced_failure_steps;
 };
 
-// One row of the log: the plant state measured at `time` (before noise) and what was applied
-// from `time` to the next sample.
+// One row of the log: the plant state at `time` (before noise) and what the controller commanded
+// for the time from there to the next sample (the last row: the final state, where the run stopped).
 struct Sample {
   double time = 0.0;
   Eigen::VectorXd state;
@@ -43,12 +46,18 @@ struct Sample {
   double solve_time_s = 0.0;
   double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
   bool sensitivity_corrected = false;
+  Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
+  Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
 };
 
 struct ClosedLoopSummary {
-  bool success = false;
-  bool docked = false;
-  double time_to_dock_s = -1.0;           // -1 when it did not dock
+  bool success = false;                   // settled, and the boundary never left the region
+  bool docked = false;                    // the criterion was met within the time limit
+  bool settled = false;                   // ... and then held for the dwell time
+  double time_to_dock_s = -1.0;           // when the criterion was first met; -1 when it was not
+  double time_last_entered_s = -1.0;      // when it was last entered (the start of the final dwell)
+  double dwell_s = 0.0;                   // how long it held at the end of the run
+  // Errors of the final state: at the end of the dwell when settled.
   double final_position_error_m = 0.0;
   double final_heading_error_deg = 0.0;
   double final_speed_m_s = 0.0;

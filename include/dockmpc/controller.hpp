@@ -1,8 +1,9 @@
 // The receding-horizon docking controller (PROBLEM.md section 4), for embedding in a control loop.
 //
 // Built once from a problem (everything is allocated there); then, at every sample, step() takes
-// the measured state [x, y, psi, u, v, r, alpha...] and the time [s], solves the docking NLP from
-// that state, warm-started from the previous plan shifted in time, and returns the command to
+// the measured state [x, y, psi, u, v, r, alpha...] and the time [s], updates its state and
+// disturbance estimate (DisturbanceEstimator, unless ControllerOptions::estimator turns it off),
+// solves the docking NLP from the estimated state under the estimated disturbance, warm-started from the previous plan shifted in time, and returns the command to
 // hold until the next sample: one force per thruster [N] and one rate per azimuth [rad/s].
 //
 // step() never throws. When the solver fails or runs out of its budget the command comes from the
@@ -27,6 +28,7 @@
 #include <memory>
 #include <string>
 
+#include "dockmpc/estimator.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/simulator.hpp"
 #include "dockmpc/solver.hpp"
@@ -72,6 +74,9 @@ struct ControllerOptions {
   // gives the bare previous plan. Always on with kAdvancedStep, which has the gain anyway. Off
   // by default: measured, it did not make the closed loop better on the whole (docs/benchmarks.md).
   bool sensitivity_fallback = false;
+  // The state and disturbance estimator (on by default): the controller plans from its estimate
+  // of the state, under its estimate of the disturbance b, instead of from the raw measurement.
+  EstimatorOptions estimator;
 
   bool IsValid(std::string* error) const;
 };
@@ -88,6 +93,10 @@ struct ControllerOutput {
   double feedback_latency_s = 0.0;
   bool sensitivity_corrected = false;  // the command includes K (x_measured - x_plan)
   double sensitivity_time_s = 0.0;     // factoring the KKT matrix and solving for K, after the command
+  // The disturbance b = [b_N, b_E, b_M] planned under (zero without the estimator) and the state
+  // planned from (the estimate, or the measurement without the estimator).
+  Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();
+  Eigen::VectorXd planned_state;
 };
 
 class Controller {

@@ -13,7 +13,11 @@
 namespace dockmpc {
 
 // Weights of the stage cost
-//   |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + det(T W^-1 T^T)).
+//   |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + det(T W^-1 T^T))
+//   + w_b r_b^2 (1 - exp(-|p - p_d|^2 / (2 r_b^2))).
+// The last term (the berth pull, off by default) is w_b / 2 |p - p_d|^2 near the berth and fades
+// out beyond a few r_b: it pulls the last metres in where the quadratic pose term alone, weak
+// enough for a calm transit, lets the vessel creep in exponentially; the transit is unchanged.
 struct CostWeights {
   Eigen::Vector3d pose{1.0, 1.0, 1000.0};         // Q_eta diagonal [1/m^2, 1/m^2, 1/rad^2] per s
   Eigen::Vector3d velocity{100.0, 100.0, 1e5};    // Q_nu diagonal
@@ -23,6 +27,8 @@ struct CostWeights {
   Eigen::VectorXd thruster_weights;
   double singularity_weight = 100.0;   // rho
   double singularity_epsilon = 1.0;    // eps > 0
+  double berth_weight = 0.0;           // w_b >= 0 [cost units per m^2 s]
+  double berth_radius = 1.0;           // r_b > 0 [m]
 };
 
 // Where the hull-in-region constraints are imposed.

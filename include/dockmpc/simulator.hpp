@@ -51,6 +51,9 @@ class PlantSimulator {
   const Eigen::VectorXd& applied_forces() const { return forces_; }
   // The state as a sensor reports it: the true state plus the configured noise.
   Eigen::VectorXd measure();
+  // What current and wind put on the vessel at rest at its present heading, in the form of the
+  // controller's disturbance b: [NED force [N, N], yaw moment [N m]] (for comparing estimates).
+  Eigen::Vector3d disturbance_force() const;
   const VesselModel& model() const { return model_; }
 
  private:

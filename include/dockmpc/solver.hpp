@@ -7,7 +7,9 @@
 // A DockingSolver is built once per problem (validation, the NLP's sparsity, both solvers'
 // set-up) and then solved from any initial state [x, y, psi, u, v, r, alpha...] (SI units,
 // radians), from the trivial guess or from a supplied primal (and optionally dual) starting
-// point. solve() never throws for a numerical failure: the status says what happened.
+// point. solve() never throws for a numerical failure: the status says what happened. The dock
+// heading is taken on the branch psi_d + 2 pi k nearest the guess's final heading: from the
+// trivial guess the vessel turns the short way, and a warm start keeps its plan's direction.
 //
 // Primal vectors are in physical units in the NLP's variable order (docs/formulation.md); the
 // multipliers are those of the scaled NLP, in one convention for both backends (Ipopt's):
@@ -183,6 +185,11 @@ class DockingSolver {
   NlpSize size() const;
   int state_size() const;
   int control_size() const;
+
+  // The disturbance b = [b_N, b_E, b_M] (NED force [N], yaw moment [N m]) the following solves
+  // plan under: a parameter of the NLP (VesselModel::state_derivative), zero by default.
+  void set_disturbance(const Eigen::Vector3d& bias);
+  Eigen::Vector3d disturbance() const;
 
   SolverBackend backend() const;
   // Iteration and time limits of the following solves, for either backend.

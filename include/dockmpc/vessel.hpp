@@ -1,4 +1,5 @@
-// The vessel: a 3-DOF surface-vessel model M nu_dot + D nu = T(alpha) f, eta_dot = J(psi) nu,
+// The vessel: a 3-DOF surface-vessel model M nu_dot + D nu = T(alpha) f (+ R(psi)' b, a
+// disturbance), eta_dot = J(psi) nu,
 // with its thrusters and hull as data (PROBLEM.md section 1).
 //
 // Augmented state x = [x, y, psi, u, v, r, alpha_a...] (one angle per azimuth thruster, in the
@@ -113,10 +114,13 @@ class VesselModel {
     return tau;
   }
 
-  // x_dot = [J(psi) nu, M^-1 (T(alpha) f - D nu), omega].
+  // x_dot = [J(psi) nu, M^-1 (T(alpha) f + R(psi)' b - D nu), omega], with b a slowly varying
+  // disturbance: a force in the NED frame [N, N] and a yaw moment [N m] (Fossen's bias model of
+  // current and wind; zero for the nominal model).
   template <class DerivedX, class DerivedU>
   StateVector<typename DerivedX::Scalar> state_derivative(const Eigen::MatrixBase<DerivedX>& x,
-                                                          const Eigen::MatrixBase<DerivedU>& u) const {
+                                                          const Eigen::MatrixBase<DerivedU>& u,
+                                                          const Eigen::Vector3d& bias = Eigen::Vector3d::Zero()) const {
     using Scalar = typename DerivedX::Scalar;
     using std::cos;
     using std::sin;
@@ -125,13 +129,14 @@ class VesselModel {
     x_dot(kNorth) = c * x(kSurge) - s * x(kSway);
     x_dot(kEast) = s * x(kSurge) + c * x(kSway);
     x_dot(kHeading) = x(kYawRate);
-    // M^-1 (tau - D nu), written out so that the double matrices combine with any scalar type.
+    // M^-1 (tau + R' b - D nu), written out so that the double matrices combine with any scalar type.
     const Eigen::Matrix<Scalar, 3, 1> tau = thrust(x, u);
     Eigen::Matrix<Scalar, 3, 1> net;
-    for (int row = 0; row < 3; ++row) {
-      net(row) = tau(row);
+    net(0) = tau(0) + c * bias(0) + s * bias(1);
+    net(1) = tau(1) - s * bias(0) + c * bias(1);
+    net(2) = tau(2) + bias(2);
+    for (int row = 0; row < 3; ++row)
       for (int col = 0; col < 3; ++col) net(row) -= parameters_.damping(row, col) * x(kSurge + col);
-    }
     for (int row = 0; row < 3; ++row) {
       Scalar acceleration(0.0);
       for (int col = 0; col < 3; ++col) acceleration += inverse_mass_(row, col) * net(col);

@@ -163,7 +163,9 @@ int run_solve(const std::vector<std::string>& arguments) {
 }
 
 std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
-  std::string csv = trajectory_header(model) + ",status,iterations,solve_time_s,feedback_latency_s\n";
+  std::string csv = trajectory_header(model) +
+                    ",status,iterations,solve_time_s,feedback_latency_s,"
+                    "bias_north_n,bias_east_n,bias_moment_nm,true_bias_north_n,true_bias_east_n,true_bias_moment_nm\n";
   char number[48];
   for (const dockmpc::Sample& sample : run.samples) {
     std::snprintf(number, sizeof number, "%.6f", sample.time);
@@ -180,9 +182,15 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
       std::snprintf(number, sizeof number, ",%.10g", sample.command.azimuth_rates(i));
       csv += number;
     }
-    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f\n", dockmpc::to_string(sample.status), sample.iterations,
+    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f", dockmpc::to_string(sample.status), sample.iterations,
                   sample.solve_time_s, sample.feedback_latency_s);
     csv += number;
+    for (const Eigen::Vector3d* bias : {&sample.disturbance_estimate, &sample.disturbance_true})
+      for (int i = 0; i < 3; ++i) {
+        std::snprintf(number, sizeof number, ",%.6g", (*bias)(i));
+        csv += number;
+      }
+    csv += "\n";
   }
   return csv;
 }
@@ -252,7 +260,11 @@ int run_dock(const std::vector<std::string>& arguments) {
     nlohmann::json out = {{"scenario", scenario.name},
                           {"success", s.success},
                           {"docked", s.docked},
+                          {"settled", s.settled},
                           {"time_to_dock_s", s.docked ? nlohmann::json(s.time_to_dock_s) : nlohmann::json(nullptr)},
+                          {"time_last_entered_s",
+                           s.time_last_entered_s >= 0.0 ? nlohmann::json(s.time_last_entered_s) : nlohmann::json(nullptr)},
+                          {"dwell_s", s.dwell_s},
                           {"final_position_error_m", s.final_position_error_m},
                           {"final_heading_error_deg", s.final_heading_error_deg},
                           {"final_speed_m_s", s.final_speed_m_s},
@@ -275,6 +287,11 @@ int run_dock(const std::vector<std::string>& arguments) {
     std::printf("success             %s\n", s.success ? "yes" : "no");
     if (s.docked) std::printf("time to dock        %.1f s\n", s.time_to_dock_s);
     else std::printf("time to dock        not docked within %.0f s\n", scenario.simulation.time_limit);
+    if (s.time_last_entered_s >= 0.0)
+      std::printf("settled             %s: held %.1f s of %.0f s from %.1f s on\n", s.settled ? "yes" : "no", s.dwell_s,
+                  scenario.simulation.dwell_time, s.time_last_entered_s);
+    else
+      std::printf("settled             no\n");
     std::printf("final errors        %.3f m, %.3f deg, speed %.3f m/s\n", s.final_position_error_m,
                 s.final_heading_error_deg, s.final_speed_m_s);
     std::printf("closest to boundary %.3f m%s\n", s.min_boundary_distance_m,

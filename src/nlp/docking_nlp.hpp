@@ -69,12 +69,17 @@ class DockingNlp {
   // The first interval's length [s], in (0, T/N + T/N]; T/N restores the uniform grid.
   void set_first_interval(double length) { grid_.first = length; }
   const StateVector<double>& initial_state() const { return initial_state_; }
+  // The disturbance b the plan is made under (VesselModel::state_derivative): a parameter of the
+  // NLP, like the initial state; the sparsity does not depend on it.
+  void set_disturbance(const Eigen::Vector3d& bias) { disturbance_ = bias; }
+  const Eigen::Vector3d& disturbance() const { return disturbance_; }
 
-  // The measured state the horizon starts from; the dock heading is re-unwrapped near its heading.
-  void set_initial_state(const StateVector<double>& x0) {
+  // The measured state the horizon starts from, and the dock heading taken on the branch
+  // psi_d + 2 pi k nearest `branch_heading` (by default x0's: the short way round).
+  void set_initial_state(const StateVector<double>& x0, double branch_heading = kInfinity) {
     initial_state_ = x0;
     Eigen::Vector3d target = dock_pose_;
-    target(2) = unwrap_near(dock_pose_(2), x0(kHeading));
+    target(2) = unwrap_near(dock_pose_(2), std::isfinite(branch_heading) ? branch_heading : x0(kHeading));
     cost_.set_target(target);
   }
 
@@ -163,7 +168,7 @@ class DockingNlp {
     for (int k = 0; k < layout_.intervals(); ++k) {
       const double h = grid_.length(k);
       for (int j = 1; j <= layout_.degree(); ++j) {
-        const StateVector<Scalar> f = model_.state_derivative(state_of(z, k, j), control_of(z, k));
+        const StateVector<Scalar> f = model_.state_derivative(state_of(z, k, j), control_of(z, k), disturbance_);
         for (int i = 0; i < nx; ++i) {
           Scalar defect = h * f(i);
           for (int r = 0; r <= layout_.degree(); ++r) defect -= scheme_.derivative(r, j) * z[layout_.state(k, r) + i];
@@ -221,7 +226,7 @@ class DockingNlp {
     for (int k = 0; k < layout_.intervals(); ++k) {
       const double h = grid_.length(k);
       for (int j = 1; j <= layout_.degree(); ++j) {
-        dynamics_jacobian(model_, state_of(z, k, j), control_of(z, k), dfdx, dfdu);
+        dynamics_jacobian(model_, state_of(z, k, j), control_of(z, k), disturbance_, dfdx, dfdu);
         const int row = layout_.collocation(k, j);
         for (int r = 0; r <= layout_.degree(); ++r) {
           if (r == j) {
@@ -272,7 +277,7 @@ class DockingNlp {
         const auto x = state_of(z, k, j);
         cost_.add_hessian(x, objective_factor * h * scheme_.quadrature(j), hxx, huu);
         const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + layout_.collocation(k, j), nx);
-        add_dynamics_hessian(model_, x, u, lambda, h, hxx, hux);
+        add_dynamics_hessian(model_, x, u, disturbance_, lambda, h, hxx, hux);
         if (spatial_at_collocation_points()) add_spatial_hessian(z, multipliers, k, j - 1, hxx);
         const int first = layout_.state(k, j);
         for (const auto& [r, c] : state_hessian_) sink(first + r, first + c, hxx(r, c));
@@ -318,15 +323,17 @@ class DockingNlp {
   }
 
   // Which entries of a collocation node's Hessian blocks can be nonzero (lower triangle of the
-  // state block): the cost's diagonal and angle block, the rotation terms, the T(alpha) f terms.
+  // state block): the cost's diagonal, position and angle blocks, the rotation terms, the
+  // T(alpha) f terms.
   void build_hessian_structure() {
     const int nx = model_.state_size();
     for (int c = 0; c < nx; ++c) {
       for (int r = c; r < nx; ++r) {
         const bool diagonal = r == c;
         const bool rotation = c == kHeading && (r == kSurge || r == kSway);
+        const bool position = c == kNorth && r == kEast && cost_.weights().berth_weight > 0.0;  // the berth pull
         const bool angles = r >= kFirstAngle && c >= kFirstAngle;
-        if (diagonal || rotation || angles) state_hessian_.emplace_back(r, c);
+        if (diagonal || rotation || position || angles) state_hessian_.emplace_back(r, c);
       }
     }
     for (int i = 0; i < model_.thruster_count(); ++i) {
@@ -346,6 +353,7 @@ class DockingNlp {
   Eigen::Vector3d velocity_limit_;
   double astern_limit_;
   StateVector<double> initial_state_;
+  Eigen::Vector3d disturbance_ = Eigen::Vector3d::Zero();
   TimeGrid grid_;
   LocalPattern state_hessian_, control_state_hessian_, control_hessian_;
 };

@@ -2,8 +2,10 @@
 // (VesselModel::state_derivative), and the structure of their nonzeros.
 //
 //   x_dot = c u - s v,  y_dot = s u + c v,  psi_dot = r        (c = cos psi, s = sin psi)
-//   nu_dot = M^-1 (sum_i T_i(alpha_i) f_i - D nu),  alpha_dot_a = omega_a
+//   nu_dot = M^-1 (sum_i T_i(alpha_i) f_i + R(psi)' b - D nu),  alpha_dot_a = omega_a
 //   dT_i/dalpha = [-sin a, cos a, lx cos a + ly sin a],  d2T_i/dalpha2 = -T_i
+//   R' b = [c b_N + s b_E, -s b_N + c b_E, b_M],  d(R' b)/dpsi = [-s b_N + c b_E, -c b_N - s b_E, 0],
+//   d2(R' b)/dpsi2 = -[c b_N + s b_E, -s b_N + c b_E, 0]
 // The second-order term is the contraction lambda . f for one multiplier vector lambda.
 #pragma once
 
@@ -28,8 +30,10 @@ struct DynamicsStructure {
       used[row] = true;  // the collocation term -C_jj X enters every diagonal
       if (row == kNorth || row == kEast) used[kHeading] = used[kSurge] = used[kSway] = true;
       if (row == kHeading) used[kYawRate] = true;
-      if (row >= kSurge && row <= kYawRate)
+      if (row >= kSurge && row <= kYawRate) {
         for (int col = kSurge; col < nx; ++col) used[col] = true;
+        used[kHeading] = true;  // the disturbance, R(psi)' b (zero without one)
+      }
       for (int col = 0; col < nx; ++col)
         if (used[col]) state_jacobian.emplace_back(row, col);
     }
@@ -40,10 +44,22 @@ struct DynamicsStructure {
   }
 };
 
-// df/dx and df/du at (x, u).
+// The body-frame disturbance force R(psi)' b and its first two derivatives in psi.
+struct DisturbanceForce {
+  Eigen::Vector3d value, slope, curvature;
+  DisturbanceForce(const Eigen::Vector3d& bias, double heading) {
+    const double c = std::cos(heading), s = std::sin(heading);
+    value = {c * bias(0) + s * bias(1), -s * bias(0) + c * bias(1), bias(2)};
+    slope = {-s * bias(0) + c * bias(1), -c * bias(0) - s * bias(1), 0.0};
+    curvature = {-value(0), -value(1), 0.0};
+  }
+};
+
+// df/dx and df/du at (x, u) under the disturbance b.
 template <class DerivedX, class DerivedU>
 void dynamics_jacobian(const VesselModel& model, const Eigen::MatrixBase<DerivedX>& x,
-                       const Eigen::MatrixBase<DerivedU>& u, StateMatrix& dfdx, StateByControl& dfdu) {
+                       const Eigen::MatrixBase<DerivedU>& u, const Eigen::Vector3d& bias, StateMatrix& dfdx,
+                       StateByControl& dfdu) {
   const int nx = model.state_size(), nu = model.control_size();
   dfdx.setZero(nx, nx);
   dfdu.setZero(nx, nu);
@@ -57,6 +73,7 @@ void dynamics_jacobian(const VesselModel& model, const Eigen::MatrixBase<Derived
   dfdx(kHeading, kYawRate) = 1.0;
   const Eigen::Matrix3d& inverse_mass = model.inverse_mass();
   dfdx.block<3, 3>(kSurge, kSurge) = -inverse_mass * model.parameters().damping;
+  dfdx.block<3, 1>(kSurge, kHeading) = inverse_mass * DisturbanceForce(bias, x(kHeading)).slope;
   for (int i = 0; i < model.thruster_count(); ++i) {
     const double angle = model.thruster_angle(x, i);
     dfdu.block<3, 1>(kSurge, model.force_control(i)) = inverse_mass * model.thrust_column(i, angle);
@@ -71,8 +88,9 @@ void dynamics_jacobian(const VesselModel& model, const Eigen::MatrixBase<Derived
 // symmetric block is written) and to the control-state block; the control-control block is zero.
 template <class DerivedX, class DerivedU, class DerivedL>
 void add_dynamics_hessian(const VesselModel& model, const Eigen::MatrixBase<DerivedX>& x,
-                          const Eigen::MatrixBase<DerivedU>& u, const Eigen::MatrixBase<DerivedL>& lambda,
-                          double weight, StateMatrix& hxx, ControlByState& hux) {
+                          const Eigen::MatrixBase<DerivedU>& u, const Eigen::Vector3d& bias,
+                          const Eigen::MatrixBase<DerivedL>& lambda, double weight, StateMatrix& hxx,
+                          ControlByState& hux) {
   const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
   const double ln = weight * lambda(kNorth), le = weight * lambda(kEast);
   hxx(kHeading, kHeading) += ln * (-c * x(kSurge) + s * x(kSway)) + le * (-s * x(kSurge) - c * x(kSway));
@@ -82,6 +100,7 @@ void add_dynamics_hessian(const VesselModel& model, const Eigen::MatrixBase<Deri
   hxx(kSway, kHeading) += heading_sway;
   hxx(kHeading, kSway) += heading_sway;
   const Eigen::Vector3d mu = weight * model.inverse_mass().transpose() * lambda.template segment<3>(kSurge);
+  hxx(kHeading, kHeading) += mu.dot(DisturbanceForce(bias, x(kHeading)).curvature);
   for (int i = 0; i < model.thruster_count(); ++i) {
     const int angle_state = model.angle_state(i);
     if (angle_state < 0) continue;

@@ -1,5 +1,6 @@
 // The stage cost of PROBLEM.md section 2 at one node,
-//   L(x, u) = |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + P(alpha)),
+//   L(x, u) = |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + P(alpha))
+//             + w_b r_b^2 (1 - exp(-|p - p_d|^2 / (2 r_b^2)))   (the berth pull),
 // P = det(T W^-1 T^T) = sum over thruster triples S of det(T_S)^2 / w_S (Cauchy-Binet), with its
 // value as a template (for autodiff tests) and its analytic gradient and Hessian.
 // The dock heading passed in is already unwrapped to the branch nearest the current heading.
@@ -25,10 +26,16 @@ class StageCost {
   template <class DerivedX, class DerivedU>
   typename DerivedX::Scalar value(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u) const {
     using Scalar = typename DerivedX::Scalar;
+    using std::exp;
     Scalar cost(0.0);
     for (int i = 0; i < 3; ++i) {
       const Scalar error = x(kNorth + i) - target_(i);
       cost += weights_.pose(i) * error * error + weights_.velocity(i) * x(kSurge + i) * x(kSurge + i);
+    }
+    if (weights_.berth_weight > 0.0) {
+      const double r2 = weights_.berth_radius * weights_.berth_radius;
+      const Scalar north = x(kNorth) - target_(0), east = x(kEast) - target_(1);
+      cost += weights_.berth_weight * r2 * (1.0 - exp(-(north * north + east * east) / (2.0 * r2)));
     }
     for (int i = 0; i < model_->thruster_count(); ++i) {
       const Scalar force = u(model_->force_control(i));
@@ -46,6 +53,11 @@ class StageCost {
       gx(kNorth + i) += weight * 2.0 * weights_.pose(i) * (x(kNorth + i) - target_(i));
       gx(kSurge + i) += weight * 2.0 * weights_.velocity(i) * x(kSurge + i);
     }
+    if (weights_.berth_weight > 0.0) {
+      const BerthPull b = berth_pull(x);
+      gx(kNorth) += weight * weights_.berth_weight * b.well * b.error.x();
+      gx(kEast) += weight * weights_.berth_weight * b.well * b.error.y();
+    }
     for (int i = 0; i < model_->thruster_count(); ++i)
       gu(model_->force_control(i)) += weight * 2.0 * weights_.force(i) * u(model_->force_control(i));
     if (model_->thruster_triples().empty()) return;
@@ -60,6 +72,13 @@ class StageCost {
       hxx(kNorth + i, kNorth + i) += weight * 2.0 * weights_.pose(i);
       hxx(kSurge + i, kSurge + i) += weight * 2.0 * weights_.velocity(i);
     }
+    if (weights_.berth_weight > 0.0) {
+      const BerthPull b = berth_pull(x);
+      const double r2 = weights_.berth_radius * weights_.berth_radius;
+      const Eigen::Matrix2d block =
+          weight * weights_.berth_weight * b.well * (Eigen::Matrix2d::Identity() - b.error * b.error.transpose() / r2);
+      hxx.block<2, 2>(kNorth, kNorth) += block;
+    }
     for (int i = 0; i < model_->thruster_count(); ++i)
       huu(model_->force_control(i), model_->force_control(i)) += weight * 2.0 * weights_.force(i);
     if (model_->thruster_triples().empty()) return;
@@ -67,6 +86,18 @@ class StageCost {
     const double rho = weights_.singularity_weight, d = s.denominator;
     hxx += weight * (2.0 * rho / (d * d * d)) * s.gradient * s.gradient.transpose() -
            weight * (rho / (d * d)) * s.hessian;
+  }
+
+  // The position error p - p_d and exp(-|p - p_d|^2 / (2 r_b^2)) of the berth pull.
+  struct BerthPull {
+    Eigen::Vector2d error;
+    double well;
+  };
+  template <class DerivedX>
+  BerthPull berth_pull(const Eigen::MatrixBase<DerivedX>& x) const {
+    const Eigen::Vector2d error(x(kNorth) - target_(0), x(kEast) - target_(1));
+    const double radius = weights_.berth_radius;
+    return {error, std::exp(-error.squaredNorm() / (2.0 * radius * radius))};
   }
 
   // eps + P with P's gradient and Hessian.
