@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "command_limits.hpp"
 #include "error.hpp"
 #include "prediction.hpp"
 
@@ -86,15 +87,12 @@ class CommandLaw {
       deviation(kHeading) = std::remainder(deviation(kHeading), 2.0 * std::numbers::pi);
       control_ += *gain * deviation;
     }
-    const auto& thrusters = model_.parameters().thrusters;
     command.forces.resize(model_.thruster_count());
     command.azimuth_rates.resize(model_.azimuth_count());
     for (int i = 0; i < model_.thruster_count(); ++i)
-      command.forces(i) = std::clamp(control_(model_.force_control(i)), thrusters[i].min_force, thrusters[i].max_force);
-    for (int a = 0; a < model_.azimuth_count(); ++a) {
-      const double limit = thrusters[model_.azimuth_thruster(a)].max_rate;
-      command.azimuth_rates(a) = std::clamp(control_(model_.rate_control(a)), -limit, limit);
-    }
+      command.forces(i) = internal::applied_force(model_, i, control_(model_.force_control(i)));
+    for (int a = 0; a < model_.azimuth_count(); ++a)
+      command.azimuth_rates(a) = internal::applied_rate(model_, a, control_(model_.rate_control(a)));
     return correct;
   }
 
@@ -120,7 +118,7 @@ struct Controller::Implementation {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
-    last_command = sent_command = zero_command;
+    sent_command = zero_command;
   }
 
   // The state to plan from: the estimator's after it takes in the measurement (and the command
@@ -258,9 +256,11 @@ struct Controller::Implementation {
   Sensitivity prepared_gain;
   bool has_prepared = false, prepared_gain_valid = false;
   double prepared_time = 0.0;
-  // What prepare() predicts from: the last measurement, its time and the command sent.
+  // feedback() without sending: the command for a measurement (Controller::feedback records it).
+  ControllerOutput respond(double time, const Eigen::VectorXd& measurement) noexcept;
+
+  // What prepare() predicts from: the last (estimated) state, its time, and the command sent.
   Eigen::VectorXd last_measurement;
-  Command last_command;
   Command sent_command;  // the last command returned, held by the plant until the next measurement
   double last_time = 0.0;
   bool awaiting_preparation = false;
@@ -304,17 +304,14 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
   return output;
 }
 
-ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measurement) noexcept {
-  Implementation& im = *implementation_;
+ControllerOutput Controller::Implementation::respond(double time, const Eigen::VectorXd& measurement) noexcept {
+  Implementation& im = *this;
   const auto start = std::chrono::steady_clock::now();
   ControllerOutput output;
   try {
     im.awaiting_preparation = false;
-    if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time)) {
-      output = im.fail(ControllerStatus::kInvalidMeasurement, time, output);
-      im.sent_command = output.command;
-      return output;
-    }
+    if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time))
+      return im.fail(ControllerStatus::kInvalidMeasurement, time, output);
     const Eigen::VectorXd& measured_state = im.estimate(time, measurement);
 
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
@@ -342,24 +339,26 @@ ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measur
     }
     if (advanced) {
       im.last_measurement = measured_state;
-      im.last_command = output.command;
       im.last_time = time;
       im.awaiting_preparation = true;
     }
     output.disturbance_estimate = im.solver.disturbance();
-    output.planned_state = measured_state;
-    im.sent_command = output.command;
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.
     try {
-      output = im.fail(ControllerStatus::kFallback, time, output);
-      im.sent_command = output.command;
-      return output;
+      return im.fail(ControllerStatus::kFallback, time, output);
     } catch (...) {
       return output;
     }
   }
+}
+
+ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measurement) noexcept {
+  Implementation& im = *implementation_;
+  ControllerOutput output = im.respond(time, measurement);
+  im.sent_command = output.command;
+  return output;
 }
 
 ControllerOutput Controller::prepare() noexcept {
@@ -371,8 +370,8 @@ ControllerOutput Controller::prepare() noexcept {
     im.awaiting_preparation = false;
     im.has_prepared = false;
     ControlVector<double> control(im.model.control_size());
-    for (int i = 0; i < im.model.thruster_count(); ++i) control(im.model.force_control(i)) = im.last_command.forces(i);
-    for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.last_command.azimuth_rates(a);
+    for (int i = 0; i < im.model.thruster_count(); ++i) control(im.model.force_control(i)) = im.sent_command.forces(i);
+    for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.sent_command.azimuth_rates(a);
     const double next_time = im.last_time + im.options.sample_period;
     const Eigen::VectorXd predicted =
         internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "command_limits.hpp"
 #include "error.hpp"
 #include "rk4.hpp"
 
@@ -50,10 +51,7 @@ Eigen::VectorXd PlantSimulator::derivative(const Eigen::VectorXd& x, const Eigen
   x_dot(kNorth) = c * x(kSurge) - s * x(kSway);
   x_dot(kEast) = s * x(kSurge) + c * x(kSway);
   x_dot(kHeading) = x(kYawRate);
-  // Current in NED, turned slowly, then seen in the body frame.
-  const double turn = disturbances_.current_turn_rate * time;
-  const Eigen::Vector2d current = Eigen::Rotation2Dd(turn) * disturbances_.current;
-  const Eigen::Vector3d current_body(c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0);
+  const Eigen::Vector3d current_body = current_in_body(x(kHeading), time);
   const Eigen::Vector3d wind_body(c * disturbances_.wind_force.x() + s * disturbances_.wind_force.y(),
                                   -s * disturbances_.wind_force.x() + c * disturbances_.wind_force.y(), 0.0);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(model_.control_size());
@@ -70,15 +68,10 @@ void PlantSimulator::advance(const Command& command, double duration,
   const auto& thrusters = model_.parameters().thrusters;
   Eigen::VectorXd target = Eigen::VectorXd::Zero(model_.thruster_count());
   Eigen::VectorXd rates = Eigen::VectorXd::Zero(model_.azimuth_count());
-  for (int i = 0; i < model_.thruster_count(); ++i) {
-    const double f = i < command.forces.size() && std::isfinite(command.forces(i)) ? command.forces(i) : 0.0;
-    target(i) = std::clamp(f, thrusters[i].min_force, thrusters[i].max_force);
-  }
-  for (int a = 0; a < model_.azimuth_count(); ++a) {
-    const double limit = thrusters[model_.azimuth_thruster(a)].max_rate;
-    const double w = a < command.azimuth_rates.size() && std::isfinite(command.azimuth_rates(a)) ? command.azimuth_rates(a) : 0.0;
-    rates(a) = std::clamp(w, -limit, limit);
-  }
+  for (int i = 0; i < model_.thruster_count(); ++i)
+    target(i) = i < command.forces.size() ? internal::applied_force(model_, i, command.forces(i)) : 0.0;
+  for (int a = 0; a < model_.azimuth_count(); ++a)
+    rates(a) = a < command.azimuth_rates.size() ? internal::applied_rate(model_, a, command.azimuth_rates(a)) : 0.0;
   const int steps = internal::substep_count(duration, max_substep_);
   const double h = duration / steps;
   for (int step = 0; step < steps; ++step) {
@@ -102,11 +95,17 @@ void PlantSimulator::advance(const Command& command, double duration,
   }
 }
 
+Eigen::Vector3d PlantSimulator::current_in_body(double heading, double time) const {
+  // The current in NED, turned slowly, then seen in the body frame.
+  const double c = std::cos(heading), s = std::sin(heading);
+  const Eigen::Vector2d current = Eigen::Rotation2Dd(disturbances_.current_turn_rate * time) * disturbances_.current;
+  return {c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0};
+}
+
 Eigen::Vector3d PlantSimulator::disturbance_force() const {
   const double c = std::cos(state_(kHeading)), s = std::sin(state_(kHeading));
-  const Eigen::Vector2d current = Eigen::Rotation2Dd(disturbances_.current_turn_rate * time_) * disturbances_.current;
-  const Eigen::Vector3d current_body(c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0);
-  const Eigen::Vector3d body = plant_damping_ * current_body;  // the damping of the water's motion past the hull
+  // The damping of the water's motion past the hull.
+  const Eigen::Vector3d body = plant_damping_ * current_in_body(state_(kHeading), time_);
   return {c * body.x() - s * body.y() + disturbances_.wind_force.x(), s * body.x() + c * body.y() + disturbances_.wind_force.y(),
           body.z()};
 }

@@ -160,8 +160,15 @@ TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviation
   size << 0.5, 0.5, 0.5 * kDegree, 0.05, 0.05, 0.05 * kDegree, kDegree, kDegree;
   const Eigen::VectorXd u0 = nominal.trajectory.controls.row(0).transpose();
   warm_start_near(solver);
-  double bare_total = 0.0, corrected_total = 0.0;
-  int well_predicted = 0;
+  // Which bounds hold at a first control: L(ower), U(pper) or free, per component.
+  auto active_bounds = [&](const Eigen::VectorXd& v) {
+    std::string bounds;
+    for (int i = 0; i < 5; ++i)
+      bounds += v(i) - lower(i) < 1e-4 * scale(i) ? 'L' : upper(i) - v(i) < 1e-4 * scale(i) ? 'U' : '.';
+    return bounds;
+  };
+  double bare_total = 0.0, corrected_total = 0.0, same_set_bare = 0.0, same_set_corrected = 0.0;
+  int same_active_set = 0;
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const Eigen::VectorXd deviation = size.cwiseProduct(testing::random_multipliers(8, seed));
     const SolveResult moved = solver.solve(state + deviation, guess_from(nominal));
@@ -170,20 +177,26 @@ TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviation
     const Eigen::VectorXd corrected = (u0 + sensitivity.gain * deviation).cwiseMax(lower).cwiseMin(upper);
     const double bare = (exact - u0).cwiseQuotient(scale).norm();
     const double with_gain = (exact - corrected).cwiseQuotient(scale).norm();
+    const bool same = active_bounds(exact) == active_bounds(u0);
     std::cout << "deviation " << seed << ": change of U(0) " << bare << ", left after the correction " << with_gain
-              << " (normalised)\n";
+              << " (normalised), active bounds " << active_bounds(u0) << " -> " << active_bounds(exact) << "\n";
     bare_total += bare;
     corrected_total += with_gain;
-    if (with_gain < 0.05 * bare) ++well_predicted;
+    if (same) {
+      ++same_active_set;
+      same_set_bare += bare;
+      same_set_corrected += with_gain;
+    }
   }
   std::cout << "left after the correction, all four: " << corrected_total / bare_total << " of the change\n";
   EXPECT_GT(bare_total, 1e-3);  // the deviations do move the optimum
-  // A first-order prediction holds while the active set stays. The point after 60 s is Ipopt's
-  // plan, which moved when the disturbance's (nu, psi) entries joined the Jacobian's pattern (a
-  // different MUMPS ordering on a non-convex NLP): measured before, three deviations corrected to
-  // under 5 % and one to 78 %; now two to 1 % and 2 %, and two that change the active set (38 %,
-  // and 152 %: there the correction does not help).
-  EXPECT_GE(well_predicted, 2);
+  // A first-order prediction holds while U(0)'s active set stays; where a bound comes or goes the
+  // re-solved control leaves the tangent. Measured: deviations 2 and 3 keep the set and are
+  // corrected to 1 % and 2 % of their change; 1 and 4 change it (38 % and 152 % left). (Before the
+  // disturbance's (nu, psi) entries joined the Jacobian's pattern, Ipopt's plan after 60 s lay
+  // elsewhere: three deviations to under 5 %, one to 78 %, all four to 0.14.)
+  EXPECT_GE(same_active_set, 2) << "too few deviations keep the active set to test the prediction";
+  EXPECT_LT(same_set_corrected, 0.05 * same_set_bare);
 }
 
 // The assembled matrix against its definition, built here densely from the NLP's own

@@ -93,10 +93,8 @@ struct ControllerOutput {
   double feedback_latency_s = 0.0;
   bool sensitivity_corrected = false;  // the command includes K (x_measured - x_plan)
   double sensitivity_time_s = 0.0;     // factoring the KKT matrix and solving for K, after the command
-  // The disturbance b = [b_N, b_E, b_M] planned under (zero without the estimator) and the state
-  // planned from (the estimate, or the measurement without the estimator).
+  // The disturbance b = [b_N, b_E, b_M] planned under (zero without the estimator).
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();
-  Eigen::VectorXd planned_state;
 };
 
 class Controller {

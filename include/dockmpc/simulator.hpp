@@ -59,6 +59,7 @@ class PlantSimulator {
  private:
   Eigen::VectorXd derivative(const Eigen::VectorXd& state, const Eigen::VectorXd& forces,
                              const Eigen::VectorXd& rates, double time) const;
+  Eigen::Vector3d current_in_body(double heading, double time) const;  // [u_c, v_c, 0]
 
   VesselModel model_;
   Disturbances disturbances_;

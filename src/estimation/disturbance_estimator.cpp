@@ -8,8 +8,9 @@
 #include <vector>
 
 #include "error.hpp"
+#include "command_limits.hpp"
 #include "nlp/dynamics_derivatives.hpp"
-#include "rk4.hpp"
+#include "prediction.hpp"
 
 namespace dockmpc {
 
@@ -96,32 +97,27 @@ struct DisturbanceEstimator::Implementation {
     has_started = initialised = true;
   }
 
-  // The command as the plant applies it: clipped to the limits, nothing from a lost thruster.
+  // The command as the plant applies it (internal::applied_force, applied_rate), and nothing
+  // from a lost thruster.
   void held_control(const Command& held, ControlVector<double>& u) const {
-    const auto& thrusters = model.parameters().thrusters;
     u.setZero(model.control_size());
-    for (int i = 0; i < model.thruster_count(); ++i) {
-      const double f = i < held.forces.size() && std::isfinite(held.forces(i)) ? held.forces(i) : 0.0;
-      u(model.force_control(i)) = lost[i] ? 0.0 : std::clamp(f, thrusters[i].min_force, thrusters[i].max_force);
-    }
-    for (int a = 0; a < model.azimuth_count(); ++a) {
-      const double limit = thrusters[model.azimuth_thruster(a)].max_rate;
-      const double w = a < held.azimuth_rates.size() && std::isfinite(held.azimuth_rates(a)) ? held.azimuth_rates(a) : 0.0;
-      u(model.rate_control(a)) = std::clamp(w, -limit, limit);
-    }
+    for (int i = 0; i < model.thruster_count(); ++i)
+      if (!lost[i] && i < held.forces.size()) u(model.force_control(i)) = internal::applied_force(model, i, held.forces(i));
+    for (int a = 0; a < model.azimuth_count(); ++a)
+      if (a < held.azimuth_rates.size()) u(model.rate_control(a)) = internal::applied_rate(model, a, held.azimuth_rates(a));
   }
 
   // x and P over `duration` under u: RK4 for the mean, F = I + h A for the covariance, with
-  // A the analytic Jacobian of [f(x, u, b); 0] (internal::dynamics_jacobian and M^-1 R(psi)').
+  // A the analytic Jacobian of [f(x, u, b); 0] (internal::dynamics_jacobian and M^-1 R(psi)'); the
+// mean by the advanced step's predict_state, one sub-step at a time.
   void predict(double duration, const ControlVector<double>& u) {
-    const auto& thrusters = model.parameters().thrusters;
     const int steps = internal::substep_count(duration, 0.1);
     const double h = duration / steps;
     internal::StateMatrix dfdx;
     internal::StateByControl dfdu;
     FilterMatrix transition(nz, nz);
     for (int step = 0; step < steps; ++step) {
-      StateVector<double> x = filter_state.head(nx);
+      const StateVector<double> x = filter_state.head(nx);
       const Eigen::Vector3d bias = filter_state.tail<3>();
       internal::dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
       transition.setIdentity(nz, nz);
@@ -130,12 +126,7 @@ struct DisturbanceEstimator::Implementation {
       Eigen::Matrix3d rotation_transpose;
       rotation_transpose << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
       transition.block(kSurge, nx, 3, 3) = h * model.inverse_mass() * rotation_transpose;
-      x = internal::rk4_step([&](const StateVector<double>& at, double) { return model.state_derivative(at, u, bias); },
-                             x, 0.0, h);
-      for (int i = 0; i < model.thruster_count(); ++i)
-        if (const int a = model.angle_state(i); a >= 0)
-          x(a) = std::clamp(x(a), thrusters[i].min_angle, thrusters[i].max_angle);
-      filter_state.head(nx) = x;
+      filter_state.head(nx) = internal::predict_state(model, x, u, h, bias, h);
       filter_covariance = transition * filter_covariance * transition.transpose();
       filter_covariance.diagonal() += h * process_noise;
     }
