@@ -22,6 +22,16 @@ G = 9.8
 NORTHERN_CLIPPER_MASS = 6000e3
 
 
+def mark_faults(fig, scenario):
+    """A vertical line at each thruster fault on every time axis of the figure."""
+    for ax in fig.axes:
+        for i, fault in enumerate(scenario.get("faults", [])):
+            ax.axvline(fault["at_s"], color="tab:purple", ls=":", lw=1.2,
+                       label=f"{fault['thruster']} {fault.get('mode', 'lost')}" if ax is fig.axes[0] else None)
+    if scenario.get("faults"):
+        fig.axes[0].legend(fontsize=8)
+
+
 def save(fig, path, title=None):
     """Titles, lays out, writes (120 dpi) and closes a figure."""
     if title:
@@ -113,6 +123,7 @@ def pose_velocity_figure(scenario, log, path):
     axes[1].set_xlabel("time [s]")
     axes[1].legend(fontsize=8)
     axes[1].grid(alpha=0.3)
+    mark_faults(fig, scenario)
     save(fig, path, f"{scenario.get('name', '')}: pose error and velocity")
 
 
@@ -127,6 +138,7 @@ def forces_figure(scenario, log, path):
         ax.set_ylabel(f"$f_{i + 1}$ [kN]")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time [s]")
+    mark_faults(fig, scenario)
     save(fig, path, f"{scenario.get('name', '')}: thruster forces (limits in red)")
 
 
@@ -142,6 +154,7 @@ def azimuths_figure(scenario, log, path):
         ax.set_ylabel(rf"$\alpha_{a + 1}$ [deg]")
         ax.grid(alpha=0.3)
     axes[-1][0].set_xlabel("time [s]")
+    mark_faults(fig, scenario)
     save(fig, path, f"{scenario.get('name', '')}: azimuth angles (limits in red)")
 
 
@@ -160,6 +173,7 @@ def solver_figure(scenario, log, path):
     axes[1].set_ylabel("solver iterations")
     axes[1].set_xlabel("time [s]")
     axes[1].grid(alpha=0.3)
+    mark_faults(fig, scenario)
     save(fig, path, f"{scenario.get('name', '')}: solve time and iterations per MPC step")
 
 
@@ -176,6 +190,7 @@ def disturbance_figure(scenario, log, path):
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("time [s]")
+    mark_faults(fig, scenario)
     save(fig, path, f"{scenario.get('name', '')}: disturbance estimate")
 
 

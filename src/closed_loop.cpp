@@ -62,6 +62,13 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     }
   };
   watch(0.0, initial_state);
+  std::vector<ThrusterFault> faults = settings.faults;
+  std::stable_sort(faults.begin(), faults.end(), [](const ThrusterFault& a, const ThrusterFault& b) { return a.time < b.time; });
+  std::size_t applied = 0, reported = 0;  // faults applied to the plant, and reported to the controller
+  for (; applied < faults.size() && faults[applied].time <= 1e-9; ++applied) {
+    plant.set_thruster_status(faults[applied].thruster, faults[applied].mode);
+    ++summary.faults;
+  }
   std::vector<double> solve_times, iterations, latencies;
   for (int step = 0;; ++step) {
     const double time = plant.time();
@@ -71,6 +78,9 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     Sample sample;
     sample.time = time;
     sample.state = plant.state();
+    // The drives' alarms arrive with the measurement.
+    for (; reported < faults.size() && faults[reported].time <= time + 1e-9; ++reported)
+      controller.set_thruster_status(faults[reported].thruster, faults[reported].mode);
     const ControllerOutput output = controller.step(time, plant.measure());
     sample.command = output.command;
     sample.status = output.status;
@@ -78,6 +88,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.solve_time_s = output.solve_time_s;
     sample.feedback_latency_s = output.feedback_latency_s;
     sample.sensitivity_corrected = output.sensitivity_corrected;
+    sample.holding = output.holding;
     sample.disturbance_estimate = output.disturbance_estimate;
     sample.disturbance_true = plant.disturbance_force();
     if (output.sensitivity_corrected) ++summary.sensitivity_corrected;
@@ -96,13 +107,20 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
       summary.settled = dwelt;
       break;
     }
-    plant.advance(output.command, std::min(controller_options.sample_period, deadline - time),
-                  [&](double t, const Eigen::VectorXd& x) {
-                    summary.min_boundary_distance_m =
-                        std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
-                    watch(t, x);
-                  });
+    const auto observe = [&](double t, const Eigen::VectorXd& x) {
+      summary.min_boundary_distance_m = std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
+      watch(t, x);
+    };
+    // Up to the next sample, stopping at each fault on the way to apply it to the plant.
+    const double next = time + std::min(controller_options.sample_period, deadline - time);
+    for (; applied < faults.size() && faults[applied].time < next - 1e-9; ++applied) {
+      if (faults[applied].time > plant.time() + 1e-9) plant.advance(output.command, faults[applied].time - plant.time(), observe);
+      plant.set_thruster_status(faults[applied].thruster, faults[applied].mode);
+      ++summary.faults;
+    }
+    plant.advance(output.command, next - plant.time(), observe);
   }
+  summary.held = !run.samples.empty() && run.samples.back().holding;
   summary.time_last_entered_s = inside_since;
   summary.dwell_s = inside_since >= 0.0 ? plant.time() - inside_since : 0.0;
   const Eigen::VectorXd& x = plant.state();

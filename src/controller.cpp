@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "command_limits.hpp"
 #include "error.hpp"
@@ -43,6 +44,12 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.spatial_backoff_m: must be finite and >= 0, got " + format_number(spatial_backoff));
   if (!(warm_start_barrier > 0.0) || !std::isfinite(warm_start_barrier))
     return fail("closed_loop.warm_start_barrier: must be finite and > 0, got " + format_number(warm_start_barrier));
+  if (hold_after_plans < 1)
+    return fail("closed_loop.hold_after_plans: must be >= 1, got " + std::to_string(hold_after_plans));
+  if (!(hold_distance > 0.0) || !std::isfinite(hold_distance))
+    return fail("closed_loop.hold_distance_m: must be finite and > 0, got " + format_number(hold_distance));
+  if (!(hold_heading > 0.0) || !std::isfinite(hold_heading))
+    return fail("closed_loop.hold_heading_deg: must be finite and > 0, got " + format_number(hold_heading * 180.0 / std::numbers::pi));
   return estimator.IsValid(error);
 }
 
@@ -71,8 +78,10 @@ const ControllerOptions& checked(const ControllerOptions& options) {
 // then, and clipped to the thruster limits.
 class CommandLaw {
  public:
-  explicit CommandLaw(const VesselModel& model)
-      : model_(model), reference_(Eigen::VectorXd::Zero(model.state_size())), control_(model.control_size()) {}
+  // `status`: the thrusters as last reported, applied to every command (internal::applied_force).
+  CommandLaw(const VesselModel& model, const std::vector<ThrusterStatus>& status)
+      : model_(model), status_(status), reference_(Eigen::VectorXd::Zero(model.state_size())),
+        control_(model.control_size()) {}
 
   bool apply(const DockingSolver& solver, const SolveResult& plan, double elapsed, const Eigen::MatrixXd* gain,
              const Eigen::VectorXd* measured, Command& command) {
@@ -90,14 +99,16 @@ class CommandLaw {
     command.forces.resize(model_.thruster_count());
     command.azimuth_rates.resize(model_.azimuth_count());
     for (int i = 0; i < model_.thruster_count(); ++i)
-      command.forces(i) = internal::applied_force(model_, i, control_(model_.force_control(i)));
+      command.forces(i) = internal::applied_force(model_, i, control_(model_.force_control(i)), status_[i]);
     for (int a = 0; a < model_.azimuth_count(); ++a)
-      command.azimuth_rates(a) = internal::applied_rate(model_, a, control_(model_.rate_control(a)));
+      command.azimuth_rates(a) =
+          internal::applied_rate(model_, a, control_(model_.rate_control(a)), status_[model_.azimuth_thruster(a)]);
     return correct;
   }
 
  private:
   const VesselModel& model_;
+  const std::vector<ThrusterStatus>& status_;
   Eigen::VectorXd reference_;
   ControlVector<double> control_;
 };
@@ -114,7 +125,9 @@ struct Controller::Implementation {
         model(problem.vessel),
         solver(with_soft_constraints(problem, o), with_budget(solver_options, o)),
         estimator(problem.vessel, o.estimator),
-        law(model) {
+        thruster_status(model.thruster_count(), ThrusterStatus::kWorking),
+        law(model, thruster_status),
+        problem_dock_pose(problem.dock_pose) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
@@ -188,6 +201,22 @@ struct Controller::Implementation {
     return result.outcome == SolveStatus::kSolved ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
   }
 
+  // After a failure: whether the plan still reaches the berth by the end of its horizon; after
+  // hold_after_plans plans in a row that do not, hold where the vessel is (from the next solve).
+  void check_reach(const Eigen::VectorXd& state) {
+    const bool failure = std::any_of(thruster_status.begin(), thruster_status.end(),
+                                     [](ThrusterStatus t) { return t != ThrusterStatus::kWorking; });
+    if (!failure || holding) return;
+    const Eigen::VectorXd end = plan.trajectory.states.bottomRows<1>().transpose();
+    const Eigen::Vector3d& dock = problem_dock_pose;
+    const bool reaches = std::hypot(end(kNorth) - dock(0), end(kEast) - dock(1)) <= options.hold_distance &&
+                         std::abs(std::remainder(end(kHeading) - dock(2), 2.0 * std::numbers::pi)) <= options.hold_heading;
+    unreachable_plans = reaches ? 0 : unreachable_plans + 1;
+    if (unreachable_plans < options.hold_after_plans) return;
+    holding = true;
+    solver.set_dock_pose(state.head<3>());
+  }
+
   // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.
   bool compute_gain(const SolveResult& result, Sensitivity& gain, ControllerOutput& output) {
     if (!uses_sensitivity()) return false;
@@ -233,6 +262,7 @@ struct Controller::Implementation {
     has_plan = true;
     plan_time = time;
     consecutive_failures = 0;
+    check_reach(measured);
     law.apply(solver, plan, 0.0, nullptr, nullptr, output.command);
     output.plan_start_time = time;
     output.feedback_latency_s = seconds_since(start);
@@ -245,7 +275,11 @@ struct Controller::Implementation {
   VesselModel model;
   DockingSolver solver;
   DisturbanceEstimator estimator;
+  std::vector<ThrusterStatus> thruster_status;  // as last reported
   CommandLaw law;
+  Eigen::Vector3d problem_dock_pose;
+  int unreachable_plans = 0;  // in a row, since the last failure
+  bool holding = false;
   Command zero_command;
   SolveResult plan;
   Sensitivity plan_gain;
@@ -286,6 +320,16 @@ void Controller::reset() {
   implementation_->consecutive_failures = 0;
 }
 void Controller::inject_solver_failure(bool fail) { implementation_->injected_failure = fail; }
+
+bool Controller::set_thruster_status(int thruster, ThrusterStatus status) noexcept {
+  Implementation& im = *implementation_;
+  if (thruster < 0 || thruster >= im.model.thruster_count()) return false;
+  if (!im.solver.set_thruster_status(thruster, status)) return false;
+  im.estimator.set_thruster_status(thruster, status);
+  im.thruster_status[thruster] = status;
+  im.unreachable_plans = 0;
+  return true;
+}
 
 void Controller::set_iteration_limit(int iterations) {
   implementation_->iteration_limit_override = iterations > 0;
@@ -343,6 +387,7 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
       im.awaiting_preparation = true;
     }
     output.disturbance_estimate = im.solver.disturbance();
+    output.holding = im.holding;
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.

@@ -1,5 +1,6 @@
 #include "dockmpc/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <fstream>
@@ -355,6 +356,9 @@ Scenario read_scenario(const json& document) {
                            {{"solve_at_measurement", FeedbackScheme::kSolveAtMeasurement},
                             {"advanced_step", FeedbackScheme::kAdvancedStep}});
     co.sensitivity_fallback = c.boolean("sensitivity_fallback", co.sensitivity_fallback);
+    co.hold_after_plans = c.integer("hold_after_plans", co.hold_after_plans);
+    co.hold_distance = c.number("hold_distance_m", co.hold_distance);
+    co.hold_heading = c.number("hold_heading_deg", co.hold_heading / kDegree) * kDegree;
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
     s.simulation.dwell_time = c.number("dwell_s", s.simulation.dwell_time);
@@ -385,6 +389,33 @@ Scenario read_scenario(const json& document) {
     PlantSimulator check(s.problem.vessel, di, s.simulation.max_substep);  // validates the disturbances
   } else {
     r.mark_used("disturbances");
+  }
+  if (r.has("faults")) {
+    const json& list = r.at("faults");
+    if (!list.is_array()) throw_field_error("faults", "must be an array of {thruster, at_s, mode}, got " + list.dump());
+    const auto& thrusters = s.problem.vessel.thrusters;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string path = "faults[" + std::to_string(i) + "]";
+      ObjectReader f(list[i], path);
+      ThrusterFault fault;
+      const std::string name = f.text("thruster", "");
+      const auto found = std::find_if(thrusters.begin(), thrusters.end(), [&](const Thruster& t) { return t.name == name; });
+      if (found == thrusters.end()) {
+        std::string names;
+        for (const Thruster& t : thrusters) names += (names.empty() ? "\"" : ", \"") + t.name + "\"";
+        throw_field_error(path + ".thruster", "must name a thruster (" + names + "), got \"" + name + "\"");
+      }
+      fault.thruster = static_cast<int>(found - thrusters.begin());
+      fault.time = f.number("at_s");
+      if (!(fault.time >= 0.0))
+        throw_field_error(path + ".at_s", "must be >= 0, got " + format_number(fault.time));
+      fault.mode = f.choice<ThrusterStatus>("mode", "lost", {{"lost", ThrusterStatus::kLost}, {"stuck", ThrusterStatus::kStuck}});
+      if (fault.mode == ThrusterStatus::kStuck && found->kind != ThrusterKind::kAzimuth)
+        throw_field_error(path + ".mode", "\"stuck\" needs an azimuth thruster, got \"" + name + "\"");
+      s.simulation.faults.push_back(fault);
+    }
+  } else {
+    r.mark_used("faults");
   }
   if (r.has("estimator")) {
     ObjectReader e(r.at("estimator"), "estimator");

@@ -33,6 +33,17 @@ PlantSimulator::PlantSimulator(const VesselParameters& vessel, const Disturbance
   plant_damping_ = disturbances.damping_scale * vessel.damping;
   state_ = Eigen::VectorXd::Zero(model_.state_size());
   forces_ = Eigen::VectorXd::Zero(model_.thruster_count());
+  status_.assign(model_.thruster_count(), ThrusterStatus::kWorking);
+}
+
+void PlantSimulator::set_thruster_status(int thruster, ThrusterStatus status) {
+  if (thruster < 0 || thruster >= model_.thruster_count())
+    throw_field_error("faults.thruster", "no thruster " + std::to_string(thruster) + " (the vessel has " +
+                                             std::to_string(model_.thruster_count()) + ")");
+  if (status == ThrusterStatus::kStuck && model_.angle_state(thruster) < 0)
+    throw_field_error("faults.mode", "thruster " + model_.parameters().thrusters[thruster].name +
+                                         " has a fixed angle and cannot be stuck");
+  status_[thruster] = status;
 }
 
 void PlantSimulator::reset(const Eigen::VectorXd& state, double time) {
@@ -68,10 +79,14 @@ void PlantSimulator::advance(const Command& command, double duration,
   const auto& thrusters = model_.parameters().thrusters;
   Eigen::VectorXd target = Eigen::VectorXd::Zero(model_.thruster_count());
   Eigen::VectorXd rates = Eigen::VectorXd::Zero(model_.azimuth_count());
-  for (int i = 0; i < model_.thruster_count(); ++i)
-    target(i) = i < command.forces.size() ? internal::applied_force(model_, i, command.forces(i)) : 0.0;
+  for (int i = 0; i < model_.thruster_count(); ++i) {
+    target(i) = i < command.forces.size() ? internal::applied_force(model_, i, command.forces(i), status_[i]) : 0.0;
+    if (status_[i] == ThrusterStatus::kLost) forces_(i) = 0.0;  // no lag on the way down: the drive is gone
+  }
   for (int a = 0; a < model_.azimuth_count(); ++a)
-    rates(a) = a < command.azimuth_rates.size() ? internal::applied_rate(model_, a, command.azimuth_rates(a)) : 0.0;
+    rates(a) = a < command.azimuth_rates.size()
+                   ? internal::applied_rate(model_, a, command.azimuth_rates(a), status_[model_.azimuth_thruster(a)])
+                   : 0.0;
   const int steps = internal::substep_count(duration, max_substep_);
   const double h = duration / steps;
   for (int step = 0; step < steps; ++step) {

@@ -195,6 +195,16 @@ int DockingSolver::state_size() const { return implementation_->nlp.nlp().layout
 void DockingSolver::set_disturbance(const Eigen::Vector3d& bias) { implementation_->nlp.nlp().set_disturbance(bias); }
 Eigen::Vector3d DockingSolver::disturbance() const { return implementation_->nlp.nlp().disturbance(); }
 
+bool DockingSolver::set_thruster_status(int thruster, ThrusterStatus status) {
+  internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  if (thruster < 0 || thruster >= nlp.model().thruster_count()) return false;
+  if (status == ThrusterStatus::kStuck && nlp.model().angle_state(thruster) < 0) return false;
+  nlp.set_thruster_status(thruster, status);
+  return true;
+}
+
+void DockingSolver::set_dock_pose(const Eigen::Vector3d& pose) { implementation_->nlp.nlp().set_dock_pose(pose); }
+
 int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
 
 bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensitivity) {

@@ -10,6 +10,15 @@
 
 namespace dockmpc {
 
+const char* to_string(ThrusterStatus status) {
+  switch (status) {
+    case ThrusterStatus::kWorking: return "working";
+    case ThrusterStatus::kLost: return "lost";
+    case ThrusterStatus::kStuck: return "stuck";
+  }
+  return "unknown";
+}
+
 VesselParameters northern_clipper() {
   const double length = 76.2, gravity = 9.8, mass = 6000e3;
   const Eigen::Matrix3d normalisation = Eigen::Vector3d(1.0, 1.0, length).asDiagonal();

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 
+#include "dockmpc/controller.hpp"
 #include "dockmpc/solver.hpp"
 #include "nlp_fixtures.hpp"
 
@@ -49,6 +50,20 @@ TEST(Allocation, RiccatiSolvesAllocateOnlyTheirResult) {
   // The result's primal, three multiplier vectors and trajectory (time, states, controls).
   EXPECT_LE(warm_allocations, 8);
   EXPECT_EQ(cold_allocations, warm_allocations);
+}
+
+// Reconfiguring for a thruster failure changes bounds and the cost in place: nothing allocated,
+// and a solve after it allocates only its result as before.
+TEST(Allocation, ThrusterFailureReconfiguresWithoutAllocating) {
+  const Scenario s = testing::reference_scenario();
+  Controller controller(s.problem, s.solver, s.controller);
+  controller.step(0.0, s.initial_state);
+  long before = allocations;
+  ASSERT_TRUE(controller.set_thruster_status(0, ThrusterStatus::kLost));
+  ASSERT_TRUE(controller.set_thruster_status(1, ThrusterStatus::kStuck));
+  EXPECT_EQ(allocations - before, 0);
+  EXPECT_FALSE(controller.set_thruster_status(2, ThrusterStatus::kStuck)) << "the tunnel thruster cannot be stuck";
+  EXPECT_FALSE(controller.set_thruster_status(7, ThrusterStatus::kLost));
 }
 
 }  // namespace

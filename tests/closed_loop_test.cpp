@@ -263,6 +263,90 @@ TEST_P(CurrentDirection, ReferenceDocksSettlesAndStaysInside) {
 INSTANTIATE_TEST_SUITE_P(EightWays, CurrentDirection, ::testing::Range(0, 8),
                          [](const auto& info) { return "towards_" + std::to_string(info.param * 45) + "_deg"; });
 
+// A single thruster failure during the reference docking (early at 10 s, turning at 55 s, on
+// the final approach at 80 s; the docking takes 92 s without one): the controller reconfigures and
+// docks with what is left, the hull inside the region throughout, and never commands the lost
+// thruster after the alarm.
+struct Failure {
+  int thruster;
+  double time;
+  ThrusterStatus mode;
+};
+
+std::string failure_name(const Failure& f) {
+  return northern_clipper().thrusters[f.thruster].name + "_" + to_string(f.mode) + "_at_" +
+         std::to_string(static_cast<int>(f.time)) + "_s";
+}
+
+class SingleFailure : public ::testing::TestWithParam<Failure> {};
+
+TEST_P(SingleFailure, ReferenceStillDocksInsideTheRegion) {
+  const Failure f = GetParam();
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.faults.push_back({f.thruster, f.time, f.mode});
+  ControllerOptions options = s.controller;
+  options.max_solve_time = 30.0;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("thruster %d %s at %.0f s: settled %d at %.1f s, final %.3f m %.2f deg, closest %.2f m, %d fallbacks\n",
+              f.thruster, to_string(f.mode), f.time, summary.settled, summary.time_to_dock_s,
+              summary.final_position_error_m, summary.final_heading_error_deg, summary.min_boundary_distance_m,
+              summary.fallbacks);
+  EXPECT_EQ(summary.faults, 1);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0) << "left the region";
+  EXPECT_TRUE(summary.settled);
+  EXPECT_FALSE(summary.held);
+  for (const Sample& sample : run.samples) {
+    if (sample.time <= f.time) continue;
+    if (f.mode == ThrusterStatus::kLost) EXPECT_EQ(sample.command.forces(f.thruster), 0.0) << "t = " << sample.time;
+    if (f.mode == ThrusterStatus::kStuck) {
+      EXPECT_EQ(sample.command.azimuth_rates(f.thruster), 0.0) << "t = " << sample.time;
+      EXPECT_EQ(sample.state(kFirstAngle + f.thruster), run.samples.back().state(kFirstAngle + f.thruster));
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Reference, SingleFailure,
+    ::testing::Values(Failure{0, 10, ThrusterStatus::kLost}, Failure{0, 55, ThrusterStatus::kLost},
+                      Failure{0, 80, ThrusterStatus::kLost}, Failure{1, 10, ThrusterStatus::kLost},
+                      Failure{1, 55, ThrusterStatus::kLost}, Failure{1, 80, ThrusterStatus::kLost},
+                      Failure{2, 10, ThrusterStatus::kLost}, Failure{2, 55, ThrusterStatus::kLost},
+                      Failure{2, 80, ThrusterStatus::kLost}, Failure{0, 55, ThrusterStatus::kStuck},
+                      Failure{1, 55, ThrusterStatus::kStuck}),
+    [](const auto& info) { return failure_name(info.param); });
+
+// Both azimuths lost before getting under way: the tunnel thruster alone cannot bring the vessel
+// to the berth, so the controller says so and holds it where it is, inside the region.
+TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 200.0;
+  settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
+  ControllerOptions options = s.controller;
+  options.max_solve_time = 30.0;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  EXPECT_FALSE(summary.docked);
+  EXPECT_FALSE(summary.success);
+  EXPECT_TRUE(summary.held);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_EQ(summary.fallbacks, 0);
+  int first_hold = -1;
+  for (int i = 0; i < static_cast<int>(run.samples.size()); ++i)
+    if (run.samples[i].holding && first_hold < 0) first_hold = i;
+  ASSERT_GE(first_hold, 0);
+  EXPECT_LE(first_hold, options.hold_after_plans) << "it gives up after hold_after_plans plans that do not reach";
+  const Eigen::VectorXd& start = run.samples[first_hold].state;
+  const Eigen::VectorXd& end = run.samples.back().state;
+  std::printf("held from t = %.0f s: moved %.2f m, heading %.2f deg, in %.0f s\n", run.samples[first_hold].time,
+              std::hypot(end(0) - start(0), end(1) - start(1)), (end(2) - start(2)) * 180 / kPi,
+              end.size() ? run.samples.back().time : 0.0);
+  EXPECT_LT(std::hypot(end(0) - start(0), end(1) - start(1)), 5.0);
+  EXPECT_LT(std::hypot(end(3), end(4)), 0.05);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 

@@ -94,6 +94,7 @@ struct Case {
   double slack_penalty = 0.0;
   double berth_weight = 0.0, berth_radius = 1.0;
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
+  int lost_thruster = -1;  // reported lost: out of the singularity term, force bounds [0, 0]
 };
 
 class SmallNlpDerivatives : public ::testing::TestWithParam<Case> {};
@@ -105,6 +106,7 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.weights.berth_radius = c.berth_radius;
   DockingNlp nlp(problem);
   nlp.set_disturbance(c.disturbance);
+  if (c.lost_thruster >= 0) nlp.set_thruster_status(c.lost_thruster, ThrusterStatus::kLost);
   const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
   for (unsigned seed : {1u, 2u}) {
     const Eigen::VectorXd z = random_point(nlp, seed, c.heading, c.angle);
@@ -115,6 +117,13 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
     // Autodiff of the same templated objective, constraints and Lagrangian.
     const Eigen::MatrixXd ad_gradient = autodiff_gradient(nlp, z);
     expect_matrix_near(d.gradient.transpose(), ad_gradient, 1e-12, 1e-12, std::string(c.name) + " gradient vs autodiff");
+    if (c.lost_thruster >= 0) {
+      // Only the singularity term depends on the azimuth angles; without a working triple it is constant.
+      for (int k = 0; k < nlp.layout().intervals(); ++k)
+        for (int j = 0; j <= nlp.layout().degree(); ++j)
+          for (int a = 0; a < nlp.model().azimuth_count(); ++a)
+            EXPECT_EQ(d.gradient(nlp.layout().state(k, j) + kFirstAngle + a), 0.0) << "interval " << k << " node " << j;
+    }
     const Eigen::MatrixXd ad_jacobian = autodiff_constraint_jacobian(nlp, z);
     expect_matrix_near(d.jacobian, ad_jacobian, 1e-12, 1e-12, std::string(c.name) + " Jacobian vs autodiff");
     const Eigen::MatrixXd ad_hessian = autodiff_hessian(
@@ -165,8 +174,42 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"berth_pull", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 1.0, 150.0},
                       // A force bias of the size of a 0.3 m/s current's, on the soft problem.
                       Case{"disturbance", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
-                           Eigen::Vector3d(6e4, -8e4, 2.5e6)}),
+                           Eigen::Vector3d(6e4, -8e4, 2.5e6)},
+                      // Azimuth 2 lost: its triple leaves the singularity term (then constant rho / eps).
+                      Case{"lost_thruster", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), 1}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A failed thruster changes the bounds: a lost one's forces [0, 0], a stuck azimuth's rates
+// [0, 0], in every interval; the other bounds as before; and back when it works again.
+TEST(ThrusterFailure, BoundsFollowTheStatus) {
+  DockingNlp nlp(small_reference_problem(SpatialPlacement::kIntervalEnds));
+  const int n = nlp.layout().variable_count();
+  Eigen::VectorXd lower0(n), upper0(n), lower(n), upper(n);
+  nlp.variable_bounds(lower0.data(), upper0.data());
+  nlp.set_thruster_status(2, ThrusterStatus::kLost);   // the tunnel
+  nlp.set_thruster_status(0, ThrusterStatus::kStuck);  // azimuth 1
+  nlp.variable_bounds(lower.data(), upper.data());
+  const VesselModel& model = nlp.model();
+  std::vector<bool> changed(n, false);
+  for (int k = 0; k < nlp.layout().intervals(); ++k) {
+    const int u = nlp.layout().control(k);
+    for (int i : {u + model.force_control(2), u + model.rate_control(0)}) {
+      EXPECT_EQ(lower(i), 0.0);
+      EXPECT_EQ(upper(i), 0.0);
+      EXPECT_LT(lower0(i), 0.0);
+      changed[i] = true;
+    }
+    EXPECT_EQ(upper(u + model.force_control(0)), upper0(u + model.force_control(0))) << "a stuck azimuth still pushes";
+  }
+  for (int i = 0; i < n; ++i)
+    if (!changed[i]) EXPECT_TRUE(lower(i) == lower0(i) && upper(i) == upper0(i)) << "variable " << i;
+  nlp.set_thruster_status(2, ThrusterStatus::kWorking);
+  nlp.set_thruster_status(0, ThrusterStatus::kWorking);
+  nlp.variable_bounds(lower.data(), upper.data());
+  EXPECT_EQ(lower, lower0);
+  EXPECT_EQ(upper, upper0);
+}
 
 // The full reference transcription (N = 30, d = 3): gradient and Jacobian against autodiff, and
 // the Hessian against finite differences of the analytic Lagrangian gradient.

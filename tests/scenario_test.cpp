@@ -83,7 +83,44 @@ TEST(Scenario, SelectsTheBackendAndItsOptions) {
   EXPECT_EQ(s.controller.warm_start, WarmStart::kShiftedPrimalDual);
 }
 
+// Issue 9's fields: the dwell, the berth pull, the estimator and thruster faults.
+TEST(Scenario, ReadsDwellBerthPullEstimatorAndFaults) {
+  const Scenario defaults = parse_scenario(reference_text(), "reference.json");
+  EXPECT_DOUBLE_EQ(defaults.simulation.dwell_time, 10.0);
+  EXPECT_DOUBLE_EQ(defaults.problem.weights.berth_weight, 0.0);
+  EXPECT_TRUE(defaults.controller.estimator.enabled);
+  EXPECT_TRUE(defaults.simulation.faults.empty());
+  nlohmann::json document = nlohmann::json::parse(reference_text());
+  document["closed_loop"] = {{"dwell_s", 30}};
+  document["weights"]["berth_weight"] = 400;
+  document["weights"]["berth_radius_m"] = 2;
+  document["estimator"] = {{"enabled", false}, {"heading_std_deg", 0.5}};
+  document["faults"] = {{{"thruster", "tunnel_3"}, {"at_s", 40}, {"mode", "lost"}},
+                        {{"thruster", "azimuth_2"}, {"at_s", 12.5}, {"mode", "stuck"}}};
+  const Scenario s = parse_scenario(document.dump(), "issue9.json");
+  EXPECT_DOUBLE_EQ(s.simulation.dwell_time, 30.0);
+  EXPECT_DOUBLE_EQ(s.problem.weights.berth_weight, 400.0);
+  EXPECT_DOUBLE_EQ(s.problem.weights.berth_radius, 2.0);
+  EXPECT_FALSE(s.controller.estimator.enabled);
+  EXPECT_NEAR(s.controller.estimator.heading_std, 0.5 * std::numbers::pi / 180, 1e-15);
+  ASSERT_EQ(s.simulation.faults.size(), 2u);
+  EXPECT_EQ(s.simulation.faults[0].thruster, 2);
+  EXPECT_EQ(s.simulation.faults[0].mode, ThrusterStatus::kLost);
+  EXPECT_DOUBLE_EQ(s.simulation.faults[1].time, 12.5);
+  EXPECT_EQ(s.simulation.faults[1].thruster, 1);
+  EXPECT_EQ(s.simulation.faults[1].mode, ThrusterStatus::kStuck);
+}
+
 TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
+  expect_error([](auto& d) { d["closed_loop"] = {{"dwell_s", -1}}; }, "closed_loop.dwell_s", "-1");
+  expect_error([](auto& d) { d["weights"]["berth_radius_m"] = 0; }, "weights.berth_radius_m", "0");
+  expect_error([](auto& d) { d["estimator"] = {{"position_std_m", 0}}; }, "estimator.position_std_m", "0");
+  expect_error([](auto& d) { d["faults"] = {{{"thruster", "bow"}, {"at_s", 1}}}; }, "faults[0].thruster", "\"bow\"");
+  expect_error([](auto& d) { d["faults"] = {{{"thruster", "tunnel_3"}, {"at_s", 1}, {"mode", "stuck"}}}; },
+               "faults[0].mode", "tunnel_3");
+  expect_error([](auto& d) { d["faults"] = {{{"thruster", "tunnel_3"}, {"at_s", -5}}}; }, "faults[0].at_s", "-5");
+  expect_error([](auto& d) { d["faults"] = {{{"thruster", "tunnel_3"}, {"at_s", 1}, {"mode", "broken"}}}; },
+               "faults[0].mode", "broken");
   expect_error([](auto& d) { d["transcription"]["intervals"] = 0; }, "transcription.intervals", "0");
   expect_error([](auto& d) { d["transcription"]["degree"] = 12; }, "transcription.degree", "12");
   expect_error([](auto& d) { d["transcription"]["horizon_s"] = "long"; }, "transcription.horizon_s", "\"long\"");

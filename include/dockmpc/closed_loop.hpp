@@ -7,6 +7,8 @@
 // no vertex of the safety boundary S_b left the region S_s at any plant sub-step of the run.
 // The run stops at the sample that completes the dwell (its row in the log is the final state),
 // at the time limit when the criterion was never met, or at the time limit plus the dwell.
+// Thruster faults (SimulationSettings::faults) hit the plant at their time and reach the
+// controller with the next measurement.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +27,14 @@ struct DockingTolerances {
   double yaw_rate = 0.2 * 3.14159265358979323846 / 180.0;  // [rad/s]
 };
 
+// A thruster failure in the plant from `time` on; the controller hears of it (its
+// set_thruster_status, what the drive's alarm gives) with the next measurement.
+struct ThrusterFault {
+  int thruster = 0;
+  double time = 0.0;  // [s]
+  ThrusterStatus mode = ThrusterStatus::kLost;
+};
+
 struct SimulationSettings {
   double time_limit = 600.0;   // [s] by which the criterion must first be met
   double dwell_time = 10.0;    // [s] for which it must then hold
@@ -33,6 +43,7 @@ struct SimulationSettings {
   DockingTolerances tolerances;
   // Steps at which the solve is made to fail (Controller::inject_solver_failure, to test the fallback).
   std::vector<int> forced_failure_steps;
+  std::vector<ThrusterFault> faults;
 };
 
 // One row of the log: the plant state at `time` (before noise) and what the controller commanded
@@ -46,6 +57,7 @@ struct Sample {
   double solve_time_s = 0.0;
   double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
   bool sensitivity_corrected = false;
+  bool holding = false;  // ControllerOutput::holding
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
 };
@@ -68,6 +80,8 @@ struct ClosedLoopSummary {
   double iterations_median = 0.0;
   int iterations_max = 0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
+  int faults = 0;                         // thruster failures that happened during the run
+  bool held = false;                      // the controller ended holding: the berth was out of reach
   int steps = 0;
 };
 

@@ -12,7 +12,8 @@
 // max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
 // the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
 // measurement of the wrong size or with a non-finite value yields kInvalidMeasurement and the
-// same fallback command. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
+// same fallback command. After a thruster failure (set_thruster_status) it plans with what is
+// left, and holds the vessel inside the region when the berth is out of reach. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
 // so a vessel pushed slightly outside the region still gets a plan back in.
 //
 // Two feedback schemes. kSolveAtMeasurement solves from each measured state, so the command
@@ -74,6 +75,12 @@ struct ControllerOptions {
   // gives the bare previous plan. Always on with kAdvancedStep, which has the gain anyway. Off
   // by default: measured, it did not make the closed loop better on the whole (docs/benchmarks.md).
   bool sensitivity_fallback = false;
+  // After a thruster failure: when this many successive plans in a row end farther than
+  // hold_distance from the berth (or hold_heading off its heading), the berth is out of reach with
+  // the remaining thrust within the horizon, and the controller holds the vessel where it is.
+  int hold_after_plans = 3;
+  double hold_distance = 5.0;      // [m]
+  double hold_heading = 0.1745;    // [rad] 10 deg
   // The state and disturbance estimator (on by default): the controller plans from its estimate
   // of the state, under its estimate of the disturbance b, instead of from the raw measurement.
   EstimatorOptions estimator;
@@ -95,6 +102,9 @@ struct ControllerOutput {
   double sensitivity_time_s = 0.0;     // factoring the KKT matrix and solving for K, after the command
   // The disturbance b = [b_N, b_E, b_M] planned under (zero without the estimator).
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();
+  // After a thruster failure the berth proved out of reach: the controller holds the vessel
+  // where it was when it gave up (inside the region), instead of docking.
+  bool holding = false;
 };
 
 class Controller {
@@ -125,6 +135,11 @@ class Controller {
   void set_iteration_limit(int iterations);
   // Fault injection for tests: while true, every solve is reported failed without running.
   void inject_solver_failure(bool fail);
+  // What a thruster drive's alarm reports (ThrusterStatus): the following plans use only what
+  // is left (DockingSolver::set_thruster_status), the estimator too; nothing is allocated. Then
+  // the controller docks if it can, and holds (ControllerOutput::holding) if it cannot. Returns
+  // false for a thruster out of range or a fixed thruster reported stuck.
+  bool set_thruster_status(int thruster, ThrusterStatus status) noexcept;
 
  private:
   struct Implementation;

@@ -63,8 +63,9 @@ class DisturbanceEstimator {
   bool update(double time, const Eigen::VectorXd& measurement, const Command& held);
   // Forgets everything: the next update restarts at its measurement with b = 0.
   void reset();
-  // Lost thrusters give no force whatever they are commanded (Controller::set_thruster_status).
-  void set_thruster_lost(int thruster, bool lost);
+  // The prediction applies commands as failed thrusters do: no force from a lost one, no turning
+  // of a stuck azimuth (Controller::set_thruster_status).
+  void set_thruster_status(int thruster, ThrusterStatus status);
 
   bool initialised() const;
   const Eigen::VectorXd& state() const;      // [x, y, psi, u, v, r, alpha...]

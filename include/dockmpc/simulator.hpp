@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include "dockmpc/vessel.hpp"
 
@@ -46,6 +47,12 @@ class PlantSimulator {
   void advance(const Command& command, double duration,
                const std::function<void(double, const Eigen::VectorXd&)>& observe = {});
 
+  // A thruster failure from now on: kLost gives no thrust whatever is commanded; kStuck freezes
+  // an azimuth's angle (its thrust still follows the command). Throws std::invalid_argument for
+  // a thruster out of range or a stuck fixed-angle thruster.
+  void set_thruster_status(int thruster, ThrusterStatus status);
+  ThrusterStatus thruster_status(int thruster) const { return status_[thruster]; }
+
   double time() const { return time_; }
   const Eigen::VectorXd& state() const { return state_; }
   const Eigen::VectorXd& applied_forces() const { return forces_; }
@@ -66,6 +73,7 @@ class PlantSimulator {
   double max_substep_;
   Eigen::Matrix3d plant_inverse_mass_, plant_damping_;
   Eigen::VectorXd state_, forces_;
+  std::vector<ThrusterStatus> status_;
   double time_ = 0.0;
   std::mt19937 random_;
 };

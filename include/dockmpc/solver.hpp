@@ -190,6 +190,12 @@ class DockingSolver {
   // plan under: a parameter of the NLP (VesselModel::state_derivative), zero by default.
   void set_disturbance(const Eigen::Vector3d& bias);
   Eigen::Vector3d disturbance() const;
+  // A thruster failure the following solves plan with (DockingNlp: a lost thruster's force
+  // bounds [0, 0] and no singularity term; a stuck azimuth's rate bounds [0, 0]). Nothing is
+  // allocated. Returns false for a thruster index out of range, or kStuck for a fixed thruster.
+  bool set_thruster_status(int thruster, ThrusterStatus status);
+  // The pose the following solves drive towards; the problem's dock pose until changed.
+  void set_dock_pose(const Eigen::Vector3d& pose);
 
   SolverBackend backend() const;
   // Iteration and time limits of the following solves, for either backend.

@@ -34,6 +34,11 @@ enum StateIndex : int { kNorth = 0, kEast = 1, kHeading = 2, kSurge = 3, kSway =
 
 enum class ThrusterKind { kAzimuth, kTunnel, kFixed };
 
+// What a thruster's drive reports: working; lost (no thrust at all); stuck (an azimuth whose
+// angle is frozen, its thrust still commandable).
+enum class ThrusterStatus { kWorking, kLost, kStuck };
+const char* to_string(ThrusterStatus status);
+
 // One thruster. Azimuth thrusters turn (angle state, rate control); tunnel and fixed thrusters
 // push along `fixed_angle`. Column i of T(alpha) is [cos a, sin a, lx sin a - ly cos a].
 struct Thruster {
@@ -147,13 +152,15 @@ class VesselModel {
   }
 
   // det(T(alpha) W^-1 T(alpha)^T) by Cauchy-Binet: the sum over thruster triples of
-  // det[T_i T_j T_k]^2 / (w_i w_j w_k). Zero for fewer than three thrusters.
+  // det[T_i T_j T_k]^2 / (w_i w_j w_k), over the working thrusters only (`lost`, if given, marks
+  // the others). Zero for fewer than three.
   template <class Derived>
-  typename Derived::Scalar manoeuvrability(const Eigen::MatrixBase<Derived>& x,
-                                           const Eigen::VectorXd& thruster_weights) const {
+  typename Derived::Scalar manoeuvrability(const Eigen::MatrixBase<Derived>& x, const Eigen::VectorXd& thruster_weights,
+                                           const std::vector<bool>* lost = nullptr) const {
     using Scalar = typename Derived::Scalar;
     Scalar sum(0.0);
     for (const Eigen::Vector3i& triple : triples_) {
+      if (lost && ((*lost)[triple(0)] || (*lost)[triple(1)] || (*lost)[triple(2)])) continue;
       const auto a = thrust_column(triple(0), thruster_angle(x, triple(0)));
       const auto b = thrust_column(triple(1), thruster_angle(x, triple(1)));
       const auto c = thrust_column(triple(2), thruster_angle(x, triple(2)));

@@ -278,6 +278,13 @@ int run_dock(const std::vector<std::string>& arguments) {
                           {"iterations_median", s.iterations_median},
                           {"iterations_max", s.iterations_max},
                           {"fallbacks", s.fallbacks},
+                          {"faults", s.faults},
+                          {"disturbance_estimate",
+                           run.samples.empty() ? nlohmann::json(nullptr)
+                                               : nlohmann::json({run.samples.back().disturbance_estimate(0),
+                                                                 run.samples.back().disturbance_estimate(1),
+                                                                 run.samples.back().disturbance_estimate(2)})},
+                          {"held", s.held},
                           {"sensitivity_corrected_steps", s.sensitivity_corrected},
                           {"steps", s.steps}};
     if (!figures.empty()) out["figures"] = figures;
@@ -303,6 +310,14 @@ int run_dock(const std::vector<std::string>& arguments) {
     std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
+    if (!run.samples.empty()) {
+      const Eigen::Vector3d& b = run.samples.back().disturbance_estimate;
+      std::printf("disturbance at end  %.1f kN north, %.1f kN east, %.2f MN m (estimated)\n", b(0) / 1e3, b(1) / 1e3,
+                  b(2) / 1e6);
+    }
+    if (s.faults > 0)
+      std::printf("thruster faults     %d%s\n", s.faults,
+                  s.held ? ": the berth out of reach with what is left; holding the vessel inside the region" : "");
     if (!parsed.output_path.empty()) std::printf("log                 %s\n", parsed.output_path.c_str());
     for (const std::string& figure : figures) std::printf("figure              %s\n", figure.c_str());
   }

@@ -63,7 +63,7 @@ struct DisturbanceEstimator::Implementation {
         model(vessel),
         nx(model.state_size()),
         nz(nx + kBiasSize),
-        lost(model.thruster_count(), false),
+        status(model.thruster_count(), ThrusterStatus::kWorking),
         state(Eigen::VectorXd::Zero(nx)),
         covariance(Eigen::MatrixXd::Zero(nz, nz)) {
     filter_state.setZero(nz);
@@ -97,14 +97,15 @@ struct DisturbanceEstimator::Implementation {
     has_started = initialised = true;
   }
 
-  // The command as the plant applies it (internal::applied_force, applied_rate), and nothing
-  // from a lost thruster.
+  // The command as the plant applies it, failed thrusters included (internal::applied_force, applied_rate).
   void held_control(const Command& held, ControlVector<double>& u) const {
     u.setZero(model.control_size());
     for (int i = 0; i < model.thruster_count(); ++i)
-      if (!lost[i] && i < held.forces.size()) u(model.force_control(i)) = internal::applied_force(model, i, held.forces(i));
+      if (i < held.forces.size()) u(model.force_control(i)) = internal::applied_force(model, i, held.forces(i), status[i]);
     for (int a = 0; a < model.azimuth_count(); ++a)
-      if (a < held.azimuth_rates.size()) u(model.rate_control(a)) = internal::applied_rate(model, a, held.azimuth_rates(a));
+      if (a < held.azimuth_rates.size())
+        u(model.rate_control(a)) =
+            internal::applied_rate(model, a, held.azimuth_rates(a), status[model.azimuth_thruster(a)]);
   }
 
   // x and P over `duration` under u: RK4 for the mean, F = I + h A for the covariance, with
@@ -152,7 +153,7 @@ struct DisturbanceEstimator::Implementation {
   EstimatorOptions options;
   VesselModel model;
   int nx, nz;
-  std::vector<bool> lost;
+  std::vector<ThrusterStatus> status;
   FilterVector filter_state, measurement_noise, process_noise;
   FilterMatrix filter_covariance;
   bool initialised = false, has_started = false;
@@ -191,8 +192,8 @@ void DisturbanceEstimator::reset() {
   implementation_->filter_state.setZero();
 }
 
-void DisturbanceEstimator::set_thruster_lost(int thruster, bool lost) {
-  if (thruster >= 0 && thruster < implementation_->model.thruster_count()) implementation_->lost[thruster] = lost;
+void DisturbanceEstimator::set_thruster_status(int thruster, ThrusterStatus status) {
+  if (thruster >= 0 && thruster < implementation_->model.thruster_count()) implementation_->status[thruster] = status;
 }
 
 bool DisturbanceEstimator::initialised() const { return implementation_->initialised; }

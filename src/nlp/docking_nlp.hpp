@@ -50,6 +50,7 @@ class DockingNlp {
         velocity_limit_(problem.velocity_limit),
         astern_limit_(problem.astern_limit),
         initial_state_(StateVector<double>::Zero(model_.state_size())),
+        thruster_status_(model_.thruster_count(), ThrusterStatus::kWorking),
         grid_{problem.transcription.intervals, interval_length(), interval_length()} {
     build_hessian_structure();
     set_initial_state(initial_state_);
@@ -73,6 +74,20 @@ class DockingNlp {
   // NLP, like the initial state; the sparsity does not depend on it.
   void set_disturbance(const Eigen::Vector3d& bias) { disturbance_ = bias; }
   const Eigen::Vector3d& disturbance() const { return disturbance_; }
+  // A failed thruster, as its drive reports it: a lost one's force bounds become [0, 0] and it
+  // leaves the singularity term; a stuck azimuth's rate bounds become [0, 0] (its angle stays
+  // where the initial state has it). Bounds and cost change in place; the sparsity does not.
+  void set_thruster_status(int thruster, ThrusterStatus status) {
+    thruster_status_[thruster] = status;
+    cost_.set_thruster_lost(thruster, status == ThrusterStatus::kLost);
+  }
+  ThrusterStatus thruster_status(int thruster) const { return thruster_status_[thruster]; }
+  // The pose the cost drives towards (the problem's dock pose unless changed, e.g. to hold).
+  void set_dock_pose(const Eigen::Vector3d& pose) {
+    dock_pose_ = pose;
+    set_initial_state(initial_state_);
+  }
+  const Eigen::Vector3d& dock_pose() const { return dock_pose_; }
 
   // The measured state the horizon starts from, and the dock heading taken on the branch
   // psi_d + 2 pi k nearest `branch_heading` (by default x0's: the short way round).
@@ -105,11 +120,13 @@ class DockingNlp {
       for (int j = (k == 0 ? 1 : 0); j <= layout_.degree(); ++j) bound_angles(layout_.state(k, j));
       const int u = layout_.control(k);
       for (int i = 0; i < model_.thruster_count(); ++i) {
-        lower[u + model_.force_control(i)] = thrusters[i].min_force;
-        upper[u + model_.force_control(i)] = thrusters[i].max_force;
+        const bool lost = thruster_status_[i] == ThrusterStatus::kLost;
+        lower[u + model_.force_control(i)] = lost ? 0.0 : thrusters[i].min_force;
+        upper[u + model_.force_control(i)] = lost ? 0.0 : thrusters[i].max_force;
       }
       for (int a = 0; a < model_.azimuth_count(); ++a) {
-        const double rate = thrusters[model_.azimuth_thruster(a)].max_rate;
+        const int i = model_.azimuth_thruster(a);
+        const double rate = thruster_status_[i] == ThrusterStatus::kWorking ? thrusters[i].max_rate : 0.0;
         lower[u + model_.rate_control(a)] = -rate;
         upper[u + model_.rate_control(a)] = rate;
       }
@@ -353,6 +370,7 @@ class DockingNlp {
   Eigen::Vector3d velocity_limit_;
   double astern_limit_;
   StateVector<double> initial_state_;
+  std::vector<ThrusterStatus> thruster_status_;
   Eigen::Vector3d disturbance_ = Eigen::Vector3d::Zero();
   TimeGrid grid_;
   LocalPattern state_hessian_, control_state_hessian_, control_hessian_;

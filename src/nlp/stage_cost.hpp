@@ -7,6 +7,8 @@
 #pragma once
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <vector>
 
 #include "dockmpc/problem.hpp"
 #include "dockmpc/vessel.hpp"
@@ -17,11 +19,14 @@ namespace dockmpc::internal {
 
 class StageCost {
  public:
-  StageCost(const VesselModel& model, const CostWeights& resolved) : model_(&model), weights_(resolved) {}
+  StageCost(const VesselModel& model, const CostWeights& resolved)
+      : model_(&model), weights_(resolved), lost_(model.thruster_count(), false) {}
 
   const CostWeights& weights() const { return weights_; }
   void set_target(const Eigen::Vector3d& dock_pose) { target_ = dock_pose; }
   const Eigen::Vector3d& target() const { return target_; }
+  // A lost thruster leaves the singularity term: only triples of working thrusters count.
+  void set_thruster_lost(int thruster, bool lost) { lost_[thruster] = lost; }
 
   template <class DerivedX, class DerivedU>
   typename DerivedX::Scalar value(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u) const {
@@ -41,8 +46,18 @@ class StageCost {
       const Scalar force = u(model_->force_control(i));
       cost += weights_.force(i) * force * force;
     }
+    // Without a working triple the term is the constant rho / eps, added as a number: a scalar
+    // built from no variable (an autodiff one without derivatives) must not meet the others.
+    if (working_triples() == 0) return cost + weights_.singularity_weight / weights_.singularity_epsilon;
     return cost + weights_.singularity_weight /
-                      (weights_.singularity_epsilon + model_->manoeuvrability(x, weights_.thruster_weights));
+                      (weights_.singularity_epsilon + model_->manoeuvrability(x, weights_.thruster_weights, &lost_));
+  }
+
+  // Thruster triples of the singularity term with no lost thruster.
+  bool works(const Eigen::Vector3i& triple) const { return !(lost_[triple(0)] || lost_[triple(1)] || lost_[triple(2)]); }
+  int working_triples() const {
+    const auto& triples = model_->thruster_triples();
+    return static_cast<int>(std::count_if(triples.begin(), triples.end(), [&](const Eigen::Vector3i& t) { return works(t); }));
   }
 
   // Adds weight * gradient of L to gx, gu.
@@ -60,7 +75,7 @@ class StageCost {
     }
     for (int i = 0; i < model_->thruster_count(); ++i)
       gu(model_->force_control(i)) += weight * 2.0 * weights_.force(i) * u(model_->force_control(i));
-    if (model_->thruster_triples().empty()) return;
+    if (working_triples() == 0) return;
     const Singularity s = singularity(x);
     gx += (-weight * weights_.singularity_weight / (s.denominator * s.denominator)) * s.gradient;
   }
@@ -81,7 +96,7 @@ class StageCost {
     }
     for (int i = 0; i < model_->thruster_count(); ++i)
       huu(model_->force_control(i), model_->force_control(i)) += weight * 2.0 * weights_.force(i);
-    if (model_->thruster_triples().empty()) return;
+    if (working_triples() == 0) return;
     const Singularity s = singularity(x);
     const double rho = weights_.singularity_weight, d = s.denominator;
     hxx += weight * (2.0 * rho / (d * d * d)) * s.gradient * s.gradient.transpose() -
@@ -124,6 +139,7 @@ class StageCost {
                                    StateMatrix& ddp) const {
     const auto& thrusters = model_->parameters().thrusters;
     for (const Eigen::Vector3i& triple : model_->thruster_triples()) {
+      if (!works(triple)) continue;
       Eigen::Matrix3d columns, slopes;
       int states[3];
       double weight_product = 1.0;
@@ -166,6 +182,7 @@ class StageCost {
  private:
   const VesselModel* model_;
   CostWeights weights_;
+  std::vector<bool> lost_;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
 };
 
