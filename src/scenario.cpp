@@ -434,6 +434,7 @@ Scenario read_scenario(const json& document) {
     eo.initial_bias_force_std = e.number("initial_bias_force_std_n", eo.initial_bias_force_std);
     eo.initial_bias_moment_std = e.number("initial_bias_moment_std_nm", eo.initial_bias_moment_std);
     eo.max_gap_s = e.number("max_gap_s", eo.max_gap_s);
+    eo.model_uncertainty = e.number("model_uncertainty", eo.model_uncertainty);
     std::string error;
     if (!eo.IsValid(&error)) throw std::invalid_argument(error);
   } else {

@@ -241,6 +241,34 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
   EXPECT_LT(rms[true], 0.2);
 }
 
+// The same docking runs with a 60 s dwell, with and without the estimator, the current towards
+// each of the four principal directions: the offset the plan without a disturbance model leaves
+// at the berth, and how much of it the estimator removes (RMS over the last 30 s of the dwell).
+TEST(DisturbedClosedLoop, DockingInCurrentEndsCloserWithTheEstimator) {
+  const Scenario s = testing::reference_scenario();
+  ControllerOptions options = s.controller;
+  options.max_solve_time = 30.0;
+  double total[2] = {0.0, 0.0};
+  for (int direction = 0; direction < 4; ++direction) {
+    SimulationSettings settings = disturbed(s.simulation, direction * kPi / 2);
+    settings.dwell_time = 60.0;
+    double rms[2];
+    for (const bool estimate : {true, false}) {
+      options.estimator.enabled = estimate;
+      const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+      EXPECT_TRUE(run.summary.success) << "towards " << direction * 90 << " deg, estimator " << estimate;
+      rms[estimate] = rms_position_error(run, s.problem.dock_pose, run.samples.back().time - 30.0);
+      total[estimate] += rms[estimate];
+    }
+    std::printf("current towards %3d deg: RMS error over the last 30 s of a 60 s dwell %.3f m with the estimator, "
+                "%.3f m without\n",
+                direction * 90, rms[true], rms[false]);
+    EXPECT_LT(rms[true], rms[false]) << "towards " << direction * 90 << " deg";
+  }
+  std::printf("sum over the four: %.3f m with, %.3f m without\n", total[true], total[false]);
+  EXPECT_LT(total[true], 0.6 * total[false]);
+}
+
 // The reference docking in that current from each of eight directions: docks, settles within the
 // criterion for the dwell and keeps the hull inside the region.
 class CurrentDirection : public ::testing::TestWithParam<int> {};

@@ -41,6 +41,9 @@ struct EstimatorOptions {
   double angle_rate_std = 1e-3;          // [rad/s] on the azimuth angles
   double bias_force_std = 2e3;           // [N] random walk of b_N, b_E
   double bias_moment_std = 1e5;          // [N m] random walk of b_M
+  // Relative uncertainty of the model's thrust and damping accelerations (mass, damping, thrust
+  // lag): white noise of std model_uncertainty (|M^-1 T f| + |M^-1 D nu|) per sqrt(s) on u, v, r.
+  double model_uncertainty = 0.2;
   // Prior standard deviations of b at a restart (its estimate starts at zero).
   double initial_bias_force_std = 1e5;   // [N]
   double initial_bias_moment_std = 5e6;  // [N m]

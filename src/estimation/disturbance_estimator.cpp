@@ -31,6 +31,10 @@ bool EstimatorOptions::IsValid(std::string* error) const {
       {"estimator.initial_bias_force_std_n", initial_bias_force_std, 1.0},
       {"estimator.initial_bias_moment_std_nm", initial_bias_moment_std, 1.0},
       {"estimator.max_gap_s", max_gap_s, 1.0}};
+  if (!(model_uncertainty >= 0.0) || !std::isfinite(model_uncertainty)) {
+    if (error) *error = "estimator.model_uncertainty: must be finite and >= 0, got " + format_number(model_uncertainty);
+    return false;
+  }
   for (const auto& [field, value, unit] : positive) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       if (error) *error = std::string(field) + ": must be finite and > 0, got " + format_number(value * unit);
@@ -130,6 +134,12 @@ struct DisturbanceEstimator::Implementation {
       filter_state.head(nx) = internal::predict_state(model, x, u, h, bias, h);
       filter_covariance = transition * filter_covariance * transition.transpose();
       filter_covariance.diagonal() += h * process_noise;
+      // The model's own uncertainty: its thrust and damping accelerations are known only to a
+      // fraction, so the larger they are the less an innovation says about b.
+      const Eigen::Vector3d thrust = model.inverse_mass() * model.thrust(x, u);
+      const Eigen::Vector3d damping = model.inverse_mass() * model.parameters().damping * x.segment<3>(kSurge);
+      const Eigen::Vector3d uncertain = options.model_uncertainty * (thrust.cwiseAbs() + damping.cwiseAbs());
+      filter_covariance.diagonal().segment<3>(kSurge) += h * uncertain.cwiseAbs2();
     }
   }
 
