@@ -65,10 +65,6 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   std::vector<ThrusterFault> faults = settings.faults;
   std::stable_sort(faults.begin(), faults.end(), [](const ThrusterFault& a, const ThrusterFault& b) { return a.time < b.time; });
   std::size_t applied = 0, reported = 0;  // faults applied to the plant, and reported to the controller
-  for (; applied < faults.size() && faults[applied].time <= 1e-9; ++applied) {
-    plant.set_thruster_status(faults[applied].thruster, faults[applied].mode);
-    ++summary.faults;
-  }
   std::vector<double> solve_times, iterations, latencies;
   for (int step = 0;; ++step) {
     const double time = plant.time();

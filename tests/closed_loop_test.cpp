@@ -233,6 +233,13 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
     const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, at_berth);
     rms[estimate] = rms_position_error(run, s.problem.dock_pose, 100.0);
     EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+    if (estimate) {
+      // At rest on the berth the estimate is the current's force on the hull (measured: 4 %).
+      const Sample& last = run.samples.back();
+      const Eigen::Vector2d error = (last.disturbance_estimate - last.disturbance_true).head<2>();
+      EXPECT_LT(error.norm(), 0.15 * last.disturbance_true.head<2>().norm())
+          << "estimated " << last.disturbance_estimate.transpose() << ", true " << last.disturbance_true.transpose();
+    }
     std::printf("station keeping, estimator %s: RMS position error over the last 50 s %.3f m, final b %.0f N %.0f N %.0f N m\n",
                 estimate ? "on " : "off", rms[estimate], run.samples.back().disturbance_estimate(0),
                 run.samples.back().disturbance_estimate(1), run.samples.back().disturbance_estimate(2));
