@@ -189,6 +189,33 @@ TEST(Heading, DockHeadingIsUnwrappedNearTheMeasuredHeading) {
   EXPECT_NEAR(nlp.cost().target()(2), kPi / 2 + 4 * kPi, 1e-12);
 }
 
+// A dock heading half a turn from the start is ambiguous: the trivial guess takes the branch
+// nearest the initial heading, and a warm start keeps the branch its guess ends on, whichever is
+// nearer the measured heading now (so that a wobble of the heading does not flip the plan's turn).
+TEST(Heading, WarmStartKeepsTheBranchItsGuessEndsOn) {
+  Scenario s = testing::reference_scenario();
+  s.problem.dock_pose(2) = kPi;
+  DockingSolver solver(s.problem, s.solver);
+  Eigen::VectorXd x0 = s.initial_state;
+  x0(kHeading) = 0.01;  // nearer +pi (3.13 rad away) than -pi (3.15)
+  const SolveResult cold = solver.solve(x0);
+  ASSERT_TRUE(cold.succeeded()) << cold.status;
+  const int last = static_cast<int>(cold.trajectory.states.rows()) - 1;
+  EXPECT_NEAR(cold.trajectory.states(last, kHeading), kPi, 0.05);
+  // The same plan turned the other way round: every node's heading less one turn but the first,
+  // which is the measured 0.01 rad (a different branch of the same direction).
+  InitialGuess other_way;
+  other_way.primal = cold.primal;
+  const internal::DockingNlp nlp(s.problem);
+  const internal::NlpLayout& layout = nlp.layout();
+  for (int k = 0; k <= layout.intervals(); ++k)
+    for (int j = 0; j <= (k == layout.intervals() ? 0 : layout.degree()); ++j)
+      if (k > 0 || j > 0) other_way.primal(layout.state(k, j) + kHeading) -= 2 * kPi;
+  const SolveResult warm = solver.solve(x0, other_way);
+  ASSERT_TRUE(warm.succeeded()) << warm.status;
+  EXPECT_NEAR(warm.trajectory.states(last, kHeading), -kPi, 0.05) << "the warm start must keep turning its way";
+}
+
 // The disturbed plant of issue 9: 0.3 m/s current, plant M 20 % heavier and D 20 % weaker than
 // the model's, a 1 s thrust lag, and the noise of DGNSS (0.1 m), a gyrocompass (0.1 deg), GNSS
 // Doppler velocity (0.02 m/s), a rate gyro (0.02 deg/s) and azimuth feedback (0.5 deg).
