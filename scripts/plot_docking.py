@@ -188,6 +188,10 @@ def disturbance_figure(scenario, log, path):
         ax.plot(t, [scale * v for v in log["true_" + key]], "--", lw=1.2, label="true (current and wind at rest)")
         ax.set_ylabel(f"{label} [{unit}]")
         ax.grid(alpha=0.3)
+        # At least +-10 kN (+-1 MN m) shown, so that a zero disturbance reads as zero, not as round-off.
+        low, high = ax.get_ylim()
+        floor = 10.0 if unit == "kN" else 1.0
+        ax.set_ylim(min(low, -floor), max(high, floor))
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("time [s]")
     mark_faults(fig, scenario)
