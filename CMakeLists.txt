@@ -10,6 +10,13 @@ endif()
 
 option(DOCKMPC_BUILD_TESTS "Build the test suite" ON)
 option(DOCKMPC_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# A second build for CI: AddressSanitizer and UndefinedBehaviorSanitizer on everything built
+# here, no recovery (the first finding fails the test).
+option(DOCKMPC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(DOCKMPC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
@@ -33,6 +40,7 @@ add_library(dockmpc
   src/ipm/riccati_kkt.cpp
   src/sensitivity/kkt_sensitivity.cpp
   src/estimation/disturbance_estimator.cpp
+  src/io/json_reader.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc
@@ -45,14 +53,25 @@ set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The default scenario (Trondheim) is embedded in the program, so `dockmpc dock` needs no file.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/trondheim.json DOCKMPC_DEFAULT_SCENARIO_JSON)
 configure_file(src/cli/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.hpp @ONLY)
+include(GNUInstallDirs)
+# The program's parts other than main(), as a library for its tests and fuzz targets.
+add_library(dockmpc_cli_core STATIC
+  src/cli/campaign.cpp
+  src/cli/command_line.cpp
+  src/cli/output_files.cpp
+  src/cli/plotting.cpp
+  src/cli/report.cpp
+)
+target_include_directories(dockmpc_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dockmpc_cli_core PUBLIC dockmpc nlohmann_json::nlohmann_json)
+target_compile_options(dockmpc_cli_core PRIVATE -Wall -Wextra)
+target_compile_definitions(dockmpc_cli_core PRIVATE
+  DOCKMPC_SOURCE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts"
+  DOCKMPC_INSTALLED_SCRIPTS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/dockmpc")
 add_executable(dockmpc_cli src/cli/main.cpp)
 target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-include(GNUInstallDirs)
-target_compile_definitions(dockmpc_cli PRIVATE
-  DOCKMPC_SOURCE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_docking.py"
-  DOCKMPC_INSTALLED_PLOT_SCRIPT="${CMAKE_INSTALL_FULL_DATADIR}/dockmpc/plot_docking.py")
-target_link_libraries(dockmpc_cli PRIVATE dockmpc nlohmann_json::nlohmann_json)
-target_include_directories(dockmpc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dockmpc_cli PRIVATE dockmpc_cli_core)
+target_compile_options(dockmpc_cli PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc_cli PROPERTIES OUTPUT_NAME dockmpc)
 
 add_subdirectory(examples)
@@ -69,7 +88,7 @@ install(TARGETS dockmpc EXPORT dockmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dockmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dockmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(PROGRAMS scripts/plot_docking.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc)
+install(PROGRAMS scripts/plot_docking.py scripts/plot_campaign.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc)
 install(FILES data/reference.json data/trondheim.json data/lundevagen.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc/data)
 install(EXPORT dockmpcTargets NAMESPACE dockmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
 configure_package_config_file(cmake/dockmpcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
   libgtest-dev libbenchmark-dev nlohmann-json3-dev
   python3-matplotlib python3-numpy python3-pil
+  parallel clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

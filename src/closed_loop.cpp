@@ -14,7 +14,7 @@ double heading_error(double heading, double target) {
   return std::remainder(heading - target, 2.0 * std::numbers::pi);
 }
 
-// Smallest distance from a safety-boundary vertex to the region's boundary (negative outside).
+// Smallest distance from a vertex of `boundary` (S_b or S_v, body frame) to the region's boundary (negative outside).
 double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
                          const Eigen::VectorXd& state) {
   const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
@@ -36,11 +36,13 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   plant.reset(initial_state);
   const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
   const std::vector<Eigen::Vector2d> boundary = plant.model().safety_boundary();
+  const std::vector<Eigen::Vector2d>& hull = problem.vessel.hull;
   const DockingTolerances& tol = settings.tolerances;
 
   ClosedLoopRun run;
   ClosedLoopSummary& summary = run.summary;
   summary.min_boundary_distance_m = boundary_distance(region, boundary, initial_state);
+  summary.min_hull_distance_m = boundary_distance(region, hull, initial_state);
   auto docked = [&](const Eigen::VectorXd& x) {
     return std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.position &&
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
@@ -93,6 +95,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     iterations.push_back(output.iterations);
     if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably)
       ++summary.fallbacks;
+    if (output.status == ControllerStatus::kSafeStop) ++summary.safe_stops;
+    if (output.solve_time_s > controller_options.sample_period) ++summary.budget_misses;
     run.samples.push_back(sample);
     if (progress) progress(run.samples.back());
     // Stop once settled, at the time limit if the criterion was never met, or when a dwell begun
@@ -105,6 +109,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     }
     const auto observe = [&](double t, const Eigen::VectorXd& x) {
       summary.min_boundary_distance_m = std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
+      summary.min_hull_distance_m = std::min(summary.min_hull_distance_m, boundary_distance(region, hull, x));
       watch(t, x);
     };
     // Up to the next sample, stopping at each fault on the way to apply it to the plant.

@@ -12,121 +12,15 @@
 #include "dockmpc/region.hpp"
 #include "dockmpc/simulator.hpp"
 #include "error.hpp"
+#include "io/json_reader.hpp"
 
 namespace dockmpc {
 namespace {
 
 using nlohmann::json;
+using internal::ObjectReader;
 
 constexpr double kDegree = std::numbers::pi / 180.0;
-
-// Reads one JSON object, remembering its path for messages and which keys were used, so
-// that a misspelt field is reported instead of silently ignored.
-class ObjectReader {
- public:
-  ObjectReader(const json& object, std::string path) : object_(object), path_(std::move(path)) {
-    if (!object_.is_object()) throw_field_error(path_or_root(), "must be an object, got " + object_.dump());
-  }
-  ~ObjectReader() noexcept(false) {
-    if (std::uncaught_exceptions() > 0) return;
-    for (const auto& [key, value] : object_.items())
-      if (!used_.count(key)) throw_field_error(field(key), "is not a known field");
-  }
-
-  bool has(const std::string& key) const { return object_.contains(key) && !object_.at(key).is_null(); }
-  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  const json& at(const std::string& key) {
-    used_.insert(key);
-    if (!object_.contains(key)) throw_field_error(field(key), "is missing");
-    return object_.at(key);
-  }
-  void mark_used(const std::string& key) { used_.insert(key); }
-
-  double number(const std::string& key, double fallback) {
-    used_.insert(key);
-    return has(key) ? number(key) : fallback;
-  }
-  double number(const std::string& key) {
-    const json& value = at(key);
-    if (!value.is_number()) throw_field_error(field(key), "must be a number, got " + value.dump());
-    const double result = value.get<double>();
-    if (!std::isfinite(result)) throw_field_error(field(key), "must be finite, got " + value.dump());
-    return result;
-  }
-  int integer(const std::string& key, int fallback) {
-    used_.insert(key);
-    if (!has(key)) return fallback;
-    const json& value = at(key);
-    if (!value.is_number_integer()) throw_field_error(field(key), "must be an integer, got " + value.dump());
-    return value.get<int>();
-  }
-  bool boolean(const std::string& key, bool fallback) {
-    used_.insert(key);
-    if (!has(key)) return fallback;
-    const json& value = at(key);
-    if (!value.is_boolean()) throw_field_error(field(key), "must be true or false, got " + value.dump());
-    return value.get<bool>();
-  }
-  std::string text(const std::string& key, const std::string& fallback) {
-    used_.insert(key);
-    if (!has(key)) return fallback;
-    const json& value = at(key);
-    if (!value.is_string()) throw_field_error(field(key), "must be a string, got " + value.dump());
-    return value.get<std::string>();
-  }
-  // One of the named values `choices`, e.g. {{"cold", WarmStart::kCold}, ...}; `fallback` when absent.
-  template <class Value>
-  Value choice(const std::string& key, const char* fallback,
-               std::initializer_list<std::pair<const char*, Value>> choices) {
-    const std::string name = text(key, fallback);
-    std::string allowed;
-    int index = 0;
-    for (const auto& [candidate, value] : choices) {
-      if (name == candidate) return value;
-      allowed += std::string(index == 0 ? "" : index + 1 == static_cast<int>(choices.size()) ? " or " : ", ") +
-                 "\"" + candidate + "\"";
-      ++index;
-    }
-    throw_field_error(field(key), "must be " + allowed + ", got \"" + name + "\"");
-  }
-  Eigen::VectorXd vector(const std::string& key, int expected_size = -1) {
-    const json& value = at(key);
-    return to_vector(value, field(key), expected_size);
-  }
-  static Eigen::VectorXd to_vector(const json& value, const std::string& where, int expected_size) {
-    if (!value.is_array()) throw_field_error(where, "must be an array of numbers, got " + value.dump());
-    if (expected_size >= 0 && static_cast<int>(value.size()) != expected_size)
-      throw_field_error(where, "must have " + std::to_string(expected_size) + " numbers, got " + value.dump());
-    Eigen::VectorXd result(value.size());
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      if (!value[i].is_number() || !std::isfinite(value[i].get<double>()))
-        throw_field_error(where + "[" + std::to_string(i) + "]", "must be a finite number, got " + value[i].dump());
-      result(i) = value[i].get<double>();
-    }
-    return result;
-  }
-  // Replaces `target` by the array at `key` when the key is present.
-  template <class Target>
-  void optional_vector(const std::string& key, int expected_size, Target& target) {
-    used_.insert(key);
-    if (has(key)) target = vector(key, expected_size);
-  }
-  std::vector<Eigen::Vector2d> points(const std::string& key) {
-    const json& value = at(key);
-    if (!value.is_array()) throw_field_error(field(key), "must be an array of [x, y] points, got " + value.dump());
-    std::vector<Eigen::Vector2d> result;
-    for (std::size_t i = 0; i < value.size(); ++i)
-      result.push_back(to_vector(value[i], field(key) + "[" + std::to_string(i) + "]", 2));
-    return result;
-  }
-
- private:
-  std::string path_or_root() const { return path_.empty() ? "(top level)" : path_; }
-  const json& object_;
-  std::string path_;
-  std::set<std::string> used_;
-};
 
 Thruster read_thruster(const json& value, const std::string& path) {
   ObjectReader r(value, path);
@@ -148,6 +42,7 @@ Thruster read_thruster(const json& value, const std::string& path) {
   } else {
     t.fixed_angle = r.number("angle_deg", t.kind == ThrusterKind::kTunnel ? 90.0 : 0.0) * kDegree;
   }
+  r.finish();
   return t;
 }
 
@@ -170,7 +65,7 @@ VesselParameters read_vessel(const json& value) {
   read_matrix("damping", p.damping);
   if (r.has("thrusters")) {
     const json& list = r.at("thrusters");
-    if (!list.is_array()) throw_field_error("vessel.thrusters", "must be an array, got " + list.dump());
+    if (!list.is_array()) throw_field_error("vessel.thrusters", "must be an array, got " + internal::excerpt(list));
     p.thrusters.clear();
     for (std::size_t i = 0; i < list.size(); ++i)
       p.thrusters.push_back(read_thruster(list[i], "vessel.thrusters[" + std::to_string(i) + "]"));
@@ -180,12 +75,15 @@ VesselParameters read_vessel(const json& value) {
   if (r.has("hull")) p.hull = r.points("hull");
   else r.mark_used("hull");
   p.safety_scale = r.number("safety_scale", p.safety_scale);
+  r.finish();
   return p;
 }
 
 Eigen::Vector3d read_pose(ObjectReader& parent, const std::string& key) {
   ObjectReader r(parent.at(key), parent.field(key));
-  return {r.number("x"), r.number("y"), r.number("heading_deg") * kDegree};
+  const Eigen::Vector3d pose(r.number("x"), r.number("y"), r.number("heading_deg") * kDegree);
+  r.finish();
+  return pose;
 }
 
 Scenario read_scenario(const json& document) {
@@ -200,12 +98,13 @@ Scenario read_scenario(const json& document) {
 
   if (r.has("land")) {
     const json& list = r.at("land");
-    if (!list.is_array()) throw_field_error("land", "must be an array of {name, polygon}, got " + list.dump());
+    if (!list.is_array()) throw_field_error("land", "must be an array of {name, polygon}, got " + internal::excerpt(list));
     for (std::size_t i = 0; i < list.size(); ++i) {
       ObjectReader l(list[i], "land[" + std::to_string(i) + "]");
       LandPolygon polygon;
       polygon.name = l.text("name", "land " + std::to_string(i));
       polygon.vertices = l.points("polygon");
+      l.finish();
       if (polygon.vertices.size() < 3)
         throw_field_error("land[" + std::to_string(i) + "].polygon",
                           "needs at least 3 vertices, got " + std::to_string(polygon.vertices.size()));
@@ -234,10 +133,12 @@ Scenario read_scenario(const json& document) {
     }
     s.initial_state.resize(model.state_size());
     s.initial_state << pose, velocity, angles;
+    start.finish();
   }
   {
     ObjectReader dock(r.at("dock"), "dock");
     s.problem.dock_pose = read_pose(dock, "pose");
+    dock.finish();
   }
   if (r.has("velocity_limit")) {
     ObjectReader v(r.at("velocity_limit"), "velocity_limit");
@@ -251,6 +152,7 @@ Scenario read_scenario(const json& document) {
     for (int i = 0; i < 3; ++i)
       if (!(limit(i) > 0.0))
         throw_field_error("velocity_limit", "every limit must be > 0, got " + format_number(limit(i)));
+    v.finish();
   } else {
     r.mark_used("velocity_limit");
   }
@@ -265,6 +167,7 @@ Scenario read_scenario(const json& document) {
     weights.singularity_epsilon = w.number("singularity_epsilon", weights.singularity_epsilon);
     weights.berth_weight = w.number("berth_weight", weights.berth_weight);
     weights.berth_radius = w.number("berth_radius_m", weights.berth_radius);
+    w.finish();
   } else {
     r.mark_used("weights");
   }
@@ -281,6 +184,7 @@ Scenario read_scenario(const json& document) {
     tr.spatial = t.choice<SpatialPlacement>("spatial", "collocation_points_and_interval_ends",
                           {{"collocation_points_and_interval_ends", SpatialPlacement::kCollocationPointsAndIntervalEnds},
                            {"interval_ends", SpatialPlacement::kIntervalEnds}});
+    t.finish();
   } else {
     r.mark_used("transcription");
   }
@@ -303,6 +207,7 @@ Scenario read_scenario(const json& document) {
       so.scaling.yaw_rate = sc.number("yaw_rate_rad_s", so.scaling.yaw_rate);
       so.scaling.angle = sc.number("angle_rad", so.scaling.angle);
       so.scaling.objective = sc.number("objective", so.scaling.objective);
+      sc.finish();
     } else {
       o.mark_used("scaling");
     }
@@ -313,21 +218,23 @@ Scenario read_scenario(const json& document) {
       so.riccati.probing_oracle = ri.choice<bool>("barrier_oracle", "quality_function",
                                                   {{"quality_function", false}, {"probing", true}});
       so.riccati.hand_over_to_ipopt = ri.boolean("hand_over_to_ipopt", so.riccati.hand_over_to_ipopt);
+      ri.finish();
     } else {
       o.mark_used("riccati");
     }
     if (o.has("ipopt")) {
-      const json& ipopt = o.at("ipopt");
-      if (!ipopt.is_object()) throw_field_error("solver.ipopt", "must be an object of Ipopt options, got " + ipopt.dump());
-      for (const auto& [name, value] : ipopt.items()) {
-        if (value.is_string()) so.ipopt_string_options[name] = value.get<std::string>();
-        else if (value.is_number_integer()) so.ipopt_integer_options[name] = value.get<int>();
-        else if (value.is_number()) so.ipopt_numeric_options[name] = value.get<double>();
-        else throw_field_error("solver.ipopt." + name, "must be a string or a number, got " + value.dump());
+      ObjectReader io(o.at("ipopt"), "solver.ipopt");  // any Ipopt option, by its type
+      for (const auto& [name, value] : o.at("ipopt").items()) {
+        if (value.is_string()) so.ipopt_string_options[name] = io.text(name, "");
+        else if (value.is_number_integer()) so.ipopt_integer_options[name] = io.integer(name, 0);
+        else if (value.is_number()) so.ipopt_numeric_options[name] = io.number(name);
+        else throw_field_error("solver.ipopt." + name, "must be a string or a number, got " + internal::excerpt(value));
       }
+      io.finish();
     } else {
       o.mark_used("ipopt");
     }
+    o.finish();
     std::string error;
     if (!so.IsValid(&error)) throw std::invalid_argument(error);
   } else {
@@ -368,6 +275,7 @@ Scenario read_scenario(const json& document) {
       throw_field_error("closed_loop.time_limit_s", "must be > 0, got " + format_number(s.simulation.time_limit));
     if (!(s.simulation.max_substep > 0.0) || s.simulation.max_substep > 0.1)
       throw_field_error("closed_loop.max_substep_s", "must be in (0, 0.1], got " + format_number(s.simulation.max_substep));
+    c.finish();
     std::string error;
     if (!co.IsValid(&error)) throw std::invalid_argument(error);
   } else {
@@ -386,13 +294,14 @@ Scenario read_scenario(const json& document) {
     const int seed = d.integer("seed", 1);
     if (seed < 0) throw_field_error("disturbances.seed", "must be >= 0, got " + std::to_string(seed));
     di.seed = static_cast<unsigned>(seed);
+    d.finish();
     PlantSimulator check(s.problem.vessel, di, s.simulation.max_substep);  // validates the disturbances
   } else {
     r.mark_used("disturbances");
   }
   if (r.has("faults")) {
     const json& list = r.at("faults");
-    if (!list.is_array()) throw_field_error("faults", "must be an array of {thruster, at_s, mode}, got " + list.dump());
+    if (!list.is_array()) throw_field_error("faults", "must be an array of {thruster, at_s, mode}, got " + internal::excerpt(list));
     const auto& thrusters = s.problem.vessel.thrusters;
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string path = "faults[" + std::to_string(i) + "]";
@@ -412,6 +321,7 @@ Scenario read_scenario(const json& document) {
       fault.mode = f.choice<ThrusterStatus>("mode", "lost", {{"lost", ThrusterStatus::kLost}, {"stuck", ThrusterStatus::kStuck}});
       if (fault.mode == ThrusterStatus::kStuck && found->kind != ThrusterKind::kAzimuth)
         throw_field_error(path + ".mode", "\"stuck\" needs an azimuth thruster, got \"" + name + "\"");
+      f.finish();
       s.simulation.faults.push_back(fault);
     }
   } else {
@@ -435,11 +345,13 @@ Scenario read_scenario(const json& document) {
     eo.initial_bias_moment_std = e.number("initial_bias_moment_std_nm", eo.initial_bias_moment_std);
     eo.max_gap_s = e.number("max_gap_s", eo.max_gap_s);
     eo.model_uncertainty = e.number("model_uncertainty", eo.model_uncertainty);
+    e.finish();
     std::string error;
     if (!eo.IsValid(&error)) throw std::invalid_argument(error);
   } else {
     r.mark_used("estimator");
   }
+  r.finish();
   return s;
 }
 
@@ -448,9 +360,9 @@ Scenario read_scenario(const json& document) {
 Scenario parse_scenario(const std::string& json_text, const std::string& source) {
   json document;
   try {
-    document = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throw ScenarioError(source + ": not valid JSON: " + e.what());
+    document = internal::parse_json(json_text, source);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(e.what());
   }
   try {
     return read_scenario(document);

@@ -73,13 +73,16 @@ struct ClosedLoopSummary {
   double final_position_error_m = 0.0;
   double final_heading_error_deg = 0.0;
   double final_speed_m_s = 0.0;
-  double min_boundary_distance_m = 0.0;   // smallest vertex-to-boundary distance; < 0 is a violation
+  double min_boundary_distance_m = 0.0;   // smallest S_b vertex-to-region-boundary distance; < 0 is a violation
+  double min_hull_distance_m = 0.0;       // the same for the hull S_v itself (< 0: the hull left the region)
   double solve_time_median_s = 0.0, solve_time_p95_s = 0.0, solve_time_max_s = 0.0;
   double feedback_latency_median_s = 0.0, feedback_latency_p95_s = 0.0, feedback_latency_max_s = 0.0;
   int sensitivity_corrected = 0;          // steps whose command includes the sensitivity correction
   double iterations_median = 0.0;
   int iterations_max = 0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
+  int safe_stops = 0;                     // of those, steps that commanded the safe stop
+  int budget_misses = 0;                  // steps whose solve took longer than the sample period
   int faults = 0;                         // thruster failures that happened during the run
   bool held = false;                      // the controller ended holding: the berth was out of reach
   int steps = 0;

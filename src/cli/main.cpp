@@ -1,20 +1,20 @@
-// The dockmpc command-line program.
-//   dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]
-//   dockmpc dock  SCENARIO.json [--json] [--log FILE.csv]
-//   dockmpc sensitivity SCENARIO.json [--json]
-// Exit codes: 0 success, 1 the solve did not succeed, 2 bad usage or bad input.
+// The dockmpc command-line program (usage: cli/command_line.cpp, or `dockmpc --help`).
+// Exit codes: 0 success, 1 the solve or docking did not succeed, 2 bad usage or bad input.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "cli/campaign.hpp"
+#include "cli/command_line.hpp"
+#include "cli/output_files.hpp"
+#include "cli/plotting.hpp"
+#include "cli/report.hpp"
 #include "default_scenario.hpp"
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
@@ -24,40 +24,9 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]\n"
-    "       dockmpc dock  [SCENARIO.json] [--json] [--log FILE.csv] [--figures DIR]\n"
-    "       dockmpc sensitivity SCENARIO.json [--json]\n"
-    "  solve   one open-loop optimal docking from the trivial guess\n"
-    "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit;\n"
-    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim\n"
-    "  sensitivity  the gain K = dU(0)/dx0 of the optimal first control at the start state (KKT\n"
-    "          system, UMFPACK), its timing, and the advanced-step feedback latency\n";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// Writes a file through a temporary sibling and a rename, so that a failure leaves no half file.
-void write_atomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = path + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot be written");
-    out << contents;
-    out.flush();
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw std::runtime_error(path + ": writing failed");
-    }
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error(path + ": cannot be written (" + error.message() + ")");
-  }
-}
+using dockmpc::cli::CommandLine;
+using dockmpc::cli::UsageError;
+using dockmpc::cli::write_atomically;
 
 // Header names generalise the Northern Clipper's: one alpha per azimuth, one f per thruster.
 std::string trajectory_header(const dockmpc::VesselModel& model) {
@@ -87,44 +56,11 @@ std::string trajectory_csv(const dockmpc::VesselModel& model, const dockmpc::Tra
   return csv;
 }
 
-struct Arguments {
-  std::string scenario_path, output_path, figures_path;
-  bool as_json = false;
-};
-
-// SCENARIO.json [--json] [OUTPUT_OPTION FILE]
-Arguments parse_arguments(const std::vector<std::string>& arguments, const std::string& command,
-                          const std::string& output_option) {
-  Arguments parsed;
-  for (std::size_t i = 0; i < arguments.size(); ++i) {
-    const std::string& a = arguments[i];
-    if (a == "--json") {
-      parsed.as_json = true;
-    } else if (!output_option.empty() && a == output_option) {
-      if (i + 1 >= arguments.size()) throw UsageError(output_option + " needs a file name");
-      parsed.output_path = arguments[++i];
-    } else if (a == "--figures" && command == "dock") {
-      if (i + 1 >= arguments.size()) throw UsageError("--figures needs a folder");
-      parsed.figures_path = arguments[++i];
-    } else if (!a.empty() && a[0] == '-') {
-      throw UsageError("unknown option " + a);
-    } else if (parsed.scenario_path.empty()) {
-      parsed.scenario_path = a;
-    } else {
-      throw UsageError("unexpected argument " + a);
-    }
-  }
-  if (parsed.scenario_path.empty() && command != "dock") throw UsageError(command + " needs a scenario file");
-  return parsed;
-}
-
-int run_solve(const std::vector<std::string>& arguments) {
-  const Arguments parsed = parse_arguments(arguments, "solve", "--trajectory");
-  const std::string& scenario_path = parsed.scenario_path;
-  const std::string& trajectory_path = parsed.output_path;
-  const bool as_json = parsed.as_json;
-
-  const dockmpc::Scenario scenario = dockmpc::load_scenario(scenario_path);
+int run_solve(const CommandLine& line) {
+  const std::string& trajectory_path = line.trajectory;
+  const bool as_json = line.json;
+  const dockmpc::Scenario scenario = dockmpc::load_scenario(line.input);
+  if (!trajectory_path.empty()) dockmpc::cli::check_output_file(trajectory_path, "--trajectory");
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
   const dockmpc::NlpSize size = solver.size();
@@ -195,39 +131,27 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
   return csv;
 }
 
-// The plotting script: $DOCKMPC_PLOT_SCRIPT, the source tree's, or the installed one.
-std::string plot_script() {
-  if (const char* path = std::getenv("DOCKMPC_PLOT_SCRIPT")) return path;
-  for (const char* path : {DOCKMPC_SOURCE_PLOT_SCRIPT, DOCKMPC_INSTALLED_PLOT_SCRIPT})
-    if (std::filesystem::exists(path)) return path;
-  throw std::runtime_error("the plotting script plot_docking.py was not found (set DOCKMPC_PLOT_SCRIPT)");
-}
-
-std::string shell_quote(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-int run_dock(const std::vector<std::string>& arguments) {
-  Arguments parsed = parse_arguments(arguments, "dock", "--log");
+int run_dock(const CommandLine& line) {
+  std::string figures_path = line.figures, log_path = line.log;
   std::string scenario_text;
-  if (parsed.scenario_path.empty()) {
+  if (line.input.empty()) {
     scenario_text = dockmpc::cli::kDefaultScenarioJson;
-    if (parsed.figures_path.empty()) parsed.figures_path = std::string("out/") + dockmpc::cli::kDefaultScenarioName;
+    if (figures_path.empty()) figures_path = std::string("out/") + dockmpc::cli::kDefaultScenarioName;
   } else {
-    std::ifstream file(parsed.scenario_path);
-    if (!file) throw dockmpc::ScenarioError(parsed.scenario_path + ": cannot be opened");
-    std::stringstream text;
-    text << file.rdbuf();
-    scenario_text = text.str();
+    try {
+      scenario_text = dockmpc::cli::read_file(line.input);
+    } catch (const std::runtime_error& e) {
+      throw dockmpc::ScenarioError(e.what());
+    }
   }
   const dockmpc::Scenario scenario = dockmpc::parse_scenario(
-      scenario_text, parsed.scenario_path.empty() ? std::string("<embedded trondheim scenario>") : parsed.scenario_path);
-  if (!parsed.figures_path.empty()) {
-    std::filesystem::create_directories(parsed.figures_path);
-    if (parsed.output_path.empty()) parsed.output_path = parsed.figures_path + "/" + scenario.name + "_log.csv";
+      scenario_text, line.input.empty() ? std::string("<embedded trondheim scenario>") : line.input);
+  // Every output is checked before the docking is flown, so that the run is not lost at its end.
+  if (!figures_path.empty()) {
+    dockmpc::cli::prepare_output_folder(figures_path, "--figures");
+    if (log_path.empty()) log_path = figures_path + "/" + scenario.name + "_log.csv";
   }
+  if (!log_path.empty()) dockmpc::cli::check_output_file(log_path, "--log");
   const dockmpc::VesselModel model(scenario.problem.vessel);
   const Eigen::Vector3d dock = scenario.problem.dock_pose;
   auto progress = [&](const dockmpc::Sample& sample) {
@@ -241,22 +165,16 @@ int run_dock(const std::vector<std::string>& arguments) {
   };
   const dockmpc::ClosedLoopRun run = dockmpc::run_closed_loop(scenario.problem, scenario.solver, scenario.controller,
                                                               scenario.simulation, scenario.initial_state, progress);
-  if (!parsed.output_path.empty()) write_atomically(parsed.output_path, closed_loop_csv(model, run));
+  if (!log_path.empty()) write_atomically(log_path, closed_loop_csv(model, run));
   std::vector<std::string> figures;
-  if (!parsed.figures_path.empty()) {
-    const std::string scenario_copy = parsed.figures_path + "/" + scenario.name + "_scenario.json";
+  if (!figures_path.empty()) {
+    const std::string scenario_copy = figures_path + "/" + scenario.name + "_scenario.json";
     write_atomically(scenario_copy, scenario_text);
-    const std::string listing = parsed.figures_path + "/figures.txt";
-    const std::string command = "/usr/bin/python3 " + shell_quote(plot_script()) + " " + shell_quote(scenario_copy) + " " +
-                                shell_quote(parsed.output_path) + " " + shell_quote(parsed.figures_path) + " > " +
-                                shell_quote(listing);
-    if (std::system(command.c_str()) != 0) throw std::runtime_error("plotting failed: " + command);
-    std::ifstream list(listing);
-    for (std::string line; std::getline(list, line);)
-      if (!line.empty()) figures.push_back(line);
+    figures = dockmpc::cli::run_plot_script("plot_docking.py", {scenario_copy, log_path, figures_path},
+                                            figures_path + "/figures.txt");
   }
   const dockmpc::ClosedLoopSummary& s = run.summary;
-  if (parsed.as_json) {
+  if (line.json) {
     nlohmann::json out = {{"scenario", scenario.name},
                           {"success", s.success},
                           {"docked", s.docked},
@@ -269,6 +187,7 @@ int run_dock(const std::vector<std::string>& arguments) {
                           {"final_heading_error_deg", s.final_heading_error_deg},
                           {"final_speed_m_s", s.final_speed_m_s},
                           {"min_boundary_distance_m", s.min_boundary_distance_m},
+                          {"min_hull_distance_m", s.min_hull_distance_m},
                           {"solve_time_median_s", s.solve_time_median_s},
                           {"solve_time_p95_s", s.solve_time_p95_s},
                           {"solve_time_max_s", s.solve_time_max_s},
@@ -278,6 +197,8 @@ int run_dock(const std::vector<std::string>& arguments) {
                           {"iterations_median", s.iterations_median},
                           {"iterations_max", s.iterations_max},
                           {"fallbacks", s.fallbacks},
+                          {"safe_stops", s.safe_stops},
+                          {"budget_misses", s.budget_misses},
                           {"faults", s.faults},
                           {"disturbance_estimate",
                            run.samples.empty() ? nlohmann::json(nullptr)
@@ -318,7 +239,7 @@ int run_dock(const std::vector<std::string>& arguments) {
     if (s.faults > 0)
       std::printf("thruster faults     %d%s\n", s.faults,
                   s.held ? ": the berth out of reach with what is left; holding the vessel inside the region" : "");
-    if (!parsed.output_path.empty()) std::printf("log                 %s\n", parsed.output_path.c_str());
+    if (!log_path.empty()) std::printf("log                 %s\n", log_path.c_str());
     for (const std::string& figure : figures) std::printf("figure              %s\n", figure.c_str());
   }
   return s.success ? 0 : 1;
@@ -344,9 +265,8 @@ std::vector<double> advanced_step_latencies(const dockmpc::Scenario& scenario, i
   return latencies;
 }
 
-int run_sensitivity(const std::vector<std::string>& arguments) {
-  const Arguments parsed = parse_arguments(arguments, "sensitivity", "");
-  const dockmpc::Scenario scenario = dockmpc::load_scenario(parsed.scenario_path);
+int run_sensitivity(const CommandLine& line) {
+  const dockmpc::Scenario scenario = dockmpc::load_scenario(line.input);
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
   dockmpc::Sensitivity sensitivity;
@@ -367,7 +287,7 @@ int run_sensitivity(const std::vector<std::string>& arguments) {
   for (int a = 0; a < model.azimuth_count(); ++a) controls.push_back("omega" + std::to_string(a + 1));
   for (int a = 0; a < model.azimuth_count(); ++a) states.push_back("alpha" + std::to_string(a + 1));
 
-  if (parsed.as_json) {
+  if (line.json) {
     nlohmann::json gain = nlohmann::json::array();
     for (int row = 0; ok && row < sensitivity.gain.rows(); ++row) {
       nlohmann::json values = nlohmann::json::array();
@@ -414,23 +334,33 @@ int run_sensitivity(const std::vector<std::string>& arguments) {
   return ok ? 0 : 1;
 }
 
+
+// The program itself, for the campaign's --jobs processes.
+std::string own_path(const char* argv0) {
+  std::error_code error;
+  const std::filesystem::path path = std::filesystem::read_symlink("/proc/self/exe", error);
+  return error ? std::string(argv0) : path.string();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> arguments(argv + 1, argv + argc);
+  const std::vector<std::string> arguments(argv + 1, argv + argc);
   try {
-    if (arguments.empty() || arguments[0] == "--help" || arguments[0] == "-h") {
-      std::cout << kUsage;
-      return arguments.empty() ? 2 : 0;
+    const CommandLine line = dockmpc::cli::parse_command_line(arguments);
+    if (line.command == "help") {
+      std::cout << dockmpc::cli::kUsage;
+      return 0;
     }
-    const std::string command = arguments[0];
-    arguments.erase(arguments.begin());
-    if (command == "solve") return run_solve(arguments);
-    if (command == "dock") return run_dock(arguments);
-    if (command == "sensitivity") return run_sensitivity(arguments);
-    throw UsageError("unknown command " + command);
+    if (line.command == "solve") return run_solve(line);
+    if (line.command == "dock") return run_dock(line);
+    if (line.command == "sensitivity") return run_sensitivity(line);
+    if (line.command == "campaign") return dockmpc::cli::run_campaign(line, own_path(argv[0]));
+    return dockmpc::cli::run_report(line);
   } catch (const UsageError& e) {
-    std::cerr << "dockmpc: " << e.what() << "\n" << kUsage;
+    std::cerr << "dockmpc: " << e.what() << "\n";
+    if (arguments.empty()) std::cerr << dockmpc::cli::kUsage;
+    else std::cerr << "(dockmpc --help gives the usage)\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "dockmpc: " << e.what() << "\n";
