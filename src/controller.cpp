@@ -127,7 +127,8 @@ struct Controller::Implementation {
         estimator(problem.vessel, o.estimator),
         thruster_status(model.thruster_count(), ThrusterStatus::kWorking),
         law(model, thruster_status),
-        problem_dock_pose(problem.dock_pose) {
+        problem_dock_pose(problem.dock_pose),
+        horizon(problem.transcription.horizon) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
@@ -278,6 +279,7 @@ struct Controller::Implementation {
   std::vector<ThrusterStatus> thruster_status;  // as last reported
   CommandLaw law;
   Eigen::Vector3d problem_dock_pose;
+  double horizon;  // [s] of every plan
   int unreachable_plans = 0;  // in a row, since the last failure
   bool holding = false;
   Command zero_command;
@@ -290,6 +292,12 @@ struct Controller::Implementation {
   Sensitivity prepared_gain;
   bool has_prepared = false, prepared_gain_valid = false;
   double prepared_time = 0.0;
+  void forget_plan() {
+    has_plan = false;
+    has_prepared = false;
+    plan_gain_valid = false;
+    awaiting_preparation = false;
+  }
   // feedback() without sending: the command for a measurement (Controller::feedback records it).
   ControllerOutput respond(double time, const Eigen::VectorXd& measurement) noexcept;
 
@@ -297,6 +305,9 @@ struct Controller::Implementation {
   Eigen::VectorXd last_measurement;
   Command sent_command;  // the last command returned, held by the plant until the next measurement
   double last_time = 0.0;
+  // The latest measurement time used: an older one is stale (out of order) and refused.
+  double measurement_time = 0.0;
+  bool has_measurement_time = false;
   bool awaiting_preparation = false;
   int consecutive_failures = 0;
   bool iteration_limit_override = false;
@@ -312,11 +323,9 @@ Controller::~Controller() = default;
 
 const Trajectory& Controller::plan() const { return implementation_->plan.trajectory; }
 void Controller::reset() {
+  implementation_->forget_plan();
   implementation_->estimator.reset();
-  implementation_->has_plan = false;
-  implementation_->has_prepared = false;
-  implementation_->plan_gain_valid = false;
-  implementation_->awaiting_preparation = false;
+  implementation_->has_measurement_time = false;
   implementation_->consecutive_failures = 0;
 }
 void Controller::inject_solver_failure(bool fail) { implementation_->injected_failure = fail; }
@@ -356,6 +365,13 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
     im.awaiting_preparation = false;
     if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time))
       return im.fail(ControllerStatus::kInvalidMeasurement, time, output);
+    if (im.has_measurement_time && time < im.measurement_time - 1e-9)  // older than one already used
+      return im.fail(ControllerStatus::kInvalidMeasurement, im.measurement_time, output);
+    // A plan that ended before now (the loop stalled, or the clock jumped) says nothing about
+    // the present: start cold rather than warm from it or fly its last control.
+    if (im.has_plan && time - im.plan_time > im.horizon) im.forget_plan();
+    im.measurement_time = time;
+    im.has_measurement_time = true;
     const Eigen::VectorXd& measured_state = im.estimate(time, measurement);
 
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;

@@ -27,6 +27,7 @@ dockmpc_test(riccati_kkt_test fast)
 dockmpc_test(interior_point_test fast)
 dockmpc_test(warm_start_test fast)
 dockmpc_test(allocation_test fast)
+dockmpc_test(hostile_input_test fast)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,6 +1,7 @@
 // The Riccati backend allocates nothing per iteration: every buffer is sized when the solver is
 // built, and a solve allocates only the SolveResult it returns (its vectors and trajectory).
-// Counted by this test binary's own malloc, which forwards to glibc's.
+// Counted by this test binary's own malloc, which forwards to glibc's (or, under
+// AddressSanitizer, by its allocation hook).
 #include <gtest/gtest.h>
 
 #include <cstddef>
@@ -9,14 +10,23 @@
 #include "dockmpc/solver.hpp"
 #include "nlp_fixtures.hpp"
 
-extern "C" void* __libc_malloc(std::size_t size);
 namespace {
 long allocations = 0;
 }
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer, which owns malloc, its allocation hook counts instead.
+#include <sanitizer/allocator_interface.h>
+namespace {
+void count_allocation(const volatile void*, std::size_t) { ++allocations; }
+const int hook_installed = __sanitizer_install_malloc_and_free_hooks(count_allocation, nullptr);
+}  // namespace
+#else
+extern "C" void* __libc_malloc(std::size_t size);
 extern "C" void* malloc(std::size_t size) {
   ++allocations;
   return __libc_malloc(size);
 }
+#endif
 
 namespace dockmpc {
 namespace {

@@ -11,8 +11,9 @@
 // sensitivity gain for the deviation of the measured state from the plan's; after more than
 // max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
 // the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
-// measurement of the wrong size or with a non-finite value yields kInvalidMeasurement and the
-// same fallback command. After a thruster failure (set_thruster_status) it plans with what is
+// measurement of the wrong size, with a non-finite value or a time earlier than one already
+// used (out of order) yields kInvalidMeasurement and the same fallback command. A measurement
+// later than the end of the plan's horizon (the loop stalled, the clock jumped) starts cold. After a thruster failure (set_thruster_status) it plans with what is
 // left, and holds the vessel inside the region when the berth is out of reach. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
 // so a vessel pushed slightly outside the region still gets a plan back in.
 //
