@@ -17,6 +17,16 @@ if(DOCKMPC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
+# The libFuzzer build (clang only): everything instrumented for coverage and the sanitizers;
+# tests/fuzz adds the fuzz targets. CI builds it apart, without the test suite.
+option(DOCKMPC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(DOCKMPC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DOCKMPC_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
@@ -79,6 +89,9 @@ add_subdirectory(examples)
 if(DOCKMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(DOCKMPC_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation and the CMake package: find_package(dockmpc CONFIG REQUIRED) gives dockmpc::dockmpc.

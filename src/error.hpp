@@ -1,6 +1,7 @@
 // Errors for bad user input: every message names the field and the offending value.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -11,6 +12,10 @@ namespace dockmpc {
 // Shortest round-trip text of a number, for error messages.
 inline std::string format_number(double value) {
   char buffer[32];
+  if (value == std::floor(value) && std::abs(value) < 1e15) {  // whole numbers as such: 10, not 1e+01
+    std::snprintf(buffer, sizeof buffer, "%.0f", value);
+    return buffer;
+  }
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
   std::string text(buffer);
   // Prefer the short form when it reads back the same.

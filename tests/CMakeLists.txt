@@ -28,6 +28,10 @@ dockmpc_test(interior_point_test fast)
 dockmpc_test(warm_start_test fast)
 dockmpc_test(allocation_test fast)
 dockmpc_test(hostile_input_test fast)
+dockmpc_test(campaign_spec_test fast)
+target_link_libraries(campaign_spec_test PRIVATE dockmpc_cli_core)
+
+add_subdirectory(fuzz)
 
 if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

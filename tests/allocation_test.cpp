@@ -15,7 +15,9 @@ long allocations = 0;
 }
 #if defined(__SANITIZE_ADDRESS__)
 // Under AddressSanitizer, which owns malloc, its allocation hook counts instead.
-#include <sanitizer/allocator_interface.h>
+// (declared as in <sanitizer/allocator_interface.h>, which GCC does not install)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
 void count_allocation(const volatile void*, std::size_t) { ++allocations; }
 const int hook_installed = __sanitizer_install_malloc_and_free_hooks(count_allocation, nullptr);

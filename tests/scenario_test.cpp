@@ -141,6 +141,69 @@ TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
                "loqo");
 }
 
+// Every object of a scenario rejects a field it does not know (each reader checks its own keys,
+// so a reader that forgot to would show here). The document carries every optional object.
+TEST(Scenario, EveryObjectRejectsAnUnknownField) {
+  nlohmann::json full = nlohmann::json::parse(reference_text());
+  full["land"] = {{{"name", "pier"}, {"polygon", {{500, 500}, {510, 500}, {510, 510}}}}};
+  full["vessel"]["thrusters"] = nlohmann::json::parse(R"([
+      {"name": "a", "kind": "azimuth", "x": -30, "y": 0, "min_force": 0, "max_force": 1e5,
+       "min_angle_deg": -170, "max_angle_deg": 170, "max_rate_deg_s": 10},
+      {"name": "t", "kind": "tunnel", "x": 30, "y": 0, "min_force": -1e5, "max_force": 1e5}])");
+  full["vessel"]["preset"] = "northern_clipper";
+  full["velocity_limit"] = {{"surge_m_s", 3}};
+  full["solver"] = {{"scaling", {{"position_m", 100}}}, {"riccati", {{"barrier_init", 0.1}}}, {"ipopt", {{"tol", 1e-8}}}};
+  full["closed_loop"] = {{"dwell_s", 10}};
+  full["disturbances"] = {{"mass_scale", 1.1}};
+  full["faults"] = {{{"thruster", "a"}, {"at_s", 5}}};
+  full["estimator"] = {{"enabled", true}};
+  full["start"]["azimuth_angles_deg"] = {0};
+  full["weights"]["thruster_weights"] = {1, 1};
+  ASSERT_NO_THROW(parse_scenario(full.dump(), "full.json"));
+  const std::vector<nlohmann::json::json_pointer> objects = {
+      nlohmann::json::json_pointer(""), "/vessel"_json_pointer, "/vessel/thrusters/0"_json_pointer,
+      "/vessel/thrusters/1"_json_pointer, "/land/0"_json_pointer, "/start"_json_pointer, "/start/pose"_json_pointer,
+      "/dock"_json_pointer, "/dock/pose"_json_pointer, "/velocity_limit"_json_pointer, "/weights"_json_pointer,
+      "/transcription"_json_pointer, "/solver"_json_pointer, "/solver/scaling"_json_pointer,
+      "/solver/riccati"_json_pointer, "/closed_loop"_json_pointer, "/disturbances"_json_pointer,
+      "/faults/0"_json_pointer, "/estimator"_json_pointer};
+  for (const auto& pointer : objects) {
+    nlohmann::json document = full;
+    document[pointer]["no_such_field"] = 1;
+    try {
+      parse_scenario(document.dump(), "bad.json");
+      ADD_FAILURE() << "accepted an unknown field in " << pointer.to_string();
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find("no_such_field: is not a known field"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Numbers out of range: a JSON overflow and an integer beyond int name the file and the field.
+TEST(Scenario, NumbersOutOfRangeNameTheFileAndTheField) {
+  std::string text = reference_text();
+  const std::string x = "\"x\": 350";
+  ASSERT_NE(text.find(x), std::string::npos);
+  text.replace(text.find(x), x.size(), "\"x\": 1e999");
+  try {
+    parse_scenario(text, "big.json");
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(std::string(e.what()), "big.json: start.pose.x: number overflow parsing '1e999'");
+  }
+  expect_error([](auto& d) { d["transcription"]["intervals"] = 4294967326ull; }, "transcription.intervals", "4294967326");
+  expect_error([](auto& d) { d["closed_loop"] = {{"max_iterations", -9000000000ll}}; }, "closed_loop.max_iterations",
+               "-9000000000");
+  expect_error([](auto& d) { d["solver"] = {{"ipopt", {{"max_iter", 3000000000ull}}}}; }, "solver.ipopt.max_iter",
+               "3000000000");
+  try {
+    parse_scenario("{\"name\": \"x\", \"region\": [[0, 0], [1, 0] [0, 1]]}", "syntax.json");
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("syntax.json: not valid JSON (in region[2])"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Scenario, NotJsonAndMissingFilesAreNamed) {
   EXPECT_THROW(parse_scenario("{ not json", "broken.json"), ScenarioError);
   try {

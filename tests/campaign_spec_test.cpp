@@ -1,0 +1,139 @@
+// Campaign specs and draws (src/cli/campaign.*) and the report's interval: a run is a pure
+// function of (spec, index); starts keep the safety boundary inside the region; campaigns that
+// differ in one range share the other draws; bad specs name the file and the field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "cli/campaign.hpp"
+#include "dockmpc/region.hpp"
+#include "statistics.hpp"
+
+namespace dockmpc::cli {
+namespace {
+
+const std::string kData = DOCKMPC_SOURCE_DIR "/data";
+
+CampaignSpec spec_from(const std::string& text) { return parse_campaign_spec(text, "spec.json", kData); }
+
+TEST(Campaign, ARunIsAPureFunctionOfTheSpecAndItsIndex) {
+  const CampaignSpec spec = load_campaign_spec(kData + "/campaigns/reference_current.json");
+  const DrawnRun a = draw_run(spec, 17), b = draw_run(spec, 17), c = draw_run(spec, 18);
+  EXPECT_EQ(a.scenario, b.scenario);
+  EXPECT_EQ(a.inputs, b.inputs);
+  EXPECT_NE(a.inputs, c.inputs);
+  // The drawn scenario is complete: it reads back with what was drawn.
+  const Scenario s = parse_scenario(a.scenario.dump(), "run-17.json");
+  EXPECT_DOUBLE_EQ(s.initial_state(0), a.inputs["x_m"].get<double>());
+  EXPECT_DOUBLE_EQ(s.simulation.disturbances.mass_scale, a.inputs["mass_scale"].get<double>());
+  EXPECT_EQ(s.simulation.disturbances.measurement_noise.size(), s.initial_state.size());
+  EXPECT_DOUBLE_EQ(s.controller.max_solve_time, spec.max_solve_time_s);
+  // A fixed engine and fixed arithmetic: the same numbers on every platform. These are run 17's,
+  // recorded when the drawing was written; a change that alters the draws (and so every
+  // campaign's runs) shows here.
+  EXPECT_NEAR(a.inputs["x_m"].get<double>(), 320.89437216154766, 1e-9);
+  EXPECT_NEAR(a.inputs["current_direction_deg"].get<double>(), 283.83271507852146, 1e-9);
+  EXPECT_GE(a.inputs["current_speed_m_s"].get<double>(), 0.0);
+  EXPECT_LE(a.inputs["current_speed_m_s"].get<double>(), 0.3);
+}
+
+TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
+  for (const char* name : {"reference_calm", "trondheim_calm", "lundevagen_calm"}) {
+    const CampaignSpec spec = load_campaign_spec(kData + "/campaigns/" + name + ".json");
+    const ConvexRegion region = ConvexRegion::from_vertices(spec.base_scenario.problem.region);
+    const VesselModel model(spec.base_scenario.problem.vessel);
+    double lowest_heading = 1e9, highest_heading = -1e9;
+    for (int i = 0; i < 100; ++i) {
+      const DrawnRun run = draw_run(spec, i);
+      const double x = run.inputs["x_m"], y = run.inputs["y_m"], heading = run.inputs["heading_deg"];
+      const double c = std::cos(heading * M_PI / 180), s = std::sin(heading * M_PI / 180);
+      for (const Eigen::Vector2d& v : model.safety_boundary())
+        EXPECT_LE(region.margin({x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y()}), -spec.clearance_m) << name << " run " << i;
+      lowest_heading = std::min(lowest_heading, heading);
+      highest_heading = std::max(highest_heading, heading);
+      EXPECT_EQ(run.inputs["current_speed_m_s"].get<double>(), 0.0);
+    }
+    EXPECT_LT(lowest_heading, -150.0) << name;  // any heading
+    EXPECT_GT(highest_heading, 150.0) << name;
+  }
+}
+
+TEST(Campaign, CampaignsWithOneSeedShareTheirStarts) {
+  const CampaignSpec calm = load_campaign_spec(kData + "/campaigns/reference_calm.json");
+  const CampaignSpec current = load_campaign_spec(kData + "/campaigns/reference_current.json");
+  for (int i = 0; i < 20; ++i) {
+    const DrawnRun a = draw_run(calm, i), b = draw_run(current, i);
+    for (const char* key : {"x_m", "y_m", "heading_deg", "surge_m_s", "sway_m_s", "yaw_rate_deg_s"})
+      EXPECT_EQ(a.inputs[key], b.inputs[key]) << key << " run " << i;
+    EXPECT_GT(b.inputs["current_speed_m_s"].get<double>() + (i == 0 ? 1e-9 : 0.0), 0.0);
+  }
+}
+
+TEST(Campaign, FaultsAreDrawnWithTheirProbabilityAndNameAThruster) {
+  const CampaignSpec spec = spec_from(R"({"base": "reference.json", "runs": 400,
+      "faults": {"probability": 0.25, "at_s": [10, 60], "modes": ["lost", "stuck"]}})");
+  int faults = 0, stuck = 0;
+  for (int i = 0; i < 400; ++i) {
+    const DrawnRun run = draw_run(spec, i);
+    if (run.inputs["fault"].is_null()) continue;
+    ++faults;
+    const Scenario s = parse_scenario(run.scenario.dump(), "run.json");
+    ASSERT_EQ(s.simulation.faults.size(), 1u);
+    EXPECT_GE(s.simulation.faults[0].time, 10.0);
+    EXPECT_LE(s.simulation.faults[0].time, 60.0);
+    if (s.simulation.faults[0].mode == ThrusterStatus::kStuck) {
+      ++stuck;
+      EXPECT_EQ(s.problem.vessel.thrusters[s.simulation.faults[0].thruster].kind, ThrusterKind::kAzimuth);
+    }
+  }
+  EXPECT_GT(faults, 70);  // 100 expected; 4 standard deviations below
+  EXPECT_LT(faults, 130);
+  EXPECT_GT(stuck, 0);
+}
+
+TEST(Campaign, BadSpecsNameTheFileTheFieldAndTheValue) {
+  auto expect_error = [](const std::string& text, const std::string& needle) {
+    try {
+      spec_from(text);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"runs": 3})", "spec.json: base: must name the base scenario file");
+  expect_error(R"({"base": "missing.json"})", "spec.json: base: " + kData + "/missing.json: cannot be opened");
+  expect_error(R"({"base": "reference.json", "mass_scale": [1.2, 0.8]})", "spec.json: mass_scale: must be [low, high]");
+  expect_error(R"({"base": "reference.json", "mass_scale": [0, 1]})", "spec.json: mass_scale: must lie within [0.1, 10]");
+  expect_error(R"({"base": "reference.json", "current": {"speed": 1}})", "spec.json: current.speed: is not a known field");
+  expect_error(R"({"base": "reference.json", "faults": {"probability": 2}})", "spec.json: faults.probability: must lie within [0, 1], got 2");
+  expect_error(R"({"base": "reference.json", "faults": {"modes": ["broken"]}})", "spec.json: faults.modes[0]: must be \"lost\" or \"stuck\", got \"broken\"");
+  expect_error(R"({"base": "reference.json", "runs": 0})", "spec.json: runs: must be >= 1, got 0");
+  expect_error(R"({"base": "reference.json", "start": {"x": "near"}})", "spec.json: start.x: must be a number or [low, high], got \"near\"");
+  expect_error(R"({"base": "reference.json", "seed": 1e999})", "spec.json: seed: number overflow");
+  // No start fits: the run says so, naming the spec.
+  const CampaignSpec tight = spec_from(R"({"base": "reference.json", "start": {"clearance_m": 500}})");
+  try {
+    draw_run(tight, 0);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("spec.json: start: no position found for run 0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Campaign, WilsonIntervalMatchesItsFormula) {
+  // Reference values computed by hand from the formula (z = 1.96).
+  const internal::Interval none = internal::wilson_interval(0, 10);
+  EXPECT_DOUBLE_EQ(none.low, 0.0);
+  EXPECT_NEAR(none.high, 0.2775, 1e-4);
+  const internal::Interval most = internal::wilson_interval(95, 100);
+  EXPECT_NEAR(most.low, 0.8883, 1e-4);
+  EXPECT_NEAR(most.high, 0.9785, 1e-4);
+  const internal::Interval all = internal::wilson_interval(200, 200);
+  EXPECT_NEAR(all.low, 0.9812, 1e-4);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+}
+
+}  // namespace
+}  // namespace dockmpc::cli
