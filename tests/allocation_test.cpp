@@ -68,7 +68,7 @@ TEST(Allocation, RiccatiSolvesAllocateOnlyTheirResult) {
 // and a solve after it allocates only its result as before.
 TEST(Allocation, ThrusterFailureReconfiguresWithoutAllocating) {
   const Scenario s = testing::reference_scenario();
-  Controller controller(s.problem, s.solver, s.controller);
+  Controller controller(s.problem, s.solver, testing::generous_budget(s.controller));
   controller.step(0.0, s.initial_state);
   long before = allocations;
   ASSERT_TRUE(controller.set_thruster_status(0, ThrusterStatus::kLost));

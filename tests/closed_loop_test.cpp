@@ -231,12 +231,6 @@ SimulationSettings disturbed(SimulationSettings settings, double current_directi
   return settings;
 }
 
-// A CPU budget so generous that the runs depend on the iterations, not on the machine's load.
-ControllerOptions generous_budget(ControllerOptions options) {
-  options.max_solve_time = 30.0;
-  return options;
-}
-
 // RMS position error over the samples from `from` seconds on.
 double rms_position_error(const ClosedLoopRun& run, const Eigen::Vector3d& dock, double from) {
   double sum = 0.0;
@@ -258,7 +252,7 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
   SimulationSettings settings = disturbed(s.simulation, 0.0);  // from the north, across the hull
   settings.time_limit = 1.0;
   settings.dwell_time = 150.0;
-  ControllerOptions options = generous_budget(s.controller);
+  ControllerOptions options = testing::generous_budget(s.controller);
   double rms[2];
   for (const bool estimate : {true, false}) {
     options.estimator.enabled = estimate;
@@ -285,7 +279,7 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
 // at the berth, and how much of it the estimator removes (RMS over the last 30 s of the dwell).
 TEST(DisturbedClosedLoop, DockingInCurrentEndsCloserWithTheEstimator) {
   const Scenario s = testing::reference_scenario();
-  ControllerOptions options = generous_budget(s.controller);
+  ControllerOptions options = testing::generous_budget(s.controller);
   double total[2] = {0.0, 0.0};
   for (int direction = 0; direction < 4; ++direction) {
     SimulationSettings settings = disturbed(s.simulation, direction * kPi / 2);
@@ -313,7 +307,7 @@ class CurrentDirection : public ::testing::TestWithParam<int> {};
 
 TEST_P(CurrentDirection, ReferenceDocksSettlesAndStaysInside) {
   const Scenario s = testing::reference_scenario();
-  ControllerOptions options = generous_budget(s.controller);
+  ControllerOptions options = testing::generous_budget(s.controller);
   const SimulationSettings settings = disturbed(s.simulation, GetParam() * kPi / 4);
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
@@ -350,7 +344,7 @@ TEST_P(SingleFailure, ReferenceStillDocksInsideTheRegion) {
   const Scenario s = testing::reference_scenario();
   SimulationSettings settings = s.simulation;
   settings.faults.push_back({f.thruster, f.time, f.mode});
-  ControllerOptions options = generous_budget(s.controller);
+  ControllerOptions options = testing::generous_budget(s.controller);
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
   std::printf("thruster %d %s at %.0f s: settled %d at %.1f s, final %.3f m %.2f deg, closest %.2f m, %d fallbacks\n",
@@ -388,7 +382,7 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   SimulationSettings settings = s.simulation;
   settings.time_limit = 200.0;
   settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
-  ControllerOptions options = generous_budget(s.controller);
+  ControllerOptions options = testing::generous_budget(s.controller);
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
   const ClosedLoopSummary& summary = run.summary;
   EXPECT_FALSE(summary.docked);

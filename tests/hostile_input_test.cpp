@@ -37,7 +37,7 @@ bool solved(ControllerStatus status) {
 // A controller that has flown the reference case for a few samples, and its plant.
 struct Flying {
   Scenario s = testing::reference_scenario();
-  Controller controller{s.problem, s.solver, s.controller};
+  Controller controller{s.problem, s.solver, testing::generous_budget(s.controller)};
   PlantSimulator plant{s.problem.vessel, {}};
   double time = 0.0;
   ControllerOutput last;
@@ -120,7 +120,7 @@ TEST(HostileInput, StateFarOutsideTheRegionGetsAStatusAndALimitedCommand) {
 
 TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
   const Scenario s = testing::reference_scenario();
-  ControllerOptions options = s.controller;
+  ControllerOptions options = testing::generous_budget(s.controller);
   options.estimator.enabled = false;  // compare the plans from the very same state
   Controller wound(s.problem, s.solver, options), wrapped(s.problem, s.solver, options);
   Eigen::VectorXd x = s.initial_state;
@@ -138,7 +138,7 @@ TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
   for (int r = 0; r < model.azimuth_count(); ++r)
     EXPECT_NEAR(a.command.azimuth_rates(r), b.command.azimuth_rates(r), 1e-3) << r;
   // And with the estimator, which must wrap its heading innovation too.
-  Controller estimating(s.problem, s.solver, s.controller);
+  Controller estimating(s.problem, s.solver, testing::generous_budget(s.controller));
   x(kHeading) = 1e6;
   const ControllerOutput c = estimating.step(0.0, x);
   EXPECT_TRUE(solved(c.status)) << to_string(c.status);
@@ -153,7 +153,7 @@ TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
 TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
   Scenario s = testing::reference_scenario();
   s.solver.backend = SolverBackend::kIpopt;
-  Controller controller(s.problem, s.solver, s.controller);
+  Controller controller(s.problem, s.solver, testing::generous_budget(s.controller));
   PlantSimulator plant(s.problem.vessel, {});
   plant.reset(s.initial_state);
   ControllerOutput output = controller.step(0.0, plant.state());
@@ -173,7 +173,7 @@ TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
     }
   }
   // From the very first step: no plan at all, the safe stop at once.
-  Controller never(s.problem, s.solver, s.controller);
+  Controller never(s.problem, s.solver, testing::generous_budget(s.controller));
   never.set_iteration_limit(1);
   output = never.step(0.0, s.initial_state);
   EXPECT_EQ(output.status, ControllerStatus::kSafeStop);

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <random>
 
+#include "dockmpc/controller.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/scenario.hpp"
 #include "nlp/docking_nlp.hpp"
@@ -12,6 +13,14 @@
 namespace dockmpc::testing {
 
 inline Scenario reference_scenario() { return load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
+
+// A CPU budget so generous that the runs depend on the iterations, not on the machine's load
+// (nor on a sanitizer's slowdown).
+inline ControllerOptions generous_budget(ControllerOptions options) {
+  options.max_solve_time = 30.0;
+  options.cold_solve_time = 60.0;
+  return options;
+}
 
 inline DockingProblem small_reference_problem(SpatialPlacement placement, double slack_penalty = 0.0) {
   DockingProblem problem = reference_scenario().problem;

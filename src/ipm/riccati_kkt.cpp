@@ -48,7 +48,9 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     st.R = Eigen::MatrixXd::Zero(nv, nv);
     st.K = Eigen::MatrixXd::Zero(nv, nx);
     st.P = Eigen::MatrixXd::Zero(nx, nx);
-    st.R_cholesky = Eigen::LLT<Eigen::MatrixXd>(nv);
+    // Sized by factoring the identity: Eigen's LLT(size) leaves its status unset, and moving
+    // such an object reads an indeterminate enum (UBSan found it).
+    st.R_cholesky.compute(Eigen::MatrixXd::Identity(nv, nv));
     st.R_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(nv);
     for (Eigen::VectorXd* v : {&st.r, &st.w, &st.rho, &st.r0, &st.w_sum}) v->setZero(nw);
     for (Eigen::VectorXd* v : {&st.rc, &st.e0, &st.lc, &st.transposed_scratch, &st.rc0, &st.lc_sum}) v->setZero(ne);
