@@ -24,6 +24,12 @@ ConvexRegion ConvexRegion::from_vertices(std::vector<Eigen::Vector2d> vertices, 
   for (int i = 0; i < n; ++i) {
     if (!vertices[i].allFinite())
       throw_field_error(field + "[" + std::to_string(i) + "]", "must be finite, got " + vertex_text(vertices[i]));
+    // A local NED frame spans a harbour, not a planet; beyond this the squared lengths used
+    // below overflow (found by the region fuzzer: a face normal of zero length at 3e231 m).
+    constexpr double kLargest = 1e7;
+    if (vertices[i].cwiseAbs().maxCoeff() > kLargest)
+      throw_field_error(field + "[" + std::to_string(i) + "]",
+                        "must lie within 1e7 m of the frame's origin, got " + vertex_text(vertices[i]));
     extent = std::max(extent, vertices[i].cwiseAbs().maxCoeff());
   }
   double twice_area = 0.0;

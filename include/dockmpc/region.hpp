@@ -15,7 +15,7 @@ namespace dockmpc {
 class ConvexRegion {
  public:
   // Throws std::invalid_argument naming `field` unless the vertices are at least 3, finite,
-  // distinct, with no three consecutive ones collinear, and convex.
+  // within 1e7 m of the origin, distinct, with no three consecutive ones collinear, and convex.
   static ConvexRegion from_vertices(std::vector<Eigen::Vector2d> vertices,
                                     const std::string& field = "region");
 
