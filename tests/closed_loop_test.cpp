@@ -409,3 +409,23 @@ INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::
 
 }  // namespace
 }  // namespace dockmpc
+
+namespace dockmpc {
+namespace {
+
+// Run 29 of the trondheim_current campaign (tests/data/trondheim_current_run29.json, as drawn:
+// 0.01 m/s current, M +2 %, D +4 %, 0.73 s thrust lag, sensor noise): the plant ran astern at
+// 0.52-0.55 m/s against the 0.5 m/s limit, the first interval's bounds made each NLP infeasible,
+// and 40 of its 308 steps fell back after up to 117 iterations. With the first interval
+// admitting the initial state: one fallback.
+TEST(CampaignRegression, TrondheimInCurrentPlansPastAMeasuredSpeedBeyondItsLimit) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/trondheim_current_run29.json");
+  const ClosedLoopRun run =
+      run_closed_loop(s.problem, s.solver, s.controller, s.simulation, s.initial_state);
+  EXPECT_TRUE(run.summary.success);
+  EXPECT_LE(run.summary.fallbacks, 3) << "of " << run.summary.steps << " steps";
+  EXPECT_GE(run.summary.min_hull_distance_m, 0.0);
+}
+
+}  // namespace
+}  // namespace dockmpc

@@ -148,6 +148,41 @@ TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
   expect_within_limits(s, d.command, "heading 1e6 rad, estimator");
 }
 
+// A measured speed a little beyond a limit (noise, thrust lag or current carry the plant past
+// what the plan kept): both backends still plan, and the plan is back within the limits from
+// the second interval on (the first interval's nodes admit the initial state's values only).
+// The closed-loop regression of the campaign run that found it is in closed_loop_test.
+TEST(HostileInput, MeasuredSpeedBeyondItsLimitStillPlans) {
+  for (SolverBackend backend : {SolverBackend::kRiccati, SolverBackend::kIpopt}) {
+    Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
+    s.solver.backend = backend;
+    ControllerOptions options = testing::generous_budget(s.controller);
+    options.estimator.enabled = false;  // plan from exactly this state
+    Controller controller(s.problem, s.solver, options);
+    const char* name = backend == SolverBackend::kRiccati ? "riccati" : "ipopt";
+    ASSERT_TRUE(solved(controller.step(0.0, s.initial_state).status)) << name;
+    // 9 s on, the fixed grid's first interval is 1 s long: its first collocation point lies
+    // 0.11 s ahead, too soon to be back within the limit.
+    const double time = 9.0;
+    const Trajectory& first = controller.plan();
+    int row = 0;
+    while (row + 1 < first.time.size() && first.time(row + 1) <= time) ++row;
+    Eigen::VectorXd x = first.states.row(row).transpose();
+    x(kSurge) = -(s.problem.astern_limit + 0.03);      // astern, 0.03 m/s beyond its limit
+    x(kSway) = -(s.problem.velocity_limit(1) + 0.02);  // sideways, 0.02 m/s beyond
+    const ControllerOutput output = controller.step(time, x);
+    ASSERT_TRUE(solved(output.status)) << name << ": " << output.solver_status;
+    expect_within_limits(s, output.command, name);
+    const Trajectory& plan = controller.plan();
+    const double interval = s.problem.transcription.horizon / s.problem.transcription.intervals;
+    for (int row = 0; row < plan.time.size(); ++row) {
+      if (plan.time(row) < interval - time + 1e-6) continue;  // the first interval may start beyond
+      EXPECT_GE(plan.states(row, kSurge), -s.problem.astern_limit - 1e-6) << name << " t " << plan.time(row);
+      EXPECT_GE(plan.states(row, kSway), -s.problem.velocity_limit(1) - 1e-6) << name << " t " << plan.time(row);
+    }
+  }
+}
+
 // Ipopt failing at every step (its iteration limit cut to one): the fallback flies the last
 // plan, then the safe stop; the commands stay within the limits and nothing throws.
 TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {

@@ -98,8 +98,10 @@ class DockingNlp {
     cost_.set_target(target);
   }
 
-  // Variable bounds: thrust and rate limits on the controls, angle limits on every state node
-  // except X(0,0) (fixed by the initial condition); everything else is free.
+  // Variable bounds: thrust and rate limits on the controls, speed and angle limits on every
+  // state node except X(0,0) (fixed by the initial condition), widened on the first interval's
+  // nodes to admit X(0,0)'s values; everything else is free. They depend on the initial state:
+  // read them after set_initial_state().
   void variable_bounds(double* lower, double* upper) const {
     std::fill(lower, lower + layout_.variable_count(), -kInfinity);
     std::fill(upper, upper + layout_.variable_count(), kInfinity);
@@ -116,8 +118,23 @@ class DockingNlp {
         upper[first + model_.angle_state(i)] = thrusters[i].max_angle;
       }
     };
+    // The first interval's nodes admit the initial state's own values: a measured state a little
+    // beyond a speed or angle limit (noise, thrust lag, current) would otherwise make the NLP
+    // infeasible at once (the campaigns found it: Trondheim in current, astern at 0.52 m/s
+    // against 0.5, failed solves of 100 iterations in a row). From the second interval on the
+    // limits hold as given.
+    auto admit_initial_state = [&](int first) {
+      for (int i = kSurge; i < layout_.state_size(); ++i) {
+        if (!std::isfinite(lower[first + i]) && !std::isfinite(upper[first + i])) continue;
+        lower[first + i] = std::min(lower[first + i], initial_state_(i));
+        upper[first + i] = std::max(upper[first + i], initial_state_(i));
+      }
+    };
     for (int k = 0; k < layout_.intervals(); ++k) {
-      for (int j = (k == 0 ? 1 : 0); j <= layout_.degree(); ++j) bound_angles(layout_.state(k, j));
+      for (int j = (k == 0 ? 1 : 0); j <= layout_.degree(); ++j) {
+        bound_angles(layout_.state(k, j));
+        if (k == 0) admit_initial_state(layout_.state(k, j));
+      }
       const int u = layout_.control(k);
       for (int i = 0; i < model_.thruster_count(); ++i) {
         const bool lost = thruster_status_[i] == ThrusterStatus::kLost;

@@ -93,6 +93,8 @@ void KktSensitivity::fill(Sink& sink) const {
 void KktSensitivity::update_barrier_terms(const double* z, const double* lambda, const double* z_lower,
                                           const double* z_upper, double bound_relax_factor) {
   const int m = nlp_.constraint_count();
+  // The bounds as they are now: they follow the initial state and the thrusters' status.
+  nlp_.bounds(variable_lower_.data(), variable_upper_.data(), constraint_lower_.data(), constraint_upper_.data());
   solution_barrier_terms(nlp_.variable_count(), m, z, constraint_values_.data(), lambda, z_lower, z_upper,
                          variable_lower_.data(), variable_upper_.data(), constraint_lower_.data(),
                          constraint_upper_.data(), bound_relax_factor, bound_diagonal_.data(),
