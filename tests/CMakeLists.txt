@@ -48,3 +48,7 @@ set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES PAS
 add_test(NAME Cli.CampaignShardsResumesAndReplays
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES PASS_REGULAR_EXPRESSION "campaign ok" TIMEOUT 600 LABELS cli)
+
+add_test(NAME Cli.BadInputIsRefusedBeforeAnyWork
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES PASS_REGULAR_EXPRESSION "cli bad input ok" TIMEOUT 300 LABELS cli)

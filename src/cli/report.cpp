@@ -193,10 +193,10 @@ json summarise(const CampaignResults& results, const std::string& folder) {
 int run_report(const CommandLine& line) {
   const std::string& folder = line.input;
   const std::string figures_folder = line.figures.empty() ? folder + "/figures" : line.figures;
-  prepare_output_folder(figures_folder, "--figures");
-  check_output_file(folder + "/merged.jsonl", "report");
   const CampaignResults results = read_campaign_results(folder);
   if (results.runs.empty()) throw std::runtime_error(folder + "/results: no run results yet");
+  prepare_output_folder(figures_folder, "--figures");
+  check_output_file(folder + "/merged.jsonl", "report");
   std::string merged;
   for (const json& run : results.runs) merged += run.dump() + "\n";
   write_atomically(folder + "/merged.jsonl", merged);

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The program under bad input: every output path is refused before any work starts (nothing
+# flown, nothing written), and a number out of range names the file and the field.
+# Usage: cli_bad_input_test.sh CLI SOURCE_DIR
+set -euo pipefail
+cli=$1
+source_dir=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# Runs the CLI expecting exit code 2 and the message $1 on stderr, and no docking flown.
+refuses() {
+  local message=$1
+  shift
+  if "$cli" "$@" > "$work/out" 2> "$work/err"; then echo "accepted: $*"; exit 1; fi
+  grep -qF -- "$message" "$work/err" || { echo "for $*: expected '$message', got:"; cat "$work/err"; exit 1; }
+  if grep -q "^t  *0.0 s" "$work/err"; then echo "flew the docking before refusing: $*"; exit 1; fi
+}
+
+reference=$source_dir/data/reference.json
+refuses "--log /nonexistent/x.csv: the folder /nonexistent does not exist" dock "$reference" --log /nonexistent/x.csv
+refuses "--log $work: is a folder, not a file" dock "$reference" --log "$work"
+touch "$work/file"
+refuses "--figures $work/file/figures: cannot be created" dock "$reference" --figures "$work/file/figures"
+refuses "--trajectory /nonexistent/t.csv: the folder /nonexistent does not exist" solve "$reference" --trajectory /nonexistent/t.csv
+refuses "--out $work/file: cannot be created" campaign "$source_dir/tests/data/small_campaign.json" --out "$work/file"
+[ -z "$(ls -A "$work" | grep -v '^file$' | grep -v '^out$' | grep -v '^err$')" ] || { echo "something was written:"; ls -A "$work"; exit 1; }
+
+sed 's/"x": 350/"x": 1e999/' "$reference" > "$work/big.json"
+refuses "$work/big.json: start.pose.x: number overflow parsing '1e999'" dock "$work/big.json"
+sed 's/"intervals": 30/"intervals": 4294967326/' "$reference" > "$work/wide.json"
+refuses "$work/wide.json: transcription.intervals: must be an integer within" solve "$work/wide.json"
+refuses "unknown option --lgo for dock" dock "$reference" --lgo x.csv
+refuses "--shard's I needs an integer from 0 to 1, got \"2\"" campaign spec.json --out d --shard 2/2
+refuses "report needs a campaign folder" report
+refuses "$work/empty/campaign.json: cannot be opened" report "$work/empty"
+[ ! -e "$work/empty" ] || { echo "report created $work/empty for a folder without a campaign"; exit 1; }
+echo "cli bad input ok"
