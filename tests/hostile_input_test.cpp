@@ -161,8 +161,7 @@ TEST(HostileInput, MeasuredSpeedBeyondItsLimitStillPlans) {
     Controller controller(s.problem, s.solver, options);
     const char* name = backend == SolverBackend::kRiccati ? "riccati" : "ipopt";
     ASSERT_TRUE(solved(controller.step(0.0, s.initial_state).status)) << name;
-    // 9 s on, the fixed grid's first interval is 1 s long: its first collocation point lies
-    // 0.11 s ahead, too soon to be back within the limit.
+    // A warm step 9 s on, from a state beyond two limits.
     const double time = 9.0;
     const Trajectory& first = controller.plan();
     int row = 0;
@@ -173,13 +172,21 @@ TEST(HostileInput, MeasuredSpeedBeyondItsLimitStillPlans) {
     const ControllerOutput output = controller.step(time, x);
     ASSERT_TRUE(solved(output.status)) << name << ": " << output.solver_status;
     expect_within_limits(s, output.command, name);
-    const Trajectory& plan = controller.plan();
-    const double interval = s.problem.transcription.horizon / s.problem.transcription.intervals;
-    for (int row = 0; row < plan.time.size(); ++row) {
-      if (plan.time(row) < interval - time + 1e-6) continue;  // the first interval may start beyond
-      EXPECT_GE(plan.states(row, kSurge), -s.problem.astern_limit - 1e-6) << name << " t " << plan.time(row);
-      EXPECT_GE(plan.states(row, kSway), -s.problem.velocity_limit(1) - 1e-6) << name << " t " << plan.time(row);
+    // The plan from that state, solved cold: back within the limits after the first interval
+    // (where the bounds admit the initial state's values).
+    DockingSolver solver(s.problem, s.solver);
+    const SolveResult plan = solver.solve(x);
+    ASSERT_TRUE(plan.succeeded()) << name << ": " << plan.status;
+    const double first_interval =
+        plan.first_interval_s > 0.0 ? plan.first_interval_s : s.problem.transcription.horizon / s.problem.transcription.intervals;
+    int checked = 0;
+    for (int row = 0; row < plan.trajectory.time.size(); ++row) {
+      if (plan.trajectory.time(row) < first_interval + 1e-6) continue;
+      EXPECT_GE(plan.trajectory.states(row, kSurge), -s.problem.astern_limit - 1e-6) << name << " t " << plan.trajectory.time(row);
+      EXPECT_GE(plan.trajectory.states(row, kSway), -s.problem.velocity_limit(1) - 1e-6) << name << " t " << plan.trajectory.time(row);
+      ++checked;
     }
+    EXPECT_GT(checked, 100) << name;
   }
 }
 
