@@ -51,6 +51,10 @@ add_library(dockmpc
   src/sensitivity/kkt_sensitivity.cpp
   src/estimation/disturbance_estimator.cpp
   src/io/json_reader.cpp
+  src/regions/geometry.cpp
+  src/regions/safe_region.cpp
+  src/regions/range_sensor.cpp
+  src/regions/corridor.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc

@@ -205,6 +205,20 @@ bool DockingSolver::set_thruster_status(int thruster, ThrusterStatus status) {
 
 void DockingSolver::set_dock_pose(const Eigen::Vector3d& pose) { implementation_->nlp.nlp().set_dock_pose(pose); }
 
+int DockingSolver::spatial_node_count() const { return implementation_->nlp.nlp().spatial_node_count(); }
+int DockingSolver::region_faces() const { return implementation_->nlp.nlp().face_capacity(); }
+
+double DockingSolver::spatial_node_time(int node, double first_interval_s) const {
+  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  return nlp.spatial_node_time(node, grid_of(nlp, first_interval_s));
+}
+
+bool DockingSolver::set_node_region(int node, const ConvexRegion& region) {
+  return implementation_->nlp.nlp().set_node_region(node, region);
+}
+
+bool DockingSolver::set_region(const ConvexRegion& region) { return implementation_->nlp.nlp().set_region(region); }
+
 int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
 
 bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensitivity) {

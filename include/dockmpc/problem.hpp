@@ -54,6 +54,9 @@ struct Transcription {
 struct DockingProblem {
   VesselParameters vessel = northern_clipper();
   std::vector<Eigen::Vector2d> region;             // S_s vertices, NED [m], either orientation
+  // Rows per spatial node and S_b vertex in the NLP: room for regions of up to this many faces
+  // when each node gets its own region (a corridor, a sensed region); 0 means the region's own.
+  int region_faces = 0;
   Eigen::Vector3d dock_pose = Eigen::Vector3d::Zero();  // eta_d = [x, y, psi]
   CostWeights weights;
   Transcription transcription;

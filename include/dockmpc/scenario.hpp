@@ -13,6 +13,7 @@
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
+#include "dockmpc/land.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -21,12 +22,6 @@ namespace dockmpc {
 class ScenarioError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
-};
-
-// A piece of land or quay: a simple polygon (need not be convex), NED [m]. For maps and checks only.
-struct LandPolygon {
-  std::string name;
-  std::vector<Eigen::Vector2d> vertices;
 };
 
 struct Scenario {

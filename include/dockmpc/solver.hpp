@@ -23,6 +23,7 @@
 #include <string>
 
 #include "dockmpc/problem.hpp"
+#include "dockmpc/region.hpp"
 
 namespace dockmpc {
 
@@ -198,6 +199,18 @@ class DockingSolver {
   void set_dock_pose(const Eigen::Vector3d& pose);
 
   SolverBackend backend() const;
+
+  // Per-node regions (docs/formulation.md, "Corridors"). Every spatial node (the collocation
+  // points and interval ends after t = 0, in time order; see spatial_node_time) keeps S_b in its
+  // own convex region, the problem's until changed; a region may have up to region_faces() faces
+  // (DockingProblem::region_faces). The sparsity never changes and nothing is allocated. The
+  // set-ups return false, changing nothing, for a node out of range or a region with too many faces.
+  int spatial_node_count() const;
+  int region_faces() const;
+  // [s] from the start of the horizon, on the grid whose first interval is first_interval_s (0: T / N).
+  double spatial_node_time(int node, double first_interval_s = 0.0) const;
+  bool set_node_region(int node, const ConvexRegion& region);
+  bool set_region(const ConvexRegion& region);  // every node's
   // Iteration and time limits of the following solves, for either backend.
   void set_limits(int max_iterations, double max_cpu_time);
 

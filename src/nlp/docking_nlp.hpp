@@ -8,12 +8,19 @@
 // appears once. The Hessian of the Lagrangian is the lower triangle (row >= col) of
 //   objective_factor * grad^2 J + sum_i multiplier_i grad^2 g_i.
 // Nothing here allocates after construction.
+//
+// Each spatial node has its own convex region (a corridor hands the plan from one region to the
+// next along the horizon): face_capacity() rows per S_b vertex, whatever the region; a region
+// with fewer faces fills the rest with rows that hold everywhere (0 . p - kAbsentFaceOffset),
+// so the sparsity never depends on which region a node is in.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "collocation.hpp"
 #include "dockmpc/problem.hpp"
@@ -28,6 +35,9 @@
 namespace dockmpc::internal {
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// [m] b of a face a node's region does not have: 0 . p - b <= 0 holds everywhere, with a slack far
+// from zero (so its barrier term is flat) yet of the order of a harbour (so scaling keeps it tame).
+inline constexpr double kAbsentFaceOffset = 1000.0;
 
 // The heading target on the branch (psi_d + 2 pi k) nearest `heading`, so the vessel turns the short way.
 inline double unwrap_near(double target, double heading) {
@@ -39,13 +49,14 @@ class DockingNlp {
   explicit DockingNlp(const DockingProblem& problem)
       : model_(problem.vessel),
         region_(ConvexRegion::from_vertices(problem.region, "region")),
+        face_capacity_(checked_face_capacity(problem.region_faces, region_)),
         scheme_((validate(problem.transcription), problem.transcription.degree)),
         transcription_(problem.transcription),
         cost_(model_, resolved_weights(problem.weights, problem.vessel)),
         dynamics_structure_(model_),
         layout_(problem.transcription.intervals, problem.transcription.degree, model_.state_size(),
                 model_.control_size(), static_cast<int>(model_.safety_boundary().size()),
-                region_.face_count(), problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0),
+                face_capacity_, problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0),
         dock_pose_(problem.dock_pose),
         velocity_limit_(problem.velocity_limit),
         astern_limit_(problem.astern_limit),
@@ -54,13 +65,45 @@ class DockingNlp {
         grid_{problem.transcription.intervals, interval_length(), interval_length()} {
     build_hessian_structure();
     set_initial_state(initial_state_);
+    node_normals_.setZero(spatial_node_count() * face_capacity_, 2);
+    node_offsets_.setZero(spatial_node_count() * face_capacity_);
+    set_region(region_);
   }
   // The stage cost keeps a pointer to model_.
   DockingNlp(const DockingNlp&) = delete;
   DockingNlp& operator=(const DockingNlp&) = delete;
 
   const VesselModel& model() const { return model_; }
+  // The problem's region (every node's until set_node_region changes one).
   const ConvexRegion& region() const { return region_; }
+  // Rows per spatial node and S_b vertex: the problem's region_faces, or its region's face count.
+  int face_capacity() const { return face_capacity_; }
+  // Spatial node n = k * spatial_nodes_per_interval + s (layout's spatial_node(k, s)).
+  int spatial_node_count() const { return layout_.intervals() * layout_.spatial_nodes_per_interval(); }
+  // [s] from the start of the horizon, on `grid` (this NLP's with some first interval).
+  double spatial_node_time(int node, const TimeGrid& grid) const {
+    const int k = node / layout_.spatial_nodes_per_interval(), s = node % layout_.spatial_nodes_per_interval();
+    const Node at = layout_.spatial_node(k, s);
+    return at.point == 0 ? grid.start(at.interval) : grid.start(k) + scheme_.point(at.point) * grid.length(k);
+  }
+  // The region node n must keep S_b in. False, changing nothing, when it has more faces than
+  // face_capacity(). Nothing is allocated; the sparsity is unchanged.
+  bool set_node_region(int node, const ConvexRegion& region) {
+    if (node < 0 || node >= spatial_node_count() || region.face_count() > face_capacity_) return false;
+    for (int f = 0; f < face_capacity_; ++f) {
+      const int row = node * face_capacity_ + f;
+      const bool present = f < region.face_count();
+      node_normals_.row(row) = present ? Eigen::RowVector2d(region.normals().row(f)) : Eigen::RowVector2d::Zero();
+      node_offsets_(row) = present ? region.offsets()(f) : kAbsentFaceOffset;
+    }
+    return true;
+  }
+  // Every node's region (false, changing nothing, when it has too many faces).
+  bool set_region(const ConvexRegion& region) {
+    if (region.face_count() > face_capacity_) return false;
+    for (int n = 0; n < spatial_node_count(); ++n) set_node_region(n, region);
+    return true;
+  }
   const CollocationScheme& scheme() const { return scheme_; }
   const NlpLayout& layout() const { return layout_; }
   const StageCost& cost() const { return cost_; }
@@ -163,8 +206,8 @@ class DockingNlp {
         const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
-          for (int f = 0; f < region_.face_count(); ++f)
-            worst = std::max(worst, spatial_margin(region_normal(f), region_.offsets()(f), boundary[v], x[kNorth],
+          for (int f = 0; f < face_capacity_; ++f)
+            worst = std::max(worst, spatial_margin(face_normal(k, s, f), face_offset(k, s, f), boundary[v], x[kNorth],
                                                    x[kEast], x[kHeading]));
         z[layout_.slack(k, s)] = worst;
       }
@@ -220,8 +263,8 @@ class DockingNlp {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
-          for (int f = 0; f < region_.face_count(); ++f) {
-            Scalar margin = spatial_margin(region_normal(f), region_.offsets()(f), boundary[v], x[kNorth], x[kEast],
+          for (int f = 0; f < face_capacity_; ++f) {
+            Scalar margin = spatial_margin(face_normal(k, s, f), face_offset(k, s, f), boundary[v], x[kNorth], x[kEast],
                                            x[kHeading]);
             if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
             g[layout_.spatial(k, s, v, f)] = margin;
@@ -282,9 +325,9 @@ class DockingNlp {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
-          for (int f = 0; f < region_.face_count(); ++f) {
+          for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
-            const Eigen::Vector2d normal = region_normal(f);
+            const Eigen::Vector2d normal = face_normal(k, s, f);
             sink(row, x + kNorth, normal.x());
             sink(row, x + kEast, normal.y());
             sink(row, x + kHeading, spatial_derivatives(normal, model_.safety_boundary()[v], z[x + kHeading]).heading);
@@ -334,7 +377,19 @@ class DockingNlp {
   Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> control_of(const Scalar* z, int k) const {
     return {z + layout_.control(k), layout_.control_size()};
   }
-  Eigen::Vector2d region_normal(int face) const { return region_.normals().row(face).transpose(); }
+  Eigen::Vector2d face_normal(int k, int s, int face) const {
+    return node_normals_.row((k * layout_.spatial_nodes_per_interval() + s) * face_capacity_ + face).transpose();
+  }
+  double face_offset(int k, int s, int face) const {
+    return node_offsets_((k * layout_.spatial_nodes_per_interval() + s) * face_capacity_ + face);
+  }
+  static int checked_face_capacity(int requested, const ConvexRegion& region) {
+    if (requested == 0) return region.face_count();
+    if (requested < region.face_count() || requested > 64)
+      throw std::invalid_argument("region_faces: must be 0 or in [" + std::to_string(region.face_count()) +
+                                  " (the region's faces), 64], got " + std::to_string(requested));
+    return requested;
+  }
   bool spatial_at_collocation_points() const { return layout_.spatial_nodes_per_interval() > 1; }
 
   template <class Visit>
@@ -342,7 +397,7 @@ class DockingNlp {
     for (int k = 0; k < layout_.intervals(); ++k)
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v)
-          for (int f = 0; f < region_.face_count(); ++f) visit(layout_.spatial(k, s, v, f), layout_.spatial_node(k, s), v, f);
+          for (int f = 0; f < face_capacity_; ++f) visit(layout_.spatial(k, s, v, f), layout_.spatial_node(k, s), v, f);
   }
 
   // Adds sum_rows multiplier * d2g/dpsi2 of spatial node s of interval k into hxx(psi, psi).
@@ -350,9 +405,9 @@ class DockingNlp {
     const double heading = z[layout_.state(layout_.spatial_node(k, s)) + kHeading];
     double sum = 0.0;
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v)
-      for (int f = 0; f < region_.face_count(); ++f)
+      for (int f = 0; f < face_capacity_; ++f)
         sum += multipliers[layout_.spatial(k, s, v, f)] *
-               spatial_derivatives(region_normal(f), model_.safety_boundary()[v], heading).heading_second;
+               spatial_derivatives(face_normal(k, s, f), model_.safety_boundary()[v], heading).heading_second;
     hxx(kHeading, kHeading) += sum;
   }
 
@@ -378,6 +433,10 @@ class DockingNlp {
 
   VesselModel model_;
   ConvexRegion region_;
+  int face_capacity_;
+  // Per spatial node, face_capacity_ rows of A_s and b_s (absent faces: zero normal).
+  Eigen::Matrix<double, Eigen::Dynamic, 2> node_normals_;
+  Eigen::VectorXd node_offsets_;
   CollocationScheme scheme_;
   Transcription transcription_;
   StageCost cost_;

@@ -1,0 +1,58 @@
+// A corridor through a harbour that no one convex region covers: from the start pose to the
+// berth, a chain of convex safe regions, each overlapping the next by at least the safety
+// boundary (docs/formulation.md, "Corridors").
+//
+// plan_corridor() first finds a coarse path for the vessel's centre: A* over a grid of the
+// water at least `path_clearance` from land, then pulled taut (shortcuts where the straight
+// line keeps that clearance). The first region is grown from the start pose towards the path's
+// next corner; then, walking along the path, the farthest pose (on the path, heading along it)
+// whose S_b still fits in the last region becomes the link to a new region grown from that pose,
+// until a region holds the berth's S_b (a region grown from the berth itself is tried at every
+// link). The overlap of each pair of consecutive regions is kept (cut to max_faces) for the
+// plan's hand-over from one region to the next. Deterministic; throws NoSafeRegion when no path
+// or no chain is found.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "dockmpc/land.hpp"
+#include "dockmpc/region.hpp"
+
+namespace dockmpc {
+
+struct CorridorOptions {
+  double grid_cell = 5.0;        // [m] of the coarse path's grid
+  double path_clearance = 0.0;   // [m] of the coarse path from land; 0: S_b's radius (any heading fits)
+  double margin = 300.0;         // [m] the grid spans the start and berth grown by this
+  int max_regions = 24;
+  // [m/s] the pace along the path at which the controller hands the plan's nodes from one region
+  // to the next (by their time along the horizon).
+  double nominal_speed = 1.0;
+  SafeRegionOptions region;
+  bool IsValid(std::string* error) const;
+};
+
+struct Corridor {
+  std::vector<Eigen::Vector2d> path;      // the taut coarse path, start to berth, NED [m]
+  std::vector<ConvexRegion> regions;      // in order along the path
+  std::vector<ConvexRegion> overlaps;     // overlaps[i]: regions[i] and regions[i + 1] both
+  std::vector<Eigen::Vector3d> links;     // links[i]: a pose [x, y, psi] whose S_b lies in overlaps[i]
+  std::vector<double> link_arc;           // [m] the links' distance along the path
+  // The most faces of any region or overlap: the NLP's rows per spatial node and S_b vertex.
+  int max_faces() const;
+  // Stage q: regions[q / 2] for even q, overlaps[q / 2] for odd q; 2 * regions.size() - 1 stages.
+  int stage_count() const { return 2 * static_cast<int>(regions.size()) - 1; }
+  const ConvexRegion& stage(int q) const { return q % 2 == 0 ? regions[q / 2] : overlaps[q / 2]; }
+  // Distance along the path of the point of the path nearest `point`, searched in [from, to].
+  double arc_of(const Eigen::Vector2d& point, double from = 0.0, double to = 1e300) const;
+  // The stage a pose at distance `arc` along the path is in: 2 i in region i's stretch.
+  int stage_at_arc(double arc) const;
+};
+
+// `boundary`: the safety boundary S_b, body frame. Poses [x, y, psi], NED.
+Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
+                       const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options = {});
+
+}  // namespace dockmpc

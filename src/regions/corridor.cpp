@@ -1,0 +1,313 @@
+#include "dockmpc/corridor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "error.hpp"
+#include "regions/geometry.hpp"
+#include "regions/safe_region.hpp"
+
+namespace dockmpc {
+namespace {
+
+using internal::Point;
+using internal::Polygon;
+using internal::Segment;
+
+std::string pose_text(const Eigen::Vector3d& pose) {
+  return "(" + format_number(pose(0)) + ", " + format_number(pose(1)) + ")";
+}
+
+// Half the smallest width of a convex polygon: over its edges, the farthest vertex from the edge's line.
+double half_width(const Polygon& convex) {
+  double smallest = std::numeric_limits<double>::infinity();
+  const int n = static_cast<int>(convex.size());
+  for (int e = 0; e < n; ++e) {
+    const Point edge = convex[(e + 1) % n] - convex[e];
+    const Point normal = Point(edge.y(), -edge.x()).normalized();
+    double widest = 0.0;
+    for (const Point& p : convex) widest = std::max(widest, std::abs(normal.dot(p - convex[e])));
+    smallest = std::min(smallest, widest);
+  }
+  return 0.5 * smallest;
+}
+
+// The largest distance of a vertex from the body origin: the vessel turned any way about its
+// origin stays within it.
+double circumradius(const Polygon& body) {
+  double largest = 0.0;
+  for (const Point& p : body) largest = std::max(largest, p.norm());
+  return largest;
+}
+
+double distance_to(const std::vector<Segment>& land_edges, const Segment& s) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Segment& e : land_edges) smallest = std::min(smallest, internal::closest_points(e, s).distance);
+  return smallest;
+}
+
+bool on_land(const std::vector<Polygon>& land, const Point& p) {
+  for (const Polygon& polygon : land)
+    if (internal::contains(polygon, p)) return true;
+  return false;
+}
+
+// A* over the grid (8 neighbours). A cell nearer land than `narrowest` is blocked, except under
+// the start's and the berth's S_b, so that a path can leave a start or reach a berth close to a
+// quay; between `narrowest` and `clearance` a step costs more the nearer land it is, so the path
+// keeps `clearance` wherever the water allows.
+std::vector<Point> grid_path(const std::vector<Polygon>& land, const std::vector<Segment>& land_edges,
+                             const Polygon& start_boundary, const Polygon& berth_boundary, const Point& start,
+                             const Point& berth, double narrowest, double clearance, const CorridorOptions& options) {
+  const Point low = start.cwiseMin(berth).array() - options.margin;
+  const Point high = start.cwiseMax(berth).array() + options.margin;
+  const double cell = options.grid_cell;
+  const int nx = static_cast<int>(std::ceil((high.x() - low.x()) / cell)) + 1;
+  const int ny = static_cast<int>(std::ceil((high.y() - low.y()) / cell)) + 1;
+  if (static_cast<double>(nx) * ny > 4e6)
+    throw_field_error("corridor.grid_cell_m", "gives more than 4 million cells; make it coarser, got " + format_number(cell));
+  auto centre = [&](int i, int j) { return Point(low.x() + i * cell, low.y() + j * cell); };
+  // Per cell: 0 blocked, else the factor a step into it costs (1 in open water).
+  std::vector<double> penalty(static_cast<std::size_t>(nx) * ny);
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      const Point p = centre(i, j);
+      const double d = on_land(land, p) ? 0.0 : distance_to(land_edges, {p, p});
+      const bool under_ends = internal::contains(start_boundary, p) || internal::contains(berth_boundary, p);
+      penalty[i * ny + j] = (d < narrowest && !under_ends) ? 0.0 : 1.0 + 10.0 * std::max(0.0, clearance - d) / clearance;
+    }
+  auto index_of = [&](const Point& p) {
+    const int i = std::clamp(static_cast<int>(std::lround((p.x() - low.x()) / cell)), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((p.y() - low.y()) / cell)), 0, ny - 1);
+    return i * ny + j;
+  };
+  const int source = index_of(start), target = index_of(berth);
+  penalty[source] = std::max(penalty[source], 1.0);
+  penalty[target] = std::max(penalty[target], 1.0);
+  std::vector<double> cost(penalty.size(), std::numeric_limits<double>::infinity());
+  std::vector<int> parent(penalty.size(), -1);
+  auto heuristic = [&](int c) { return (centre(c / ny, c % ny) - centre(target / ny, target % ny)).norm(); };
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  cost[source] = 0.0;
+  open.push({heuristic(source), source});
+  while (!open.empty()) {
+    const auto [estimate, c] = open.top();
+    open.pop();
+    if (c == target) break;
+    if (estimate > cost[c] + heuristic(c) + 1e-9) continue;
+    const int i = c / ny, j = c % ny;
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj) {
+        const int a = i + di, b = j + dj;
+        if ((di == 0 && dj == 0) || a < 0 || b < 0 || a >= nx || b >= ny || penalty[a * ny + b] == 0.0) continue;
+        const double step = cell * std::sqrt(double(di * di + dj * dj)) * penalty[a * ny + b];
+        if (cost[c] + step < cost[a * ny + b]) {
+          cost[a * ny + b] = cost[c] + step;
+          parent[a * ny + b] = c;
+          open.push({cost[a * ny + b] + heuristic(a * ny + b), a * ny + b});
+        }
+      }
+  }
+  if (!std::isfinite(cost[target]))
+    throw NoSafeRegion("no corridor: no path for the vessel (" + format_number(narrowest) + " m from land) from " +
+                       pose_text({start.x(), start.y(), 0}) + " to the berth at " + pose_text({berth.x(), berth.y(), 0}));
+  std::vector<Point> path{berth};
+  for (int c = parent[target]; c >= 0 && c != source; c = parent[c]) path.push_back(centre(c / ny, c % ny));
+  path.push_back(start);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// Shortcuts: from each kept point, the farthest later point in straight sight (the line keeps
+// the clearance, or as much as its ends have).
+std::vector<Point> pulled_taut(const std::vector<Point>& path, const std::vector<Segment>& land_edges, double clearance) {
+  auto end_clearance = [&](const Point& p) { return std::min(clearance, distance_to(land_edges, {p, p})); };
+  std::vector<Point> taut{path.front()};
+  std::size_t at = 0;
+  while (at + 1 < path.size()) {
+    std::size_t next = at + 1;
+    for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+      const double needed = std::min(end_clearance(path[at]), end_clearance(path[j])) - 1e-6;
+      if (distance_to(land_edges, {path[at], path[j]}) >= needed) {
+        next = j;
+        break;
+      }
+    }
+    taut.push_back(path[next]);
+    at = next;
+  }
+  return taut;
+}
+
+struct PathWalk {
+  std::vector<Point> points;
+  std::vector<double> arc;  // at each point
+  explicit PathWalk(std::vector<Point> p) : points(std::move(p)), arc(points.size(), 0.0) {
+    for (std::size_t i = 1; i < points.size(); ++i) arc[i] = arc[i - 1] + (points[i] - points[i - 1]).norm();
+  }
+  double length() const { return arc.back(); }
+  int leg(double s) const {
+    const int i = static_cast<int>(std::upper_bound(arc.begin(), arc.end(), s) - arc.begin()) - 1;
+    return std::clamp(i, 0, static_cast<int>(points.size()) - 2);
+  }
+  Point at(double s) const {
+    const int i = leg(s);
+    const double span = arc[i + 1] - arc[i];
+    const double t = span > 0.0 ? std::clamp((s - arc[i]) / span, 0.0, 1.0) : 0.0;
+    return points[i] + t * (points[i + 1] - points[i]);
+  }
+  double heading(double s) const {
+    const Point d = points[leg(s) + 1] - points[leg(s)];
+    return std::atan2(d.y(), d.x());
+  }
+  // The next corner after s (the berth at the end).
+  Point corner_after(double s) const {
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (arc[i] > s + 1.0) return points[i];
+    return points.back();
+  }
+};
+
+bool fits(const ConvexRegion& region, const Polygon& boundary) {
+  for (const Point& p : boundary)
+    if (region.margin(p) > 1e-9) return false;
+  return true;
+}
+
+ConvexRegion overlap_of(const ConvexRegion& a, const ConvexRegion& b, const Polygon& link_boundary, int max_faces) {
+  Polygon both = internal::intersection(a.vertices(), b.vertices());
+  // Cut to max_faces as safe_region does: only chords that keep the link's S_b inside.
+  while (static_cast<int>(both.size()) > max_faces) {
+    const int n = static_cast<int>(both.size());
+    int best = -1;
+    double best_cut = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+      const Point& prev = both[(i + n - 1) % n];
+      const Point& next = both[(i + 1) % n];
+      const Point normal = Point((next - prev).y(), -(next - prev).x()).normalized();
+      bool keeps = true;
+      for (const Point& p : link_boundary) keeps = keeps && normal.dot(p - prev) <= 0.0;
+      const double cut = std::abs(internal::cross(both[i] - prev, next - prev));
+      if (keeps && cut < best_cut) best = i, best_cut = cut;
+    }
+    if (best < 0) break;
+    both.erase(both.begin() + best);
+    both = internal::simplified(both);
+  }
+  return ConvexRegion::from_vertices(both, "corridor overlap");
+}
+
+}  // namespace
+
+bool CorridorOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (!(grid_cell > 0.0) || !std::isfinite(grid_cell)) return fail("grid_cell_m: must be finite and > 0, got " + format_number(grid_cell));
+  if (!(path_clearance >= 0.0) || !std::isfinite(path_clearance))
+    return fail("path_clearance_m: must be finite and >= 0, got " + format_number(path_clearance));
+  if (!(margin > 0.0) || !std::isfinite(margin)) return fail("margin_m: must be finite and > 0, got " + format_number(margin));
+  if (max_regions < 1 || max_regions > 1000) return fail("max_regions: must be in [1, 1000], got " + std::to_string(max_regions));
+  if (!(nominal_speed > 0.0) || !std::isfinite(nominal_speed))
+    return fail("nominal_speed_m_s: must be finite and > 0, got " + format_number(nominal_speed));
+  std::string region_error;
+  if (!region.IsValid(&region_error)) return fail("region." + region_error);
+  return true;
+}
+
+int Corridor::max_faces() const {
+  int most = 0;
+  for (const ConvexRegion& r : regions) most = std::max(most, r.face_count());
+  for (const ConvexRegion& r : overlaps) most = std::max(most, r.face_count());
+  return most;
+}
+
+double Corridor::arc_of(const Eigen::Vector2d& point, double from, double to) const {
+  const PathWalk walk(path);
+  double best_arc = std::clamp(from, 0.0, walk.length()), best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Point d = path[i + 1] - path[i];
+    const double span = d.norm();
+    if (span == 0.0) continue;
+    const double s = std::clamp(walk.arc[i] + (point - path[i]).dot(d) / span, std::max(walk.arc[i], from),
+                                std::min(walk.arc[i + 1], to));
+    if (s < walk.arc[i] || s > walk.arc[i + 1]) continue;
+    const double distance = (walk.at(s) - point).norm();
+    if (distance < best) best = distance, best_arc = s;
+  }
+  return best_arc;
+}
+
+int Corridor::stage_at_arc(double arc) const {
+  int region = 0;
+  while (region < static_cast<int>(link_arc.size()) && arc >= link_arc[region]) ++region;
+  return 2 * region;
+}
+
+Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
+                       const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw_field_error("corridor", error);
+  if (!start.allFinite() || !berth.allFinite()) throw_field_error("corridor", "start and berth poses must be finite");
+  const Polygon body = ConvexRegion::from_vertices(boundary, "safety boundary").vertices();
+  const std::vector<Polygon> land_shapes = internal::land_polygons(land);
+  const std::vector<Segment> land_edges = internal::edges(land_shapes);
+  const double clearance = options.path_clearance > 0.0 ? options.path_clearance : circumradius(body);
+  const Polygon start_boundary = placed(body, start), berth_boundary = placed(body, berth);
+
+  Corridor corridor;
+  corridor.path = pulled_taut(grid_path(land_shapes, land_edges, start_boundary, berth_boundary, start.head<2>(),
+                                        berth.head<2>(), half_width(body), clearance, options),
+                              land_edges, clearance);
+  const PathWalk walk(corridor.path);
+  // The region grown from the berth, towards the last corner before it: the chain's goal.
+  const ConvexRegion goal = safe_region(land, berth_boundary, walk.points[walk.points.size() - 2], options.region);
+  if (fits(goal, start_boundary)) {
+    corridor.regions.push_back(goal);
+    return corridor;
+  }
+  corridor.regions.push_back(safe_region(land, start_boundary, walk.corner_after(0.0), options.region));
+  double arc = 0.0;
+  const double step = std::min(1.0, options.grid_cell / 5.0);
+  while (true) {
+    const ConvexRegion& last = corridor.regions.back();
+    if (fits(last, berth_boundary)) return corridor;
+    // A link straight into the goal region: a path pose (heading along the path or the berth's) in both.
+    for (double s = walk.length(); s >= arc; s -= step) {
+      for (double heading : {walk.heading(s), berth(2)}) {
+        const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), heading);
+        const Polygon b = placed(body, pose);
+        if (fits(last, b) && fits(goal, b)) {
+          corridor.links.push_back(pose);
+          corridor.link_arc.push_back(s);
+          corridor.overlaps.push_back(overlap_of(last, goal, b, options.region.max_faces));
+          corridor.regions.push_back(goal);
+          return corridor;
+        }
+      }
+    }
+    // Otherwise the farthest path pose still in the last region seeds the next one.
+    double farthest = -1.0;
+    Eigen::Vector3d link;
+    for (double s = arc + step; s <= walk.length(); s += step) {
+      const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), walk.heading(s));
+      if (fits(last, placed(body, pose))) farthest = s, link = pose;
+    }
+    if (farthest <= arc + step || static_cast<int>(corridor.regions.size()) >= options.max_regions)
+      throw NoSafeRegion("no corridor: the chain of regions stalls at " + pose_text({walk.at(arc).x(), walk.at(arc).y(), 0.0}) +
+                         ", " + format_number(arc) + " m along the path of " + format_number(walk.length()) + " m");
+    const Polygon link_boundary = placed(body, link);
+    const ConvexRegion next = safe_region(land, link_boundary, walk.corner_after(farthest), options.region);
+    corridor.links.push_back(link);
+    corridor.link_arc.push_back(farthest);
+    corridor.overlaps.push_back(overlap_of(last, next, link_boundary, options.region.max_faces));
+    corridor.regions.push_back(next);
+    arc = farthest;
+  }
+}
+
+}  // namespace dockmpc

@@ -1,0 +1,56 @@
+// Plane geometry for regions computed from land: segments, convex polygons (counter-clockwise
+// vertex lists), half-planes {p : normal . p <= offset}. Exact predicates where a test needs
+// them (segment crossing, point in polygon); distances in metres.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace dockmpc::internal {
+
+using Point = Eigen::Vector2d;
+using Polygon = std::vector<Point>;
+
+struct Segment {
+  Point a, b;
+};
+
+struct HalfPlane {
+  Point normal;  // unit
+  double offset;
+};
+
+inline double cross(const Point& a, const Point& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// The closest points of two segments and their distance (0 when they cross or touch).
+struct ClosestPoints {
+  Point on_first, on_second;
+  double distance;
+};
+ClosestPoints closest_points(const Segment& first, const Segment& second);
+bool segments_intersect(const Segment& first, const Segment& second);
+
+// Even-odd rule; any simple polygon, either orientation.
+bool contains(const Polygon& polygon, const Point& point);
+// The polygons (any simple ones, either orientation) share a point: an edge crosses an edge,
+// or one lies inside the other.
+bool polygons_intersect(const Polygon& first, const Polygon& second);
+// The smallest distance between the boundaries of two polygons; 0 when they intersect.
+double polygon_distance(const Polygon& first, const Polygon& second);
+
+// The part of `segment` in the half-plane; false when nothing of it is left.
+bool clip(Segment& segment, const HalfPlane& half_plane);
+// The convex polygon cut by the half-plane (Sutherland-Hodgman on one plane).
+Polygon clip(const Polygon& convex, const HalfPlane& half_plane);
+// Counter-clockwise convex hull without collinear points (Andrew's monotone chain).
+Polygon convex_hull(std::vector<Point> points);
+double area(const Polygon& polygon);  // signed: positive counter-clockwise
+Point centroid(const Polygon& convex);
+// Repeated and collinear vertices dropped, relative to the polygon's size.
+Polygon simplified(const Polygon& convex);
+// The intersection of two convex polygons (counter-clockwise); empty when they do not overlap.
+Polygon intersection(const Polygon& first, const Polygon& second);
+// Every edge of every polygon, closing edges included.
+std::vector<Segment> edges(const std::vector<Polygon>& polygons);
+
+}  // namespace dockmpc::internal
