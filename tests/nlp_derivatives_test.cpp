@@ -16,6 +16,8 @@ namespace {
 
 using namespace dockmpc::testing;
 using internal::DockingNlp;
+using internal::kAbsentFaceOffset;
+using internal::NlpLayout;
 using internal::SparsityPattern;
 
 constexpr double kPi = std::numbers::pi;
@@ -95,7 +97,19 @@ struct Case {
   double berth_weight = 0.0, berth_radius = 1.0;
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
   int lost_thruster = -1;  // reported lost: out of the singularity term, force bounds [0, 0]
+  bool per_node_regions = false;  // every spatial node its own region, of 3 to 7 faces, room for 7
 };
+
+// Node n's region: a regular polygon of 3 + n % 5 faces around a centre and at an angle of its own.
+ConvexRegion node_region(int n) {
+  std::vector<Eigen::Vector2d> vertices;
+  const int faces = 3 + n % 5;
+  for (int i = 0; i < faces; ++i) {
+    const double angle = 0.3 * n + 2.0 * kPi * i / faces;
+    vertices.emplace_back(100.0 + 10.0 * n + 500.0 * std::cos(angle), -50.0 + 500.0 * std::sin(angle));
+  }
+  return ConvexRegion::from_vertices(vertices);
+}
 
 class SmallNlpDerivatives : public ::testing::TestWithParam<Case> {};
 
@@ -104,7 +118,13 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   DockingProblem problem = small_reference_problem(c.placement, c.slack_penalty);
   problem.weights.berth_weight = c.berth_weight;
   problem.weights.berth_radius = c.berth_radius;
+  if (c.per_node_regions) problem.region_faces = 7;
   DockingNlp nlp(problem);
+  if (c.per_node_regions) {
+    ASSERT_FALSE(nlp.set_node_region(0, ConvexRegion::from_vertices({{0, 0}, {1, 0}, {2, 1}, {2, 2}, {1, 3}, {0, 3}, {-1, 2}, {-1, 1}})))
+        << "a region of 8 faces where there is room for 7";
+    for (int node = 0; node < nlp.spatial_node_count(); ++node) ASSERT_TRUE(nlp.set_node_region(node, node_region(node)));
+  }
   nlp.set_disturbance(c.disturbance);
   if (c.lost_thruster >= 0) nlp.set_thruster_status(c.lost_thruster, ThrusterStatus::kLost);
   const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
@@ -177,8 +197,69 @@ INSTANTIATE_TEST_SUITE_P(
                            Eigen::Vector3d(6e4, -8e4, 2.5e6)},
                       // Azimuth 2 lost: its triple leaves the singularity term (then constant rho / eps).
                       Case{"lost_thruster", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
-                           Eigen::Vector3d::Zero(), 1}),
+                           Eigen::Vector3d::Zero(), 1},
+                      // A corridor's NLP: per-node regions with absent faces, hard and soft.
+                      Case{"per_node_regions", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, true},
+                      Case{"per_node_regions_soft", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0,
+                           1.0, Eigen::Vector3d::Zero(), -1, true}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// Each node's rows are its own region's faces, S_b vertex by vertex, then absent faces that hold
+// anywhere; the node times follow the grid.
+TEST(PerNodeRegions, RowsAreEachNodesOwnFaces) {
+  DockingProblem problem = small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds);
+  problem.region_faces = 7;
+  DockingNlp nlp(problem);
+  for (int node = 0; node < nlp.spatial_node_count(); ++node) ASSERT_TRUE(nlp.set_node_region(node, node_region(node)));
+  const Eigen::VectorXd z = random_point(nlp, 3);
+  Eigen::VectorXd g(nlp.layout().constraint_count());
+  nlp.constraints(z.data(), g.data());
+  const NlpLayout& layout = nlp.layout();
+  const auto& boundary = nlp.model().safety_boundary();
+  double previous_time = 0.0;
+  for (int k = 0; k < layout.intervals(); ++k) {
+    for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) {
+      const int node = k * layout.spatial_nodes_per_interval() + s;
+      const double time = nlp.spatial_node_time(node, nlp.grid());
+      EXPECT_GT(time, previous_time);
+      previous_time = time;
+      const ConvexRegion region = node_region(node);
+      const double* x = z.data() + layout.state(layout.spatial_node(k, s));
+      for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
+        const double c = std::cos(x[kHeading]), sn = std::sin(x[kHeading]);
+        const Eigen::Vector2d p(x[kNorth] + c * boundary[v].x() - sn * boundary[v].y(),
+                                x[kEast] + sn * boundary[v].x() + c * boundary[v].y());
+        for (int f = 0; f < nlp.face_capacity(); ++f) {
+          const double expected = f < region.face_count() ? region.normals().row(f).dot(p) - region.offsets()(f)
+                                                          : -kAbsentFaceOffset;
+          EXPECT_NEAR(g(layout.spatial(k, s, v, f)), expected, 1e-9) << "node " << node << " face " << f;
+        }
+      }
+    }
+  }
+  EXPECT_NEAR(previous_time, problem.transcription.horizon, 1e-12);  // the last node is the horizon's end
+  // Back to one region everywhere: every node's rows as the problem's.
+  ASSERT_TRUE(nlp.set_region(nlp.region()));
+  Eigen::VectorXd again(g.size());
+  nlp.constraints(z.data(), again.data());
+  DockingProblem single = problem;
+  single.region_faces = 0;
+  DockingNlp reference(single);
+  Eigen::VectorXd expected(reference.layout().constraint_count());
+  reference.constraints(z.data(), expected.data());
+  for (int k = 0; k < layout.intervals(); ++k)
+    for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s)
+      for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
+        for (int f = 0; f < reference.face_capacity(); ++f)
+          EXPECT_EQ(again(layout.spatial(k, s, v, f)), expected(reference.layout().spatial(k, s, v, f)));
+}
+
+TEST(PerNodeRegions, CapacityBelowTheRegionsFacesIsRefused) {
+  DockingProblem problem = small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds);
+  problem.region_faces = 4;  // the reference region has 5
+  EXPECT_THROW(DockingNlp nlp(problem), std::invalid_argument);
+}
 
 // A failed thruster changes the bounds: a lost one's forces [0, 0], a stuck azimuth's rates
 // [0, 0], in every interval; the other bounds as before; and back when it works again.
@@ -310,7 +391,7 @@ TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
       const int first = layout.interval_constraints(k), last = first + layout.constraints_per_interval();
       EXPECT_EQ(layout.collocation(k, 1), first);
       EXPECT_LT(layout.spatial(k, layout.spatial_nodes_per_interval() - 1, nlp.model().safety_boundary().size() - 1,
-                               nlp.region().face_count() - 1),
+                               nlp.face_capacity() - 1),
                 last);
       if (k + 1 < layout.intervals()) EXPECT_EQ(layout.interval_constraints(k + 1), last);
       for (int j = 1; j <= layout.degree(); ++j) mark(constraint_use, layout.collocation(k, j), nx);
@@ -318,7 +399,7 @@ TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
       const int vertices = static_cast<int>(nlp.model().safety_boundary().size());
       for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s)
         for (int v = 0; v < vertices; ++v)
-          for (int f = 0; f < nlp.region().face_count(); ++f) mark(constraint_use, layout.spatial(k, s, v, f), 1);
+          for (int f = 0; f < nlp.face_capacity(); ++f) mark(constraint_use, layout.spatial(k, s, v, f), 1);
     }
     mark(variable_use, layout.final_state(), nx);
     if (layout.soft_spatial())
