@@ -1,10 +1,13 @@
 #!/usr/bin/python3
 """Figures of a closed-loop docking run (the paper's figs. 4-11) from its scenario and log.
 
-usage: plot_docking.py SCENARIO.json LOG.csv OUTPUT_DIR [--no-gif]
+usage: plot_docking.py SCENARIO.json LOG.csv OUTPUT_DIR [--no-gif] [--regions REGIONS.json]
 
 Writes OUTPUT_DIR/<name>_map.png (harbour, region, path, hull outlines), _pose_velocity.png,
-_forces.png, _azimuths.png, _solver.png and _docking.gif. Uses Debian's python3-matplotlib.
+_forces.png, _azimuths.png, _solver.png and _docking.gif. With REGIONS.json (written by
+`dockmpc dock` when the regions come from the land) the map draws the corridor's regions and
+path, or the sensed regions along the way, and each GIF frame the region the vessel is in.
+Uses Debian's python3-matplotlib.
 """
 import csv
 import json
@@ -74,13 +77,39 @@ def outline(hull, scale, x, y, psi):
     return [p[1] for p in points], [p[0] for p in points]
 
 
-def draw_harbour(ax, scenario):
+def closed(polygon):
+    return [p[1] for p in polygon] + [polygon[0][1]], [p[0] for p in polygon] + [polygon[0][0]]
+
+
+def draw_regions(ax, regions):
+    """The corridor's regions and coarse path, or a few of the sensed regions along the way."""
+    corridor = regions.get("corridor")
+    if corridor:
+        colours = plt.cm.tab10.colors
+        for i, region in enumerate(corridor["regions"]):
+            ex, ey = closed(region)
+            ax.fill(ex, ey, color=colours[i % 10], alpha=0.08)
+            ax.plot(ex, ey, "-", color=colours[i % 10], lw=1.0, label=f"corridor region {i}")
+        path = corridor["path"]
+        ax.plot([p[1] for p in path], [p[0] for p in path], "--", color="0.4", lw=0.8, label="coarse path")
+        return
+    samples = [s for s in regions.get("samples", []) if s["region"]]
+    for j, sample in enumerate(samples[:: max(1, len(samples) // 6)]):
+        ex, ey = closed(sample["region"])
+        ax.plot(ex, ey, "-", color="tab:blue", lw=0.8, alpha=0.6,
+                label="sensed region (every %d s)" % max(1, len(samples) // 6) if j == 0 else None)
+
+
+def draw_harbour(ax, scenario, regions=None):
     for land in scenario.get("land", []):
         poly = land["polygon"] + [land["polygon"][0]]
         ax.fill([p[1] for p in poly], [p[0] for p in poly], color="#d9c9a3", edgecolor="#7a6a4a", lw=0.8,
                 label="land and quays (approximate)" if land is scenario["land"][0] else None)
-    region = scenario["region"] + [scenario["region"][0]]
-    ax.plot([p[1] for p in region], [p[0] for p in region], ":", color="tab:blue", lw=1.5, label="operating region $S_s$")
+    if regions:
+        draw_regions(ax, regions)
+    elif "region" in scenario:
+        ex, ey = closed(scenario["region"])
+        ax.plot(ex, ey, ":", color="tab:blue", lw=1.5, label="operating region $S_s$")
     dock = scenario["dock"]["pose"]
     hull, scale, _ = hull_and_limits(scenario)
     ex, ey = outline(hull, scale, dock["x"], dock["y"], math.radians(dock["heading_deg"]))
@@ -90,9 +119,20 @@ def draw_harbour(ax, scenario):
     ax.set_ylabel("north [m]")
 
 
-def map_figure(scenario, log, path):
+def frame_limits(ax, scenario, log):
+    """Land-only scenarios have no region to frame the view: the path and berth with a margin."""
+    xs = log["x"] + [scenario["dock"]["pose"]["x"]]
+    ys = log["y"] + [scenario["dock"]["pose"]["y"]]
+    margin = 0.25 * max(max(xs) - min(xs), max(ys) - min(ys), 100.0)
+    ax.set_xlim(min(ys) - margin, max(ys) + margin)
+    ax.set_ylim(min(xs) - margin, max(xs) + margin)
+
+
+def map_figure(scenario, log, path, regions=None):
     fig, ax = plt.subplots(figsize=(8, 7))
-    draw_harbour(ax, scenario)
+    draw_harbour(ax, scenario, regions)
+    if regions:
+        frame_limits(ax, scenario, log)
     ax.plot(log["y"], log["x"], "-", color="tab:red", lw=1.2, label="path")
     hull, scale, _ = hull_and_limits(scenario)
     step = max(1, len(log["t"]) // 14)
@@ -198,9 +238,13 @@ def disturbance_figure(scenario, log, path):
     save(fig, path, f"{scenario.get('name', '')}: disturbance estimate")
 
 
-def gif(scenario, log, path):
+def gif(scenario, log, path, regions=None):
     fig, ax = plt.subplots(figsize=(6, 5.5))
-    draw_harbour(ax, scenario)
+    draw_harbour(ax, scenario, {"corridor": regions["corridor"]} if regions and regions.get("corridor") else None)
+    if regions:
+        frame_limits(ax, scenario, log)
+    by_time = {round(s["time"], 6): s for s in regions["samples"]} if regions else {}
+    (current,) = ax.plot([], [], "-", color="tab:blue", lw=2.0)
     hull, scale, _ = hull_and_limits(scenario)
     (trail,) = ax.plot([], [], "-", color="tab:red", lw=1.0)
     (ship,) = ax.plot([], [], "-", color="k", lw=1.2)
@@ -210,8 +254,16 @@ def gif(scenario, log, path):
     def draw(i):
         trail.set_data(log["y"][: i + 1], log["x"][: i + 1])
         ship.set_data(*outline(hull, scale, log["x"][i], log["y"][i], log["psi"][i]))
-        label.set_text(f"t = {log['t'][i]:.0f} s")
-        return trail, ship, label
+        sample = by_time.get(round(log["t"][i], 6))
+        if sample and sample["region"]:
+            current.set_data(*closed(sample["region"]))
+            stage = sample["stage"]
+            where = "" if stage < 0 else (f", region {stage // 2}" if stage % 2 == 0 else
+                                          f", overlap {stage // 2}-{stage // 2 + 1}")
+        else:
+            where = ""
+        label.set_text(f"t = {log['t'][i]:.0f} s{where}")
+        return trail, ship, label, current
 
     movie = animation.FuncAnimation(fig, draw, frames=frames, blit=True)
     movie.save(path, writer=animation.PillowWriter(fps=10))
@@ -219,6 +271,15 @@ def gif(scenario, log, path):
 
 
 def main(argv):
+    argv = list(argv)
+    regions = None
+    if "--regions" in argv:
+        at = argv.index("--regions")
+        if at + 1 >= len(argv):
+            raise SystemExit(__doc__)
+        with open(argv[at + 1]) as f:
+            regions = json.load(f)
+        del argv[at:at + 2]
     arguments = [a for a in argv[1:] if not a.startswith("--")]
     if len(arguments) != 3:
         raise SystemExit(__doc__)
@@ -233,11 +294,14 @@ def main(argv):
                          ("azimuths", azimuths_figure), ("solver", solver_figure),
                          ("disturbance", disturbance_figure)):
         path = os.path.join(output, f"{name}_{suffix}.png")
-        draw(scenario, log, path)
+        if draw is map_figure:
+            draw(scenario, log, path, regions)
+        else:
+            draw(scenario, log, path)
         written.append(path)
     if "--no-gif" not in argv:
         path = os.path.join(output, f"{name}_docking.gif")
-        gif(scenario, log, path)
+        gif(scenario, log, path, regions)
         written.append(path)
     for path in written:
         print(path)

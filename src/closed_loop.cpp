@@ -5,6 +5,8 @@
 #include <numbers>
 
 #include "dockmpc/region.hpp"
+#include "regions/geometry.hpp"
+#include "regions/region_planner.hpp"
 #include "statistics.hpp"
 
 namespace dockmpc {
@@ -26,6 +28,22 @@ double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Ve
   return smallest;
 }
 
+// The polygon's distance to the land; when it touches land, minus the depth of its deepest vertex
+// (at least a micrometre, so that touching counts as a violation).
+double signed_land_distance(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& polygon) {
+  if (!touches_land(land, polygon)) return land_distance(land, polygon);
+  double deepest = 1e-6;
+  for (const Eigen::Vector2d& v : polygon)
+    for (const LandPolygon& piece : land)
+      if (internal::contains(piece.vertices, v)) {
+        double depth = 1e300;  // to the nearest edge
+        for (const internal::Segment& edge : internal::edges({piece.vertices}))
+          depth = std::min(depth, internal::closest_points(edge, {v, v}).distance);
+        deepest = std::max(deepest, depth);
+      }
+  return -deepest;
+}
+
 }  // namespace
 
 ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions& solver_options,
@@ -34,15 +52,23 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   Controller controller(problem, solver_options, controller_options);
   PlantSimulator plant(problem.vessel, settings.disturbances, settings.max_substep);
   plant.reset(initial_state);
-  const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
+  const bool from_land = controller_options.regions.source != RegionSource::kGiven;
+  const ConvexRegion region = ConvexRegion::from_vertices(
+      from_land ? internal::RegionPlanner::placeholder_region(problem) : problem.region, "region");
   const std::vector<Eigen::Vector2d> boundary = plant.model().safety_boundary();
   const std::vector<Eigen::Vector2d>& hull = problem.vessel.hull;
   const DockingTolerances& tol = settings.tolerances;
 
   ClosedLoopRun run;
   ClosedLoopSummary& summary = run.summary;
-  summary.min_boundary_distance_m = boundary_distance(region, boundary, initial_state);
-  summary.min_hull_distance_m = boundary_distance(region, hull, initial_state);
+  // Distances of S_b and S_v from the region's boundary, or from the land.
+  auto clearance_of = [&](const std::vector<Eigen::Vector2d>& polygon, const Eigen::VectorXd& x) {
+    if (!from_land) return boundary_distance(region, polygon, x);
+    return signed_land_distance(problem.land, placed(polygon, x.head<3>()));
+  };
+  summary.min_boundary_distance_m = clearance_of(boundary, initial_state);
+  summary.min_hull_distance_m = clearance_of(hull, initial_state);
+  RangeScan scan;
   auto docked = [&](const Eigen::VectorXd& x) {
     return std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.position &&
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
@@ -79,7 +105,13 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     // The drives' alarms arrive with the measurement.
     for (; reported < faults.size() && faults[reported].time <= time + 1e-9; ++reported)
       controller.set_thruster_status(faults[reported].thruster, faults[reported].mode);
+    if (controller_options.regions.source == RegionSource::kSensed) {
+      plant.scan(problem.land, settings.sensor, scan);
+      controller.set_range_scan(scan);
+    }
     const ControllerOutput output = controller.step(time, plant.measure());
+    sample.region_stage = output.region_stage;
+    if (const ConvexRegion* in_use = controller.current_region()) sample.region = in_use->vertices();
     sample.command = output.command;
     sample.status = output.status;
     sample.iterations = output.iterations;
@@ -108,8 +140,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
       break;
     }
     const auto observe = [&](double t, const Eigen::VectorXd& x) {
-      summary.min_boundary_distance_m = std::min(summary.min_boundary_distance_m, boundary_distance(region, boundary, x));
-      summary.min_hull_distance_m = std::min(summary.min_hull_distance_m, boundary_distance(region, hull, x));
+      summary.min_boundary_distance_m = std::min(summary.min_boundary_distance_m, clearance_of(boundary, x));
+      summary.min_hull_distance_m = std::min(summary.min_hull_distance_m, clearance_of(hull, x));
       watch(t, x);
     };
     // Up to the next sample, stopping at each fault on the way to apply it to the plant.
@@ -121,6 +153,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     }
     plant.advance(output.command, next - plant.time(), observe);
   }
+  if (controller.corridor()) run.corridor = *controller.corridor();
   summary.held = !run.samples.empty() && run.samples.back().holding;
   summary.time_last_entered_s = inside_since;
   summary.dwell_s = inside_since >= 0.0 ? plant.time() - inside_since : 0.0;

@@ -9,6 +9,7 @@
 #include "command_limits.hpp"
 #include "error.hpp"
 #include "prediction.hpp"
+#include "regions/region_planner.hpp"
 
 namespace dockmpc {
 
@@ -50,7 +51,21 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.hold_distance_m: must be finite and > 0, got " + format_number(hold_distance));
   if (!(hold_heading > 0.0) || !std::isfinite(hold_heading))
     return fail("closed_loop.hold_heading_deg: must be finite and > 0, got " + format_number(hold_heading * 180.0 / std::numbers::pi));
+  std::string region_error;
+  if (regions.source == RegionSource::kCorridor && !regions.corridor.IsValid(&region_error))
+    return fail("regions.corridor." + region_error);
+  if (regions.source == RegionSource::kSensed && !regions.sensed.IsValid(&region_error))
+    return fail("regions." + region_error);
   return estimator.IsValid(error);
+}
+
+const char* to_string(RegionSource source) {
+  switch (source) {
+    case RegionSource::kGiven: return "given";
+    case RegionSource::kCorridor: return "corridor";
+    case RegionSource::kSensed: return "sensed";
+  }
+  return "given";
 }
 
 namespace {
@@ -58,6 +73,8 @@ namespace {
 DockingProblem with_soft_constraints(DockingProblem problem, const ControllerOptions& options) {
   problem.transcription.spatial_slack_penalty = options.spatial_slack_penalty;
   problem.transcription.spatial_backoff = options.spatial_backoff;
+  problem.region_faces = internal::RegionPlanner::faces_needed(problem, options.regions);
+  problem.region = internal::RegionPlanner::placeholder_region(problem);
   return problem;
 }
 
@@ -128,7 +145,9 @@ struct Controller::Implementation {
         thruster_status(model.thruster_count(), ThrusterStatus::kWorking),
         law(model, thruster_status),
         problem_dock_pose(problem.dock_pose),
-        horizon(problem.transcription.horizon) {
+        horizon(problem.transcription.horizon),
+        regions(problem, o.regions, model.safety_boundary()),
+        given_region(ConvexRegion::from_vertices(internal::RegionPlanner::placeholder_region(problem), "region")) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
     last_measurement = Eigen::VectorXd::Zero(model.state_size());
@@ -184,6 +203,7 @@ struct Controller::Implementation {
       guess.primal = solver.trivial_guess(state);
     }
     configure(warm, with_duals, guess);
+    regions.assign(state, guess.first_interval_s, solver);
     if (injected_failure) {
       SolveResult failed;
       failed.status = "Injected_Failure";
@@ -280,6 +300,8 @@ struct Controller::Implementation {
   CommandLaw law;
   Eigen::Vector3d problem_dock_pose;
   double horizon;  // [s] of every plan
+  internal::RegionPlanner regions;
+  ConvexRegion given_region;  // the problem's (for current_region with RegionSource::kGiven)
   int unreachable_plans = 0;  // in a row, since the last failure
   bool holding = false;
   Command zero_command;
@@ -327,6 +349,22 @@ void Controller::reset() {
   implementation_->estimator.reset();
   implementation_->has_measurement_time = false;
   implementation_->consecutive_failures = 0;
+  implementation_->regions.reset();
+}
+
+void Controller::set_range_scan(const RangeScan& scan) noexcept {
+  try {
+    implementation_->regions.set_scan(scan);
+  } catch (...) {
+    // Out of memory copying the scan: the steps go on with the last one.
+  }
+}
+
+const Corridor* Controller::corridor() const { return implementation_->regions.corridor(); }
+
+const ConvexRegion* Controller::current_region() const {
+  if (implementation_->options.regions.source == RegionSource::kGiven) return &implementation_->given_region;
+  return implementation_->regions.current();
 }
 void Controller::inject_solver_failure(bool fail) { implementation_->injected_failure = fail; }
 
@@ -404,6 +442,7 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
     }
     output.disturbance_estimate = im.solver.disturbance();
     output.holding = im.holding;
+    if (im.options.regions.source == RegionSource::kCorridor && im.regions.corridor()) output.region_stage = im.regions.stage();
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.

@@ -108,14 +108,63 @@ Scenario read_scenario(const json& document) {
       if (polygon.vertices.size() < 3)
         throw_field_error("land[" + std::to_string(i) + "].polygon",
                           "needs at least 3 vertices, got " + std::to_string(polygon.vertices.size()));
-      s.land.push_back(std::move(polygon));
+      s.problem.land.push_back(std::move(polygon));
     }
   } else {
     r.mark_used("land");
   }
   r.mark_used("origin");
-  s.problem.region = r.points("region");
-  ConvexRegion::from_vertices(s.problem.region, "region");
+  RegionSource source = RegionSource::kGiven;
+  if (r.has("regions")) {
+    ObjectReader g(r.at("regions"), "regions");
+    source = g.choice<RegionSource>("source", "given", {{"given", RegionSource::kGiven},
+                                                        {"corridor", RegionSource::kCorridor},
+                                                        {"sensed", RegionSource::kSensed}});
+    RegionOptions& o = s.controller.regions;
+    SafeRegionOptions& shape = o.corridor.region;
+    shape.max_faces = g.integer("max_faces", shape.max_faces);
+    shape.clearance = g.number("clearance_m", shape.clearance);
+    shape.reach = g.number("reach_m", shape.reach);
+    shape.growth_passes = g.integer("growth_passes", shape.growth_passes);
+    std::string error;
+    if (!shape.IsValid(&error)) throw std::invalid_argument("regions." + error);
+    o.sensed = shape;
+    if (g.has("sensed_clearance_m")) o.sensed.clearance = g.number("sensed_clearance_m");
+    else g.mark_used("sensed_clearance_m");
+    if (!o.sensed.IsValid(&error)) throw std::invalid_argument("regions.sensed_" + error);
+    if (g.has("corridor")) {
+      ObjectReader c(g.at("corridor"), "regions.corridor");
+      o.corridor.grid_cell = c.number("grid_cell_m", o.corridor.grid_cell);
+      o.corridor.path_clearance = c.number("path_clearance_m", o.corridor.path_clearance);
+      o.corridor.margin = c.number("margin_m", o.corridor.margin);
+      o.corridor.max_regions = c.integer("max_regions", o.corridor.max_regions);
+      o.corridor.nominal_speed = c.number("nominal_speed_m_s", o.corridor.nominal_speed);
+      c.finish();
+      if (!o.corridor.IsValid(&error)) throw std::invalid_argument("regions.corridor." + error);
+    } else {
+      g.mark_used("corridor");
+    }
+    if (g.has("sensor")) {
+      ObjectReader c(g.at("sensor"), "regions.sensor");
+      RangeSensorOptions& sensor = s.simulation.sensor;
+      sensor.max_range = c.number("max_range_m", sensor.max_range);
+      sensor.beams = c.integer("beams", sensor.beams);
+      c.finish();
+      if (!sensor.IsValid(&error)) throw std::invalid_argument("regions.sensor." + error);
+    } else {
+      g.mark_used("sensor");
+    }
+    g.finish();
+  } else {
+    r.mark_used("regions");
+  }
+  if (r.has("region") || source == RegionSource::kGiven) {
+    s.problem.region = r.points("region");
+    ConvexRegion::from_vertices(s.problem.region, "region");
+  } else {
+    r.mark_used("region");
+  }
+  use_regions(s, source);
 
   {
     ObjectReader start(r.at("start"), "start");
@@ -369,6 +418,15 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source)
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(source + ": " + e.what());
   }
+}
+
+void use_regions(Scenario& scenario, RegionSource source) {
+  if (source == RegionSource::kGiven && scenario.problem.region.empty())
+    throw_field_error("region", "is needed with regions.source \"given\" (or give land and another source)");
+  if (source != RegionSource::kGiven && scenario.problem.land.empty())
+    throw_field_error("land", std::string("is needed with regions.source \"") +
+                                  (source == RegionSource::kCorridor ? "corridor" : "sensed") + "\", got none");
+  scenario.controller.regions.source = source;
 }
 
 Scenario load_scenario(const std::string& path) {

@@ -133,4 +133,8 @@ Eigen::VectorXd PlantSimulator::measure() {
   return measured;
 }
 
+void PlantSimulator::scan(const std::vector<LandPolygon>& land, const RangeSensorOptions& sensor, RangeScan& out) const {
+  scan_land(land, state_.head<2>(), sensor, out);
+}
+
 }  // namespace dockmpc

@@ -61,9 +61,9 @@ class Harbour : public ::testing::TestWithParam<const char*> {
 TEST_P(Harbour, RegionIsConvexClearOfLandAndHoldsTheHullAtStartAndBerth) {
   const Scenario s = scenario();
   const ConvexRegion region = ConvexRegion::from_vertices(s.problem.region);  // throws unless convex
-  ASSERT_GE(s.land.size(), 2u);
+  ASSERT_GE(s.problem.land.size(), 2u);
   bool some_land_is_non_convex = false;
-  for (const LandPolygon& land : s.land) {
+  for (const LandPolygon& land : s.problem.land) {
     EXPECT_FALSE(polygons_overlap(region.vertices(), land.vertices)) << land.name;
     for (std::size_t i = 0; i < land.vertices.size(); ++i) {
       const auto& a = land.vertices[i];
@@ -83,7 +83,7 @@ TEST_P(Harbour, RegionIsConvexClearOfLandAndHoldsTheHullAtStartAndBerth) {
   const double c = std::cos(s.problem.dock_pose(2)), sn = std::sin(s.problem.dock_pose(2));
   for (const Eigen::Vector2d& v : s.problem.vessel.hull) {
     const Eigen::Vector2d p(s.problem.dock_pose(0) + c * v.x() - sn * v.y(), s.problem.dock_pose(1) + sn * v.x() + c * v.y());
-    for (const LandPolygon& land : s.land)
+    for (const LandPolygon& land : s.problem.land)
       for (std::size_t i = 0; i < land.vertices.size(); ++i) {
         const Eigen::Vector2d a = land.vertices[i], b = land.vertices[(i + 1) % land.vertices.size()];
         const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);

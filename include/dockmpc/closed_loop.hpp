@@ -5,6 +5,9 @@
 // |r| < 0.2 deg/s. A docking succeeds (settles) when the criterion, first met within the time
 // limit, then holds at every plant sub-step for the dwell time with the controller running, and
 // no vertex of the safety boundary S_b left the region S_s at any plant sub-step of the run.
+// With regions computed from the land (ControllerOptions::regions), the check is against the land
+// itself: S_b (and the hull S_v) must not touch any land polygon, by exact polygon intersection,
+// at any plant sub-step; the simulated range sensor scans at every sample for sensed regions.
 // The run stops at the sample that completes the dwell (its row in the log is the final state),
 // at the time limit when the criterion was never met, or at the time limit plus the dwell.
 // Thruster faults (SimulationSettings::faults) hit the plant at their time and reach the
@@ -44,6 +47,7 @@ struct SimulationSettings {
   // Steps at which the solve is made to fail (Controller::inject_solver_failure, to test the fallback).
   std::vector<int> forced_failure_steps;
   std::vector<ThrusterFault> faults;
+  RangeSensorOptions sensor;   // the range sensor the plant simulates (RegionSource::kSensed)
 };
 
 // One row of the log: the plant state at `time` (before noise) and what the controller commanded
@@ -60,6 +64,8 @@ struct Sample {
   bool holding = false;  // ControllerOutput::holding
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
+  int region_stage = -1;                     // ControllerOutput::region_stage
+  std::vector<Eigen::Vector2d> region;       // the region the vessel is in (Controller::current_region)
 };
 
 struct ClosedLoopSummary {
@@ -73,8 +79,10 @@ struct ClosedLoopSummary {
   double final_position_error_m = 0.0;
   double final_heading_error_deg = 0.0;
   double final_speed_m_s = 0.0;
-  double min_boundary_distance_m = 0.0;   // smallest S_b vertex-to-region-boundary distance; < 0 is a violation
-  double min_hull_distance_m = 0.0;       // the same for the hull S_v itself (< 0: the hull left the region)
+  // Smallest S_b vertex-to-region-boundary distance; < 0 is a violation. With regions from the
+  // land: S_b's distance to the land, < 0 when it touches land (minus the deepest vertex's depth).
+  double min_boundary_distance_m = 0.0;
+  double min_hull_distance_m = 0.0;       // the same for the hull S_v itself (< 0: the hull left the region / touched land)
   double solve_time_median_s = 0.0, solve_time_p95_s = 0.0, solve_time_max_s = 0.0;
   double feedback_latency_median_s = 0.0, feedback_latency_p95_s = 0.0, feedback_latency_max_s = 0.0;
   int sensitivity_corrected = 0;          // steps whose command includes the sensitivity correction
@@ -91,6 +99,7 @@ struct ClosedLoopSummary {
 struct ClosedLoopRun {
   std::vector<Sample> samples;
   ClosedLoopSummary summary;
+  Corridor corridor;  // the controller's (RegionSource::kCorridor); empty otherwise
 };
 
 // Runs the loop from `initial_state`; `progress` (if set) is called after every sample.

@@ -30,8 +30,10 @@
 #include <memory>
 #include <string>
 
+#include "dockmpc/corridor.hpp"
 #include "dockmpc/estimator.hpp"
 #include "dockmpc/problem.hpp"
+#include "dockmpc/range_sensor.hpp"
 #include "dockmpc/simulator.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -52,6 +54,22 @@ enum class WarmStart {
 enum class FeedbackScheme {
   kSolveAtMeasurement,  // solve from each measured state; the command waits for the solve
   kAdvancedStep,        // solve for the predicted state between samples; correct by the sensitivity at once
+};
+
+// Where the regions the plan keeps S_b in come from (docs/formulation.md, "Regions from land").
+enum class RegionSource {
+  kGiven,     // the problem's region, for every node
+  kCorridor,  // a corridor through the problem's land, planned at the first step from the state
+              // then to the berth; each node gets a region by its time along the horizon
+  kSensed,    // at every step, the region built from the latest range scan (set_range_scan)
+};
+
+const char* to_string(RegionSource source);  // "given", "corridor", "sensed"
+
+struct RegionOptions {
+  RegionSource source = RegionSource::kGiven;
+  CorridorOptions corridor;   // kCorridor; corridor.region shapes its regions
+  SafeRegionOptions sensed;   // kSensed
 };
 
 struct ControllerOptions {
@@ -85,6 +103,7 @@ struct ControllerOptions {
   // The state and disturbance estimator (on by default): the controller plans from its estimate
   // of the state, under its estimate of the disturbance b, instead of from the raw measurement.
   EstimatorOptions estimator;
+  RegionOptions regions;
 
   bool IsValid(std::string* error) const;
 };
@@ -106,6 +125,8 @@ struct ControllerOutput {
   // After a thruster failure the berth proved out of reach: the controller holds the vessel
   // where it was when it gave up (inside the region), instead of docking.
   bool holding = false;
+  // With a corridor, the stage the vessel has reached (Corridor::stage); -1 otherwise.
+  int region_stage = -1;
 };
 
 class Controller {
@@ -126,6 +147,14 @@ class Controller {
   // off (or after a failed preparation) gets the fallback, so the loop must run at sample_period.
   ControllerOutput feedback(double time, const Eigen::VectorXd& measured_state) noexcept;
   ControllerOutput prepare() noexcept;
+
+  // The range scan the next steps build their region from (RegionSource::kSensed); copied.
+  void set_range_scan(const RangeScan& scan) noexcept;
+  // The corridor in use (RegionSource::kCorridor, after the first step), else null.
+  const Corridor* corridor() const;
+  // The region the vessel is in: the corridor's stage it reached, or the last sensed region;
+  // the problem's with RegionSource::kGiven. Null before the first step with the other sources.
+  const ConvexRegion* current_region() const;
 
   // The plan behind the last successful solve (time relative to plan_start_time).
   const Trajectory& plan() const;

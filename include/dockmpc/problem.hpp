@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "dockmpc/land.hpp"
 #include "dockmpc/vessel.hpp"
 
 namespace dockmpc {
@@ -54,6 +55,9 @@ struct Transcription {
 struct DockingProblem {
   VesselParameters vessel = northern_clipper();
   std::vector<Eigen::Vector2d> region;             // S_s vertices, NED [m], either orientation
+  // The land (quays, piers, shore), for regions computed from it (ControllerOptions::regions)
+  // and for checking a docking against the land itself.
+  std::vector<LandPolygon> land;
   // Rows per spatial node and S_b vertex in the NLP: room for regions of up to this many faces
   // when each node gets its own region (a corridor, a sensed region); 0 means the region's own.
   int region_faces = 0;

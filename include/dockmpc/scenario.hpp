@@ -27,7 +27,6 @@ class ScenarioError : public std::invalid_argument {
 struct Scenario {
   std::string name;
   std::string description;
-  std::vector<LandPolygon> land;
   DockingProblem problem;
   Eigen::VectorXd initial_state;  // [x, y, psi, u, v, r, alpha...]
   SolverOptions solver;
@@ -36,6 +35,9 @@ struct Scenario {
 };
 
 Scenario load_scenario(const std::string& path);
+// Switches the scenario to another region source (e.g. a harbour's hand-drawn region to its land
+// only); throws std::invalid_argument when it lacks what that source needs (a region, or land).
+void use_regions(Scenario& scenario, RegionSource source);
 // `source` names the text in error messages (a path, or "<embedded>").
 Scenario parse_scenario(const std::string& json_text, const std::string& source);
 

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "dockmpc/range_sensor.hpp"
 #include "dockmpc/vessel.hpp"
 
 namespace dockmpc {
@@ -62,6 +63,8 @@ class PlantSimulator {
   // controller's disturbance b: [NED force [N, N], yaw moment [N m]] (for comparing estimates).
   Eigen::Vector3d disturbance_force() const;
   const VesselModel& model() const { return model_; }
+  // What a range sensor at the vessel's origin returns from the land now (scan_land).
+  void scan(const std::vector<LandPolygon>& land, const RangeSensorOptions& sensor, RangeScan& scan) const;
 
  private:
   Eigen::VectorXd derivative(const Eigen::VectorXd& state, const Eigen::VectorXd& forces,

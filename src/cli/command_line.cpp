@@ -8,12 +8,15 @@ namespace dockmpc::cli {
 const char* const kUsage =
     "usage: dockmpc solve SCENARIO.json [--json] [--trajectory FILE.csv]\n"
     "       dockmpc dock  [SCENARIO.json] [--json] [--log FILE.csv] [--figures DIR]\n"
+    "                     [--regions given|corridor|sensed]\n"
     "       dockmpc sensitivity SCENARIO.json [--json]\n"
     "       dockmpc campaign SPEC.json --out DIR [--runs N] [--shard I/N] [--jobs J] [--quiet]\n"
     "       dockmpc report DIR [--json] [--figures DIR]\n"
     "  solve   one open-loop optimal docking from the trivial guess\n"
     "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit;\n"
-    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim\n"
+    "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim;\n"
+    "          --regions replaces the scenario's region source: its hand-drawn region, a corridor\n"
+    "          computed from its land, or regions from a simulated range sensor\n"
     "  sensitivity  the gain K = dU(0)/dx0 of the optimal first control at the start state (KKT\n"
     "          system, UMFPACK), its timing, and the advanced-step feedback latency\n"
     "  campaign  Monte-Carlo dockings drawn from SPEC (docs/scenarios.md); run i depends only on the\n"
@@ -42,7 +45,7 @@ struct Grammar {
 
 const Grammar& grammar(const std::string& command) {
   static const Grammar solve{true, {"--json"}, {"--trajectory"}};
-  static const Grammar dock{false, {"--json"}, {"--log", "--figures"}};
+  static const Grammar dock{false, {"--json"}, {"--log", "--figures", "--regions"}};
   static const Grammar sensitivity{true, {"--json"}, {}};
   static const Grammar campaign{true, {"--quiet"}, {"--out", "--runs", "--shard", "--jobs"}};
   static const Grammar report{true, {"--json"}, {"--figures"}};
@@ -77,6 +80,11 @@ CommandLine parse_command_line(const std::vector<std::string>& arguments) {
       if (a == "--trajectory") line.trajectory = value;
       else if (a == "--log") line.log = value;
       else if (a == "--figures") line.figures = value;
+      else if (a == "--regions") {
+        if (value != "given" && value != "corridor" && value != "sensed")
+          throw UsageError("--regions needs given, corridor or sensed, got \"" + value + "\"");
+        line.regions = value;
+      }
       else if (a == "--out") line.out = value;
       else if (a == "--runs") line.runs = parse_integer(value, 1, 10'000'000, "--runs");
       else if (a == "--jobs") line.jobs = parse_integer(value, 1, 256, "--jobs");

@@ -22,6 +22,7 @@ struct CommandLine {
   std::string trajectory;   // solve --trajectory FILE
   std::string log;          // dock --log FILE
   std::string figures;      // dock / report --figures DIR
+  std::string regions;      // dock --regions given|corridor|sensed ("" keeps the scenario's)
   std::string out;          // campaign --out DIR
   int runs = 0;             // campaign --runs N (0: the spec's)
   int shard_index = 0;      // campaign --shard I/N: the runs i with i % N == I

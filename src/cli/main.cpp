@@ -131,6 +131,32 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
   return csv;
 }
 
+nlohmann::json points_json(const std::vector<Eigen::Vector2d>& points) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Eigen::Vector2d& p : points) out.push_back({p.x(), p.y()});
+  return out;
+}
+
+// The regions a docking used, for its figures: the corridor (path, regions, links) and, per
+// sample, the region the vessel was in.
+std::string regions_json(const dockmpc::ClosedLoopRun& run, dockmpc::RegionSource source) {
+  nlohmann::json out;
+  out["source"] = dockmpc::to_string(source);
+  if (!run.corridor.regions.empty()) {
+    nlohmann::json corridor;
+    corridor["path"] = points_json(run.corridor.path);
+    corridor["regions"] = nlohmann::json::array();
+    for (const dockmpc::ConvexRegion& r : run.corridor.regions) corridor["regions"].push_back(points_json(r.vertices()));
+    corridor["links"] = nlohmann::json::array();
+    for (const Eigen::Vector3d& l : run.corridor.links) corridor["links"].push_back({l(0), l(1), l(2)});
+    out["corridor"] = corridor;
+  }
+  out["samples"] = nlohmann::json::array();
+  for (const dockmpc::Sample& sample : run.samples)
+    out["samples"].push_back({{"time", sample.time}, {"stage", sample.region_stage}, {"region", points_json(sample.region)}});
+  return out.dump() + "\n";
+}
+
 int run_dock(const CommandLine& line) {
   std::string figures_path = line.figures, log_path = line.log;
   std::string scenario_text;
@@ -144,8 +170,20 @@ int run_dock(const CommandLine& line) {
       throw dockmpc::ScenarioError(e.what());
     }
   }
-  const dockmpc::Scenario scenario = dockmpc::parse_scenario(
+  dockmpc::Scenario scenario = dockmpc::parse_scenario(
       scenario_text, line.input.empty() ? std::string("<embedded trondheim scenario>") : line.input);
+  if (!line.regions.empty()) {
+    const dockmpc::RegionSource source = line.regions == "corridor" ? dockmpc::RegionSource::kCorridor
+                                         : line.regions == "sensed" ? dockmpc::RegionSource::kSensed
+                                                                    : dockmpc::RegionSource::kGiven;
+    try {
+      dockmpc::use_regions(scenario, source);
+    } catch (const std::invalid_argument& e) {
+      throw dockmpc::ScenarioError((line.input.empty() ? std::string("<embedded trondheim scenario>") : line.input) +
+                                   ": --regions " + line.regions + ": " + e.what());
+    }
+  }
+  const dockmpc::RegionSource region_source = scenario.controller.regions.source;
   // Every output is checked before the docking is flown, so that the run is not lost at its end.
   if (!figures_path.empty()) {
     dockmpc::cli::prepare_output_folder(figures_path, "--figures");
@@ -170,8 +208,13 @@ int run_dock(const CommandLine& line) {
   if (!figures_path.empty()) {
     const std::string scenario_copy = figures_path + "/" + scenario.name + "_scenario.json";
     write_atomically(scenario_copy, scenario_text);
-    figures = dockmpc::cli::run_plot_script("plot_docking.py", {scenario_copy, log_path, figures_path},
-                                            figures_path + "/figures.txt");
+    std::vector<std::string> arguments{scenario_copy, log_path, figures_path};
+    if (region_source != dockmpc::RegionSource::kGiven) {
+      const std::string regions_path = figures_path + "/" + scenario.name + "_regions.json";
+      write_atomically(regions_path, regions_json(run, region_source));
+      arguments.insert(arguments.end(), {"--regions", regions_path});
+    }
+    figures = dockmpc::cli::run_plot_script("plot_docking.py", arguments, figures_path + "/figures.txt");
   }
   const dockmpc::ClosedLoopSummary& s = run.summary;
   if (line.json) {
@@ -188,6 +231,8 @@ int run_dock(const CommandLine& line) {
                           {"final_speed_m_s", s.final_speed_m_s},
                           {"min_boundary_distance_m", s.min_boundary_distance_m},
                           {"min_hull_distance_m", s.min_hull_distance_m},
+                          {"regions", dockmpc::to_string(region_source)},
+                          {"corridor_regions", run.corridor.regions.size()},
                           {"solve_time_median_s", s.solve_time_median_s},
                           {"solve_time_p95_s", s.solve_time_p95_s},
                           {"solve_time_max_s", s.solve_time_max_s},
@@ -222,8 +267,16 @@ int run_dock(const CommandLine& line) {
       std::printf("settled             no\n");
     std::printf("final errors        %.3f m, %.3f deg, speed %.3f m/s\n", s.final_position_error_m,
                 s.final_heading_error_deg, s.final_speed_m_s);
-    std::printf("closest to boundary %.3f m%s\n", s.min_boundary_distance_m,
-                s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
+    if (region_source == dockmpc::RegionSource::kGiven) {
+      std::printf("closest to boundary %.3f m%s\n", s.min_boundary_distance_m,
+                  s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
+    } else {
+      std::printf("regions             %s%s\n", dockmpc::to_string(region_source),
+                  run.corridor.regions.empty() ? ""
+                                               : (" of " + std::to_string(run.corridor.regions.size()) + " regions").c_str());
+      std::printf("closest to land     S_b %.3f m, hull %.3f m%s\n", s.min_boundary_distance_m, s.min_hull_distance_m,
+                  s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
+    }
     std::printf("solve time          median %.4f s, p95 %.4f s, max %.4f s\n", s.solve_time_median_s,
                 s.solve_time_p95_s, s.solve_time_max_s);
     std::printf("feedback latency    median %.6f s, p95 %.6f s, max %.6f s (measurement to command)\n",

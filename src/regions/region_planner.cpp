@@ -1,0 +1,105 @@
+#include "regions/region_planner.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "dockmpc/vessel.hpp"
+
+namespace dockmpc::internal {
+namespace {
+
+bool fits(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& polygon) {
+  for (const Eigen::Vector2d& p : polygon)
+    if (region.margin(p) > 1e-9) return false;
+  return true;
+}
+
+}  // namespace
+
+RegionPlanner::RegionPlanner(const DockingProblem& problem, const RegionOptions& options,
+                             std::vector<Eigen::Vector2d> boundary)
+    : options_(options), land_(problem.land), berth_(problem.dock_pose), boundary_(std::move(boundary)) {}
+
+int RegionPlanner::faces_needed(const DockingProblem& problem, const RegionOptions& options) {
+  switch (options.source) {
+    case RegionSource::kGiven: return problem.region_faces;
+    case RegionSource::kCorridor: return std::max(problem.region_faces, options.corridor.region.max_faces);
+    case RegionSource::kSensed: return std::max(problem.region_faces, options.sensed.max_faces);
+  }
+  return problem.region_faces;
+}
+
+std::vector<Eigen::Vector2d> RegionPlanner::placeholder_region(const DockingProblem& problem) {
+  if (!problem.region.empty()) return problem.region;
+  const Eigen::Vector2d c = problem.dock_pose.head<2>();
+  constexpr double kHalf = 1e4;
+  return {c + Eigen::Vector2d(-kHalf, -kHalf), c + Eigen::Vector2d(kHalf, -kHalf), c + Eigen::Vector2d(kHalf, kHalf),
+          c + Eigen::Vector2d(-kHalf, kHalf)};
+}
+
+void RegionPlanner::reset() {
+  corridor_.reset();
+  stage_ = 0;
+  progress_ = 0.0;
+  has_scan_ = false;
+  sensed_.reset();
+}
+
+void RegionPlanner::set_scan(const RangeScan& scan) {
+  scan_ = scan;
+  has_scan_ = true;
+}
+
+const ConvexRegion* RegionPlanner::current() const {
+  if (options_.source == RegionSource::kCorridor && corridor_) return &corridor_->stage(stage_);
+  if (options_.source == RegionSource::kSensed && sensed_) return &*sensed_;
+  return nullptr;
+}
+
+void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
+  if (options_.source == RegionSource::kCorridor) follow_corridor(state, first_interval_s, solver);
+  if (options_.source == RegionSource::kSensed) use_scan(state, solver);
+}
+
+// The vessel's stage: the farthest of the next two (overlap, next region) that holds its S_b,
+// never back. Node n's stage: the one the path reaches at the nominal pace by the node's time,
+// at most one more than the node before (so the plan passes through each overlap), never
+// behind the vessel's.
+void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
+  const Eigen::Vector3d pose = state.head<3>();
+  if (!corridor_) {
+    corridor_ = plan_corridor(land_, boundary_, pose, berth_, options_.corridor);
+    stage_ = 0;
+    progress_ = 0.0;
+  }
+  const Corridor& corridor = *corridor_;
+  constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
+  progress_ = std::max(progress_, corridor.arc_of(pose.head<2>(), progress_ - kBehind, progress_ + kAhead));
+  const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
+  for (int q = std::min(stage_ + 2, corridor.stage_count() - 1); q > stage_; --q)
+    if (fits(corridor.stage(q), here)) {
+      stage_ = q;
+      break;
+    }
+  int previous = stage_;
+  for (int node = 0; node < solver.spatial_node_count(); ++node) {
+    const double time = solver.spatial_node_time(node, first_interval_s);
+    const int target = corridor.stage_at_arc(progress_ + options_.corridor.nominal_speed * time);
+    const int q = std::clamp(target, previous, std::min(previous + 1, corridor.stage_count() - 1));
+    if (!solver.set_node_region(node, corridor.stage(q)))
+      throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
+    previous = q;
+  }
+}
+
+void RegionPlanner::use_scan(const Eigen::VectorXd& state, DockingSolver& solver) {
+  if (!has_scan_) throw NoSafeRegion("no range scan yet to build the region from");
+  try {
+    sensed_ = safe_region_from_scan(scan_, placed(boundary_, state.head<3>()), berth_.head<2>(), options_.sensed);
+  } catch (const NoSafeRegion&) {
+    if (!sensed_) throw;  // the last region found stays in use until a scan yields another
+  }
+  if (!solver.set_region(*sensed_)) throw NoSafeRegion("the sensed region has more faces than the NLP has room for");
+}
+
+}  // namespace dockmpc::internal

@@ -1,0 +1,55 @@
+// Which region each spatial node of the next solve keeps S_b in (ControllerOptions::regions):
+// the problem's own, a corridor's (planned once, from the first state it sees, to the berth),
+// or the region built from the latest range scan. Owned by the Controller; throws NoSafeRegion
+// when no region can be had (the controller turns that into a fallback).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "dockmpc/controller.hpp"
+#include "dockmpc/corridor.hpp"
+#include "dockmpc/range_sensor.hpp"
+#include "dockmpc/solver.hpp"
+
+namespace dockmpc::internal {
+
+class RegionPlanner {
+ public:
+  RegionPlanner(const DockingProblem& problem, const RegionOptions& options, std::vector<Eigen::Vector2d> boundary);
+
+  // Sets every spatial node's region in `solver` for a solve from `state` (NED pose first) on the
+  // grid whose first interval is first_interval_s. Does nothing for RegionSource::kGiven.
+  void assign(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
+  void set_scan(const RangeScan& scan);
+  // Forgets the corridor and the scan (a new docking).
+  void reset();
+
+  const Corridor* corridor() const { return corridor_ ? &*corridor_ : nullptr; }
+  // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
+  const ConvexRegion* current() const;
+  int stage() const { return stage_; }
+
+  // The NLP's rows per node and S_b vertex that these options need, and a placeholder region
+  // for building the NLP when the problem has none (never planned in: assign() comes first).
+  static int faces_needed(const DockingProblem& problem, const RegionOptions& options);
+  static std::vector<Eigen::Vector2d> placeholder_region(const DockingProblem& problem);
+
+ private:
+  void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
+  void use_scan(const Eigen::VectorXd& state, DockingSolver& solver);
+
+  RegionOptions options_;
+  std::vector<LandPolygon> land_;
+  Eigen::Vector3d berth_;
+  std::vector<Eigen::Vector2d> boundary_;
+  std::optional<Corridor> corridor_;
+  int stage_ = 0;
+  double progress_ = 0.0;  // [m] along the corridor's path
+  RangeScan scan_;
+  bool has_scan_ = false;
+  std::optional<ConvexRegion> sensed_;
+};
+
+}  // namespace dockmpc::internal
