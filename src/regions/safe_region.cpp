@@ -10,7 +10,10 @@ namespace dockmpc {
 namespace internal {
 namespace {
 
-std::string point_text(const Point& p) { return "(" + format_number(p.x()) + ", " + format_number(p.y()) + ")"; }
+// To the centimetre: a place in a harbour, not a number to read back.
+std::string point_text(const Point& p) {
+  return "(" + format_number(std::round(100.0 * p.x()) / 100.0) + ", " + format_number(std::round(100.0 * p.y()) / 100.0) + ")";
+}
 
 // The obstacle piece nearest the seed, and the pair of closest points.
 struct Nearest {
