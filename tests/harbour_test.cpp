@@ -7,6 +7,7 @@
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/scenario.hpp"
+#include "nlp_fixtures.hpp"
 #include "polygon_check.hpp"
 
 namespace dockmpc {
@@ -14,6 +15,9 @@ namespace {
 
 using testing::Polygon;
 using testing::polygons_overlap;
+using testing::cross;
+
+bool overlaps_land(const Scenario& s, const Polygon& polygon);
 
 Polygon hull_at(const Scenario& s, const Eigen::Vector3d& pose) {
   Polygon hull;
@@ -23,6 +27,12 @@ Polygon hull_at(const Scenario& s, const Eigen::Vector3d& pose) {
     hull.emplace_back(pose(0) + c * b.x() - sn * b.y(), pose(1) + sn * b.x() + c * b.y());
   }
   return hull;
+}
+
+bool overlaps_land(const Scenario& s, const Polygon& polygon) {
+  for (const LandPolygon& land : s.problem.land)
+    if (polygons_overlap(land.vertices, polygon)) return true;
+  return false;
 }
 
 class Harbour : public ::testing::TestWithParam<const char*> {
@@ -109,6 +119,64 @@ TEST_P(HarbourDocking, DocksAsWellAsRecorded) {
     EXPECT_LT(speed, 3.2);  // within the model's validity
   }
 }
+
+struct LandOnly {
+  const char* harbour;
+  RegionSource source;
+  SolverBackend backend;
+  double time_to_dock_s;  // as first recorded
+  int corridor_regions;   // with a corridor
+};
+
+class LandOnlyDocking : public ::testing::TestWithParam<LandOnly> {};
+
+// The harbours with their land only: regions from a corridor or from the range sensor. The plant's
+// S_b and hull are checked against the land polygons at every plant sub-step (the summary's
+// distances, exact polygon intersection) and, independently, at every sample here. (Ipopt flies
+// the pier corridor too, docking in 443 s, but takes 5 minutes: the per-node regions' solves by
+// both backends are compared in sensitivity_test.)
+TEST_P(LandOnlyDocking, DocksWithTheHullClearOfAllLand) {
+  const LandOnly c = GetParam();
+  Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/data/") + c.harbour + ".json");
+  use_regions(s, c.source);
+  s.solver.backend = c.backend;
+  const ClosedLoopRun run =
+      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("%s (%s, %s): docked %d in %.1f s, settled %d, final %.3f m %.3f deg, S_b %.2f m and hull %.2f m from land, "
+              "%zu corridor regions, %d fallbacks\n",
+              c.harbour, to_string(c.source), to_string(c.backend), summary.docked, summary.time_to_dock_s,
+              summary.settled, summary.final_position_error_m, summary.final_heading_error_deg,
+              summary.min_boundary_distance_m, summary.min_hull_distance_m, run.corridor.regions.size(), summary.fallbacks);
+  EXPECT_TRUE(summary.success);
+  EXPECT_TRUE(summary.settled);
+  EXPECT_GT(summary.min_boundary_distance_m, 0.0);
+  EXPECT_GT(summary.min_hull_distance_m, 0.0);
+  EXPECT_LE(summary.time_to_dock_s, 1.1 * c.time_to_dock_s) << "docking got slower than recorded";
+  EXPECT_EQ(summary.safe_stops, 0);
+  int previous_stage = 0;
+  for (const Sample& sample : run.samples) {
+    EXPECT_FALSE(overlaps_land(s, hull_at(s, sample.state.head<3>()))) << "at t = " << sample.time;
+    if (c.source == RegionSource::kCorridor) {
+      EXPECT_GE(sample.region_stage, previous_stage) << "at t = " << sample.time;
+      previous_stage = sample.region_stage;
+    }
+    EXPECT_FALSE(sample.region.empty()) << "at t = " << sample.time;
+  }
+  if (c.source == RegionSource::kCorridor) {
+    EXPECT_EQ(static_cast<int>(run.corridor.regions.size()), c.corridor_regions);
+    EXPECT_EQ(previous_stage, run.corridor.stage_count() - 1) << "the berth's region reached";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Harbours, LandOnlyDocking,
+    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 428.0, 5},
+                      LandOnly{"trondheim", RegionSource::kCorridor, SolverBackend::kRiccati, 190.0, 1},
+                      LandOnly{"lundevagen", RegionSource::kSensed, SolverBackend::kRiccati, 236.0, 0}),
+    [](const auto& info) {
+      return std::string(info.param.harbour) + "_" + to_string(info.param.source) + "_" + to_string(info.param.backend);
+    });
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,

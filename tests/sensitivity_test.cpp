@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <iostream>
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
 #include "nlp/scaled_nlp.hpp"
+#include "regions/geometry.hpp"
 #include "nlp_fixtures.hpp"
 #include "sensitivity/kkt_sensitivity.hpp"
 
@@ -50,9 +52,12 @@ struct GainComparison {
   Eigen::MatrixXd primal_kkt, primal_finite_difference;
 };
 
-GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state) {
+// `setup` (if set) changes the solver before the first solve (e.g. per-node regions).
+GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& state,
+                             const std::function<void(DockingSolver&)>& setup = {}) {
   GainComparison comparison;
   DockingSolver solver(scenario.problem, tight(scenario.solver));
+  if (setup) setup(solver);
   const SolveResult nominal = solver.solve(state);
   EXPECT_EQ(nominal.status, "Solve_Succeeded");
   Sensitivity sensitivity;
@@ -303,6 +308,88 @@ TEST(Sensitivity, RiccatiGainEqualsUmfpackGain) {
     std::cout << "from " << to_string(solution->backend) << ": gain difference " << (gain_a - gain_b).norm() / gain_a.norm()
               << ", plan derivative difference " << (a - b).norm() / a.norm() << "\n";
   }
+}
+
+// A corridor's NLP: from 80 s to 150 s the nodes keep S_b in a region of their own, the given
+// region cut by a half-plane 2 m inside where the one-region plan passes at 100 s (so these rows
+// bind), in an NLP with room for 7 faces per node. The gain against re-solves, both backends'
+// solutions from the one-region plan, and the Riccati recursion's gain against UMFPACK's.
+struct CorridorLikeCase {
+  Scenario scenario;
+  Eigen::VectorXd state;
+  SolveResult one_region;
+  ConvexRegion cut;
+};
+
+CorridorLikeCase corridor_like_case() {
+  CorridorLikeCase c{testing::reference_scenario(), {}, {}, {}};
+  c.state = state_after_60s(c.scenario);
+  DockingSolver solver(c.scenario.problem, tight(c.scenario.solver));
+  c.one_region = solver.solve(c.state);
+  EXPECT_EQ(c.one_region.status, "Solve_Succeeded");
+  Eigen::VectorXd at(solver.state_size());
+  solver.state_at(c.one_region, 100.0, at);
+  const ConvexRegion given = ConvexRegion::from_vertices(c.scenario.problem.region);
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& v : given.vertices()) centre += v / given.vertices().size();
+  const Eigen::Vector2d normal = (at.head<2>() - centre).normalized();
+  c.cut = ConvexRegion::from_vertices(internal::clip(given.vertices(), {normal, normal.dot(at.head<2>()) - 2.0}));
+  c.scenario.problem.region_faces = 7;
+  return c;
+}
+
+void assign_cut_region(DockingSolver& solver, const ConvexRegion& cut) {
+  for (int node = 0; node < solver.spatial_node_count(); ++node) {
+    const double t = solver.spatial_node_time(node);
+    if (t > 80.0 && t <= 150.0) ASSERT_TRUE(solver.set_node_region(node, cut));
+  }
+}
+
+TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
+  const CorridorLikeCase c = corridor_like_case();
+  ASSERT_GT(c.cut.face_count(), 0);
+  auto setup = [&](DockingSolver& solver) { assign_cut_region(solver, c.cut); };
+  const GainComparison gains = compare_gains(c.scenario, c.state, setup);
+  const double size = gains.finite_difference.norm();
+  EXPECT_GT(size, 1e-2);
+  EXPECT_LT((gains.kkt - gains.finite_difference).norm(), 0.01 * size);
+  EXPECT_LT((gains.primal_kkt - gains.primal_finite_difference).norm(), 0.01 * gains.primal_finite_difference.norm());
+
+  DockingSolver ipopt(c.scenario.problem, tight(c.scenario.solver));
+  SolverOptions riccati_options = c.scenario.solver;
+  riccati_options.backend = SolverBackend::kRiccati;
+  riccati_options.tolerance = 1e-10;
+  riccati_options.riccati.hand_over_to_ipopt = false;
+  DockingSolver riccati(c.scenario.problem, riccati_options);
+  setup(ipopt);
+  setup(riccati);
+  InitialGuess from_one_region;
+  from_one_region.primal = c.one_region.primal;
+  const SolveResult a = ipopt.solve(c.state, from_one_region), b = riccati.solve(c.state, from_one_region);
+  ASSERT_EQ(a.status, "Solve_Succeeded");
+  ASSERT_EQ(b.status, "Solve_Succeeded");
+  ASSERT_EQ(b.backend, SolverBackend::kRiccati);
+  // The cut binds: the plan costs more than with the given region everywhere.
+  EXPECT_GT(a.objective, c.one_region.objective * (1.0 + 1e-4));
+  // Measured: 1.6e-4 apart in cost, 0.28 m and 4 mrad in path: the plan held off the berth by the
+  // cut has a flat valley along the cut face, which the two solvers leave at nearby points.
+  EXPECT_NEAR(a.objective, b.objective, 1e-3 * std::abs(a.objective));
+  // The same path: every state node's pose. (Not every variable: an azimuth's angle while it
+  // gives no thrust is free up to the singularity term, and the two backends leave it apart.)
+  double worst_position = 0.0, worst_heading = 0.0;
+  for (int node = 0; node < a.trajectory.states.rows(); ++node) {
+    worst_position = std::max(worst_position, (a.trajectory.states.row(node).head<2>() - b.trajectory.states.row(node).head<2>()).norm());
+    worst_heading = std::max(worst_heading, std::abs(a.trajectory.states(node, 2) - b.trajectory.states(node, 2)));
+  }
+  EXPECT_LT(worst_position, 1.0);
+  EXPECT_LT(worst_heading, 0.02);
+  Sensitivity umfpack, recursion;
+  ASSERT_TRUE(ipopt.sensitivity(a, umfpack));
+  ASSERT_TRUE(riccati.sensitivity(a, recursion));
+  EXPECT_LT((umfpack.gain - recursion.gain).norm(), 1e-6 * umfpack.gain.norm());
+  std::cout << "per-node regions: objective " << a.objective << " (one region: " << c.one_region.objective
+            << "), backends " << std::abs(a.objective - b.objective) / std::abs(a.objective) << " apart, paths "
+            << worst_position << " m and " << worst_heading << " rad\n";
 }
 
 }  // namespace
