@@ -21,11 +21,34 @@ struct Nearest {
   ClosestPoints points{};
 };
 
+// An axis-aligned box, for a cheap lower bound on distances: most of a harbour's land is far
+// from the seed, and the box test skips it without the exact segment distances.
+struct Box {
+  Point low, high;
+  double distance(const Box& other) const {
+    const Point gap = (other.low - high).cwiseMax(low - other.high).cwiseMax(0.0);
+    return gap.norm();
+  }
+};
+
+Box box_of(const Polygon& polygon) {
+  Box box{polygon.front(), polygon.front()};
+  for (const Point& p : polygon) {
+    box.low = box.low.cwiseMin(p);
+    box.high = box.high.cwiseMax(p);
+  }
+  return box;
+}
+
+Box box_of(const Segment& s) { return {s.a.cwiseMin(s.b), s.a.cwiseMax(s.b)}; }
+
 Nearest nearest_piece(const std::vector<Segment>& pieces, const Polygon& seed) {
   Nearest best;
   best.points.distance = std::numeric_limits<double>::infinity();
   const int n = static_cast<int>(seed.size());
+  const Box seed_box = box_of(seed);
   for (int i = 0; i < static_cast<int>(pieces.size()); ++i) {
+    if (seed_box.distance(box_of(pieces[i])) >= best.points.distance) continue;
     for (int e = 0; e < n; ++e) {
       const ClosestPoints c = closest_points(pieces[i], {seed[e], seed[(e + 1) % n]});
       if (c.distance < best.points.distance) best = {i, c};
@@ -36,12 +59,15 @@ Nearest nearest_piece(const std::vector<Segment>& pieces, const Polygon& seed) {
 
 // No obstacle within `clearance` of the seed (nor crossing it).
 bool clear(const std::vector<Segment>& obstacles, const Polygon& seed, double clearance) {
-  if (obstacles.empty()) return true;
-  const Nearest nearest = nearest_piece(obstacles, seed);
-  if (nearest.points.distance <= clearance) return false;
-  // An obstacle wholly inside the seed crosses none of its edges.
-  for (const Segment& s : obstacles)
+  const Box seed_box = box_of(seed);
+  const int n = static_cast<int>(seed.size());
+  for (const Segment& s : obstacles) {
+    if (seed_box.distance(box_of(s)) > clearance) continue;
+    // An obstacle wholly inside the seed crosses none of its edges.
     if (contains(seed, s.a)) return false;
+    for (int e = 0; e < n; ++e)
+      if (closest_points(s, {seed[e], seed[(e + 1) % n]}).distance <= clearance) return false;
+  }
   return true;
 }
 
