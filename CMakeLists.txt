@@ -107,7 +107,7 @@ install(TARGETS dockmpc EXPORT dockmpcTargets
 install(TARGETS dockmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dockmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(PROGRAMS scripts/plot_docking.py scripts/plot_campaign.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc)
-install(FILES data/reference.json data/trondheim.json data/lundevagen.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc/data)
+install(FILES data/reference.json data/trondheim.json data/lundevagen.json data/pier.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc/data)
 install(EXPORT dockmpcTargets NAMESPACE dockmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
 configure_package_config_file(cmake/dockmpcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
