@@ -244,7 +244,7 @@ def gif(scenario, log, path, regions=None):
     if regions:
         frame_limits(ax, scenario, log)
     by_time = {round(s["time"], 6): s for s in regions["samples"]} if regions else {}
-    (current,) = ax.plot([], [], "-", color="tab:blue", lw=2.0)
+    (current,) = ax.plot([], [], "-", color="magenta", lw=2.2, label="region in use")
     hull, scale, _ = hull_and_limits(scenario)
     (trail,) = ax.plot([], [], "-", color="tab:red", lw=1.0)
     (ship,) = ax.plot([], [], "-", color="k", lw=1.2)
