@@ -171,32 +171,12 @@ struct PathWalk {
   }
 };
 
-bool fits(const ConvexRegion& region, const Polygon& boundary) {
-  for (const Point& p : boundary)
-    if (region.margin(p) > 1e-9) return false;
-  return true;
-}
-
 ConvexRegion overlap_of(const ConvexRegion& a, const ConvexRegion& b, const Polygon& link_boundary, int max_faces) {
-  Polygon both = internal::intersection(a.vertices(), b.vertices());
-  // Cut to max_faces as safe_region does: only chords that keep the link's S_b inside.
-  while (static_cast<int>(both.size()) > max_faces) {
-    const int n = static_cast<int>(both.size());
-    int best = -1;
-    double best_cut = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < n; ++i) {
-      const Point& prev = both[(i + n - 1) % n];
-      const Point& next = both[(i + 1) % n];
-      const Point normal = Point((next - prev).y(), -(next - prev).x()).normalized();
-      bool keeps = true;
-      for (const Point& p : link_boundary) keeps = keeps && normal.dot(p - prev) <= 0.0;
-      const double cut = std::abs(internal::cross(both[i] - prev, next - prev));
-      if (keeps && cut < best_cut) best = i, best_cut = cut;
-    }
-    if (best < 0) break;
-    both.erase(both.begin() + best);
-    both = internal::simplified(both);
-  }
+  const Polygon both = internal::with_at_most(internal::intersection(a.vertices(), b.vertices()), link_boundary, max_faces);
+  if (both.size() < 3)
+    throw NoSafeRegion("no corridor: the overlap of two regions at the link " +
+                       pose_text({link_boundary.front().x(), link_boundary.front().y(), 0.0}) +
+                       " cannot be cut to " + std::to_string(max_faces) + " faces around the vessel");
   return ConvexRegion::from_vertices(both, "corridor overlap");
 }
 
@@ -266,7 +246,7 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   const PathWalk walk(corridor.path);
   // The region grown from the berth, towards the last corner before it: the chain's goal.
   const ConvexRegion goal = safe_region(land, berth_boundary, walk.points[walk.points.size() - 2], options.region);
-  if (fits(goal, start_boundary)) {
+  if (internal::holds(goal, start_boundary)) {
     corridor.regions.push_back(goal);
     return corridor;
   }
@@ -275,13 +255,13 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   const double step = std::min(1.0, options.grid_cell / 5.0);
   while (true) {
     const ConvexRegion& last = corridor.regions.back();
-    if (fits(last, berth_boundary)) return corridor;
+    if (internal::holds(last, berth_boundary)) return corridor;
     // A link straight into the goal region: a path pose (heading along the path or the berth's) in both.
     for (double s = walk.length(); s >= arc; s -= step) {
       for (double heading : {walk.heading(s), berth(2)}) {
         const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), heading);
         const Polygon b = placed(body, pose);
-        if (fits(last, b) && fits(goal, b)) {
+        if (internal::holds(last, b) && internal::holds(goal, b)) {
           corridor.links.push_back(pose);
           corridor.link_arc.push_back(s);
           corridor.overlaps.push_back(overlap_of(last, goal, b, options.region.max_faces));
@@ -295,7 +275,7 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
     Eigen::Vector3d link;
     for (double s = arc + step; s <= walk.length(); s += step) {
       const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), walk.heading(s));
-      if (fits(last, placed(body, pose))) farthest = s, link = pose;
+      if (internal::holds(last, placed(body, pose))) farthest = s, link = pose;
     }
     if (farthest <= arc + step || static_cast<int>(corridor.regions.size()) >= options.max_regions)
       throw NoSafeRegion("no corridor: the chain of regions stalls at " + pose_text({walk.at(arc).x(), walk.at(arc).y(), 0.0}) +

@@ -4,17 +4,9 @@
 #include <string>
 
 #include "dockmpc/vessel.hpp"
+#include "regions/safe_region.hpp"
 
 namespace dockmpc::internal {
-namespace {
-
-bool fits(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& polygon) {
-  for (const Eigen::Vector2d& p : polygon)
-    if (region.margin(p) > 1e-9) return false;
-  return true;
-}
-
-}  // namespace
 
 RegionPlanner::RegionPlanner(const DockingProblem& problem, const RegionOptions& options,
                              std::vector<Eigen::Vector2d> boundary)
@@ -77,7 +69,7 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   progress_ = std::max(progress_, corridor.arc_of(pose.head<2>(), progress_ - kBehind, progress_ + kAhead));
   const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
   for (int q = std::min(stage_ + 2, corridor.stage_count() - 1); q > stage_; --q)
-    if (fits(corridor.stage(q), here)) {
+    if (holds(corridor.stage(q), here)) {
       stage_ = q;
       break;
     }

@@ -133,8 +133,14 @@ Polygon separating_region(const std::vector<Segment>& obstacles, const Polygon& 
   return simplified(region);
 }
 
-// Cuts vertices off (the chord between its neighbours replaces a vertex) until at most
-// max_faces are left, each time the smallest cut that keeps the seed inside.
+}  // namespace
+
+std::vector<Polygon> land_polygons(const std::vector<LandPolygon>& land) {
+  std::vector<Polygon> polygons;
+  for (const LandPolygon& piece : land) polygons.push_back(piece.vertices);
+  return polygons;
+}
+
 Polygon with_at_most(Polygon region, const Polygon& seed, int max_faces) {
   while (static_cast<int>(region.size()) > max_faces) {
     const int n = static_cast<int>(region.size());
@@ -160,12 +166,10 @@ Polygon with_at_most(Polygon region, const Polygon& seed, int max_faces) {
   return region;
 }
 
-}  // namespace
-
-std::vector<Polygon> land_polygons(const std::vector<LandPolygon>& land) {
-  std::vector<Polygon> polygons;
-  for (const LandPolygon& piece : land) polygons.push_back(piece.vertices);
-  return polygons;
+bool holds(const ConvexRegion& region, const Polygon& polygon) {
+  for (const Point& p : polygon)
+    if (region.margin(p) > 1e-9) return false;
+  return true;
 }
 
 ConvexRegion region_clear_of(const std::vector<Segment>& obstacles, const Polygon& seed, const Point& towards,

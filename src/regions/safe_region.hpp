@@ -16,4 +16,12 @@ ConvexRegion region_clear_of(const std::vector<Segment>& obstacles, const Polygo
 
 std::vector<Polygon> land_polygons(const std::vector<LandPolygon>& land);
 
+// The convex polygon cut down to at most max_faces by chords (each time the vertex whose chord,
+// between its neighbours, cuts the least area and keeps `seed` inside): it only shrinks. Empty
+// when no such cut is left.
+Polygon with_at_most(Polygon region, const Polygon& seed, int max_faces);
+
+// Every point of `polygon` in the region (to rounding).
+bool holds(const ConvexRegion& region, const Polygon& polygon);
+
 }  // namespace dockmpc::internal

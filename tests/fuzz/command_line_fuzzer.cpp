@@ -23,6 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     expect(line.shard_count >= 1 && line.shard_index >= 0 && line.shard_index < line.shard_count, "shard out of range");
     expect(line.jobs >= 1 && line.jobs <= 256, "jobs out of range");
     expect(line.runs >= 0, "negative runs");
+    expect(line.regions.empty() || line.regions == "given" || line.regions == "corridor" || line.regions == "sensed",
+           "unknown region source accepted: " + line.regions);
     expect(line.command != "campaign" || (!line.out.empty() && !line.input.empty()), "campaign without --out or spec");
   } catch (const dockmpc::cli::UsageError& e) {
     expect(std::string(e.what()).size() > 5, "an empty usage error");

@@ -14,7 +14,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const dockmpc::Scenario scenario = dockmpc::parse_scenario(text, "<fuzz>");
     expect(scenario.initial_state.allFinite(), "an accepted scenario has a non-finite start state");
-    expect(scenario.problem.region.size() >= 3, "an accepted scenario has a region of fewer than 3 vertices");
+    // A region, or land to compute regions from.
+    if (scenario.controller.regions.source == dockmpc::RegionSource::kGiven)
+      expect(scenario.problem.region.size() >= 3, "an accepted scenario has a region of fewer than 3 vertices");
+    else
+      expect(!scenario.problem.land.empty(), "an accepted scenario computes regions from no land");
+    for (const dockmpc::LandPolygon& land : scenario.problem.land)
+      expect(land.vertices.size() >= 3, "an accepted scenario has land of fewer than 3 vertices");
   } catch (const dockmpc::ScenarioError& e) {
     const std::string message = e.what();
     expect(message.rfind("<fuzz>: ", 0) == 0, "a rejection does not name the source: " + message);
