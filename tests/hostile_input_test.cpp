@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "dockmpc/controller.hpp"
+#include "dockmpc/scenario.hpp"
 #include "dockmpc/simulator.hpp"
 #include "nlp_fixtures.hpp"
 
@@ -221,6 +222,35 @@ TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
   EXPECT_EQ(output.status, ControllerStatus::kSafeStop);
   EXPECT_EQ(output.command.forces.norm(), 0.0);
   EXPECT_EQ(output.command.azimuth_rates.norm(), 0.0);
+}
+
+// Regions from land that cannot be had: a corridor through a dam, a sensed region before any
+// scan. The controller returns the safe stop (no plan yet), never throws; with a scan it plans.
+TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/pier.json");
+  s.problem.land.push_back({"dam", {{250, -320}, {270, -320}, {270, 320}, {250, 320}}});
+  Controller dammed(s.problem, s.solver, testing::generous_budget(s.controller));
+  ControllerOutput output;
+  ASSERT_NO_THROW(output = dammed.step(0.0, s.initial_state));
+  EXPECT_EQ(output.status, ControllerStatus::kSafeStop);
+  EXPECT_EQ(output.command.forces.norm(), 0.0);
+  EXPECT_EQ(dammed.corridor(), nullptr);
+
+  Scenario t = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
+  use_regions(t, RegionSource::kSensed);
+  Controller sensing(t.problem, t.solver, testing::generous_budget(t.controller));
+  ASSERT_NO_THROW(output = sensing.step(0.0, t.initial_state));
+  EXPECT_EQ(output.status, ControllerStatus::kSafeStop) << "no scan yet";
+  EXPECT_EQ(sensing.current_region(), nullptr);
+  PlantSimulator plant(t.problem.vessel, {});
+  plant.reset(t.initial_state);
+  RangeScan scan;
+  plant.scan(t.problem.land, t.simulation.sensor, scan);
+  sensing.set_range_scan(scan);
+  ASSERT_NO_THROW(output = sensing.step(1.0, t.initial_state));
+  EXPECT_TRUE(solved(output.status)) << to_string(output.status);
+  ASSERT_NE(sensing.current_region(), nullptr);
+  EXPECT_FALSE(touches_land(t.problem.land, sensing.current_region()->vertices()));
 }
 
 }  // namespace
