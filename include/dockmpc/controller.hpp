@@ -15,7 +15,10 @@
 // used (out of order) yields kInvalidMeasurement and the same fallback command. A measurement
 // later than the end of the plan's horizon (the loop stalled, the clock jumped) starts cold. After a thruster failure (set_thruster_status) it plans with what is
 // left, and holds the vessel inside the region when the berth is out of reach. The spatial constraints are soft (ControllerOptions::spatial_slack_penalty),
-// so a vessel pushed slightly outside the region still gets a plan back in.
+// so a vessel pushed slightly outside the region still gets a plan back in. The regions can come
+// from the problem's land instead of its one region (ControllerOptions::regions): a corridor of
+// convex regions handed from one to the next along the horizon, or a region from the latest range
+// scan (set_range_scan); when none can be had the step is a fallback like a failed solve.
 //
 // Two feedback schemes. kSolveAtMeasurement solves from each measured state, so the command
 // waits for the solve. kAdvancedStep (advanced-step NMPC) solves, during the sample, the NLP for
