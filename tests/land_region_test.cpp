@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -119,6 +120,17 @@ TEST(SafeRegion, FailsCleanlyWhereNothingFits) {
   } catch (const NoSafeRegion& e) {
     EXPECT_NE(std::string(e.what()).find("lies on land 'south shore'"), std::string::npos) << e.what();
   }
+  std::vector<LandPolygon> broken = s.problem.land;
+  broken[1].vertices[2].x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    safe_region(broken, placed(boundary, s.initial_state.head<3>()), {300, 0});
+    ADD_FAILURE() << "land with a NaN vertex accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("land[1] 'pier': vertices must be finite"), std::string::npos) << e.what();
+  }
+  broken = s.problem.land;
+  broken[0].vertices.resize(2);
+  EXPECT_THROW(plan_corridor(broken, boundary, s.initial_state.head<3>(), s.problem.dock_pose), std::invalid_argument);
   SafeRegionOptions bad;
   bad.max_faces = 2;
   EXPECT_THROW(safe_region(s.problem.land, placed(boundary, s.initial_state.head<3>()), {300, 0}, bad), std::invalid_argument);

@@ -22,6 +22,9 @@ bool RangeSensorOptions::IsValid(std::string* error) const {
 
 void scan_land(const std::vector<LandPolygon>& land, const Eigen::Vector2d& origin, const RangeSensorOptions& options,
                RangeScan& scan) {
+  std::string error;
+  if (!options.IsValid(&error)) throw_field_error("range sensor", error);
+  if (!origin.allFinite()) throw_field_error("range sensor", "the origin must be finite");
   scan.origin = origin;
   scan.max_range = options.max_range;
   scan.bearings.resize(options.beams);

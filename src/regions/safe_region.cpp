@@ -12,7 +12,13 @@ namespace {
 
 // To the centimetre: a place in a harbour, not a number to read back.
 std::string point_text(const Point& p) {
-  return "(" + format_number(std::round(100.0 * p.x()) / 100.0) + ", " + format_number(std::round(100.0 * p.y()) / 100.0) + ")";
+  // Appended piece by piece: g++ 12 at -O3 warns (-Wrestrict, a false positive) on the chained operator+.
+  std::string text("(");
+  text += format_number(std::round(100.0 * p.x()) / 100.0);
+  text += ", ";
+  text += format_number(std::round(100.0 * p.y()) / 100.0);
+  text += ")";
+  return text;
 }
 
 // The obstacle piece nearest the seed, and the pair of closest points.
@@ -137,7 +143,16 @@ Polygon separating_region(const std::vector<Segment>& obstacles, const Polygon& 
 
 std::vector<Polygon> land_polygons(const std::vector<LandPolygon>& land) {
   std::vector<Polygon> polygons;
-  for (const LandPolygon& piece : land) polygons.push_back(piece.vertices);
+  for (std::size_t i = 0; i < land.size(); ++i) {
+    const LandPolygon& piece = land[i];
+    const std::string field = "land[" + std::to_string(i) + "] '" + piece.name + "'";
+    if (piece.vertices.size() < 3)
+      throw_field_error(field, "needs at least 3 vertices, got " + std::to_string(piece.vertices.size()));
+    for (const Point& v : piece.vertices)
+      if (!v.allFinite() || v.cwiseAbs().maxCoeff() > 1e7)
+        throw_field_error(field, "vertices must be finite and within 1e7 m of the origin, got " + point_text(v));
+    polygons.push_back(piece.vertices);
+  }
   return polygons;
 }
 
@@ -235,11 +250,12 @@ ConvexRegion safe_region(const std::vector<LandPolygon>& land, const std::vector
   if (!towards.allFinite()) throw_field_error("safe region target", "must be finite");
   // Validates the seed (finite, convex) and orders it counter-clockwise.
   const internal::Polygon ordered = ConvexRegion::from_vertices(seed, "safe region seed").vertices();
+  const std::vector<internal::Segment> land_edges = internal::edges(internal::land_polygons(land));  // validates the land
   for (const LandPolygon& piece : land)
     if (internal::contains(piece.vertices, ordered.front()))
       throw NoSafeRegion("no safe region: the seed around " + internal::point_text(internal::centroid(ordered)) +
                          " lies on land '" + piece.name + "'");
-  return internal::region_clear_of(internal::edges(internal::land_polygons(land)), ordered, towards, options, "land");
+  return internal::region_clear_of(land_edges, ordered, towards, options, "land");
 }
 
 bool touches_land(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& polygon) {
