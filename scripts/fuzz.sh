@@ -13,9 +13,9 @@ if ! command -v clang++ > /dev/null; then
 fi
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDOCKMPC_FUZZ=ON \
   -DDOCKMPC_BUILD_TESTS=OFF -DDOCKMPC_BUILD_BENCHMARKS=OFF > /dev/null
-cmake --build build-fuzz -j2 --target scenario_fuzzer region_fuzzer command_line_fuzzer
+cmake --build build-fuzz -j2 --target scenario_fuzzer region_fuzzer safe_region_fuzzer command_line_fuzzer
 mkdir -p build-fuzz/artifacts
-for target in scenario region command_line; do
+for target in scenario region safe_region command_line; do
   corpus=build-fuzz/corpus/$target
   rm -rf "$corpus" && mkdir -p "$corpus" && cp tests/fuzz/corpus/$target/* "$corpus"/
   dictionary=()

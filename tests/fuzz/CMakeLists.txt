@@ -3,7 +3,7 @@
 #    corpus/NAME/ (seeds and every input that once found a defect), and
 #  - with DOCKMPC_FUZZ (clang) as the libFuzzer binary NAME_fuzzer, which .ci/run runs for a
 #    bounded time (scripts/fuzz.sh).
-foreach(target scenario region command_line)
+foreach(target scenario region safe_region command_line)
   set(library dockmpc)
   if(target STREQUAL "command_line")
     set(library dockmpc_cli_core)
