@@ -206,20 +206,23 @@ int Corridor::max_faces() const {
   return most;
 }
 
+// Runs at every solve: arc lengths accumulated on the way, no copy of the path; segments outside
+// [from, to] are skipped before clamping (a clamp with its bounds crossed is undefined).
 double Corridor::arc_of(const Eigen::Vector2d& point, double from, double to) const {
-  const PathWalk walk(path);
-  double best_arc = std::clamp(from, 0.0, walk.length()), best = std::numeric_limits<double>::infinity();
+  double best_arc = std::max(from, 0.0), best = std::numeric_limits<double>::infinity();
+  double start = 0.0;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const Point d = path[i + 1] - path[i];
-    const double span = d.norm();
-    if (span == 0.0) continue;
-    const double s = std::clamp(walk.arc[i] + (point - path[i]).dot(d) / span, std::max(walk.arc[i], from),
-                                std::min(walk.arc[i + 1], to));
-    if (s < walk.arc[i] || s > walk.arc[i + 1]) continue;
-    const double distance = (walk.at(s) - point).norm();
-    if (distance < best) best = distance, best_arc = s;
+    const double span = d.norm(), end = start + span;
+    const double low = std::max(start, from), high = std::min(end, to);
+    if (span > 0.0 && low <= high) {
+      const double s = std::clamp(start + (point - path[i]).dot(d) / span, low, high);
+      const double distance = (path[i] + (s - start) / span * d - point).norm();
+      if (distance < best) best = distance, best_arc = s;
+    }
+    start = end;
   }
-  return best_arc;
+  return std::min(best_arc, start);
 }
 
 int Corridor::stage_at_arc(double arc) const {
