@@ -55,6 +55,7 @@ add_library(dockmpc
   src/regions/safe_region.cpp
   src/regions/range_sensor.cpp
   src/regions/corridor.cpp
+  src/regions/route.cpp
   src/regions/region_planner.cpp
 )
 add_library(dockmpc::dockmpc ALIAS dockmpc)

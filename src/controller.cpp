@@ -56,6 +56,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("regions.corridor." + region_error);
   if (regions.source == RegionSource::kSensed && !regions.sensed.IsValid(&region_error))
     return fail("regions." + region_error);
+  if (!regions.route.IsValid(&region_error)) return fail("regions.route." + region_error);
   return estimator.IsValid(error);
 }
 
@@ -203,7 +204,7 @@ struct Controller::Implementation {
       guess.primal = solver.trivial_guess(state);
     }
     configure(warm, with_duals, guess);
-    regions.assign(state, guess.first_interval_s, solver);
+    regions.assign(state, guess.first_interval_s, !holding, solver);
     if (injected_failure) {
       SolveResult failed;
       failed.status = "Injected_Failure";
@@ -361,6 +362,7 @@ void Controller::set_range_scan(const RangeScan& scan) noexcept {
 }
 
 const Corridor* Controller::corridor() const { return implementation_->regions.corridor(); }
+const Route* Controller::route() const { return implementation_->regions.route(); }
 
 const ConvexRegion* Controller::current_region() const {
   if (implementation_->options.regions.source == RegionSource::kGiven) return &implementation_->given_region;
@@ -443,6 +445,7 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
     output.disturbance_estimate = im.solver.disturbance();
     output.holding = im.holding;
     if (im.options.regions.source == RegionSource::kCorridor && im.regions.corridor()) output.region_stage = im.regions.stage();
+    if (im.regions.route()) output.route_progress_m = im.regions.route_progress();
     return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.

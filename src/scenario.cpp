@@ -144,6 +144,17 @@ Scenario read_scenario(const json& document) {
     } else {
       g.mark_used("corridor");
     }
+    if (g.has("route")) {
+      ObjectReader c(g.at("route"), "regions.route");
+      o.route.enabled = c.boolean("enabled", o.route.enabled);
+      o.route.corner_radius = c.number("corner_radius_m", o.route.corner_radius);
+      o.route.approach = c.number("approach_m", o.route.approach);
+      o.route.spacing = c.number("spacing_m", o.route.spacing);
+      c.finish();
+      if (!o.route.IsValid(&error)) throw std::invalid_argument("regions.route." + error);
+    } else {
+      g.mark_used("route");
+    }
     if (g.has("sensor")) {
       ObjectReader c(g.at("sensor"), "regions.sensor");
       RangeSensorOptions& sensor = s.simulation.sensor;

@@ -219,6 +219,19 @@ bool DockingSolver::set_node_region(int node, const ConvexRegion& region) {
 
 bool DockingSolver::set_region(const ConvexRegion& region) { return implementation_->nlp.nlp().set_region(region); }
 
+int DockingSolver::cost_node_count() const { return implementation_->nlp.nlp().cost_node_count(); }
+
+double DockingSolver::cost_node_time(int node, double first_interval_s) const {
+  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  return nlp.cost_node_time(node, grid_of(nlp, first_interval_s));
+}
+
+bool DockingSolver::set_node_target(int node, const Eigen::Vector3d& pose) {
+  return implementation_->nlp.nlp().set_node_target(node, pose);
+}
+
+void DockingSolver::use_dock_pose_targets() { implementation_->nlp.nlp().use_dock_pose_targets(); }
+
 int DockingSolver::control_size() const { return implementation_->nlp.nlp().layout().control_size(); }
 
 bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensitivity) {

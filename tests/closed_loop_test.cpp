@@ -186,7 +186,8 @@ TEST(Heading, DockHeadingIsUnwrappedNearTheMeasuredHeading) {
   StateVector<double> x0 = StateVector<double>::Zero(8);
   x0(kHeading) = 4 * kPi;
   nlp.set_initial_state(x0);
-  EXPECT_NEAR(nlp.cost().target()(2), kPi / 2 + 4 * kPi, 1e-12);
+  EXPECT_NEAR(nlp.node_target(0, 1)(2), kPi / 2 + 4 * kPi, 1e-12);
+  EXPECT_NEAR(nlp.node_target(nlp.layout().intervals() - 1, nlp.layout().degree())(2), kPi / 2 + 4 * kPi, 1e-12);
 }
 
 // A dock heading half a turn from the start is ambiguous: the trivial guess takes the branch

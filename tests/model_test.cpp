@@ -185,25 +185,26 @@ TEST(ModelDerivatives, StageCostGradientAndHessianMatchAutodiff) {
   weights.berth_weight = 40.0;  // the berth pull, its radius of the order of the points' distances
   weights.berth_radius = 8.0;
   internal::StageCost cost(model, weights);
-  cost.set_target(Eigen::Vector3d(5.0, -3.0, kPi / 2));
+  cost.set_berth(Eigen::Vector2d(5.0, -3.0));
+  const Eigen::Vector3d target(12.0, 7.0, kPi / 3);  // a route point, away from the berth
   for (const auto& [x, u] : check_points(model)) {
     Eigen::VectorXd xu(13);
     xu << x, u;
     StateVector<double> gx = StateVector<double>::Zero(8);
     ControlVector<double> gu = ControlVector<double>::Zero(5);
-    cost.add_gradient(x, u, 1.0, gx, gu);
+    cost.add_gradient(x, u, target, 1.0, gx, gu);
     Eigen::VectorXd analytic_gradient(13);
     analytic_gradient << Eigen::VectorXd(gx), Eigen::VectorXd(gu);
     const Eigen::MatrixXd ad_gradient = autodiff_jacobian(
         [&](const ADVector& z) {
           ADVector value(1);
-          value(0) = cost.value(z.head(8), z.tail(5));
+          value(0) = cost.value(z.head(8), z.tail(5), target);
           return value;
         },
         xu);
     expect_matrix_near(analytic_gradient.transpose(), ad_gradient, 1e-12, 1e-12, "dL vs autodiff");
     const Eigen::MatrixXd fd_gradient = finite_difference_jacobian(
-        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd::Constant(1, cost.value(z.head(8), z.tail(5))); }, xu);
+        [&](const Eigen::VectorXd& z) { return Eigen::VectorXd::Constant(1, cost.value(z.head(8), z.tail(5), target)); }, xu);
     expect_matrix_near(analytic_gradient.transpose(), fd_gradient, 1e-6, 1e-6, "dL vs finite differences");
 
     StateMatrix hxx = StateMatrix::Zero(8, 8);
@@ -212,7 +213,7 @@ TEST(ModelDerivatives, StageCostGradientAndHessianMatchAutodiff) {
     Eigen::MatrixXd analytic = Eigen::MatrixXd::Zero(13, 13);
     analytic.topLeftCorner(8, 8) = hxx;
     analytic.bottomRightCorner(5, 5) = huu;
-    const Eigen::MatrixXd ad = autodiff_hessian([&](const AD2Vector& z) { return cost.value(z.head(8), z.tail(5)); }, xu);
+    const Eigen::MatrixXd ad = autodiff_hessian([&](const AD2Vector& z) { return cost.value(z.head(8), z.tail(5), target); }, xu);
     expect_matrix_near(analytic, ad, 1e-14, 1e-11, "d2L vs autodiff");
   }
 }

@@ -18,6 +18,7 @@ using namespace dockmpc::testing;
 using internal::DockingNlp;
 using internal::kAbsentFaceOffset;
 using internal::NlpLayout;
+using internal::Node;
 using internal::SparsityPattern;
 
 constexpr double kPi = std::numbers::pi;
@@ -98,7 +99,11 @@ struct Case {
   Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
   int lost_thruster = -1;  // reported lost: out of the singularity term, force bounds [0, 0]
   bool per_node_regions = false;  // every spatial node its own region, of 3 to 7 faces, room for 7
+  bool per_node_targets = false;  // every cost node its own pose target (a route's), see node_target
 };
+
+// Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
+Eigen::Vector3d node_target(int n) { return {150.0 + 20.0 * n, -60.0 + 7.0 * n * n, -2.5 + 0.9 * n}; }
 
 // Node n's region: a regular polygon of 3 + n % 5 faces around a centre and at an angle of its own.
 ConvexRegion node_region(int n) {
@@ -125,6 +130,8 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
         << "a region of 8 faces where there is room for 7";
     for (int node = 0; node < nlp.spatial_node_count(); ++node) ASSERT_TRUE(nlp.set_node_region(node, node_region(node)));
   }
+  if (c.per_node_targets)
+    for (int node = 0; node < nlp.cost_node_count(); ++node) ASSERT_TRUE(nlp.set_node_target(node, node_target(node)));
   nlp.set_disturbance(c.disturbance);
   if (c.lost_thruster >= 0) nlp.set_thruster_status(c.lost_thruster, ThrusterStatus::kLost);
   const int n = nlp.layout().variable_count(), m = nlp.layout().constraint_count();
@@ -202,8 +209,47 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"per_node_regions", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
                            Eigen::Vector3d::Zero(), -1, true},
                       Case{"per_node_regions_soft", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0,
-                           1.0, Eigen::Vector3d::Zero(), -1, true}),
+                           1.0, Eigen::Vector3d::Zero(), -1, true},
+                      // Route guidance: every cost node its own target, with the berth pull (to the berth) on.
+                      Case{"per_node_targets", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 1.0,
+                           150.0, Eigen::Vector3d::Zero(), -1, true, true}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// The pose term of each cost node is drawn to that node's own target: the objective's gradient
+// in a node's pose is 2 h B_j Q_pose (eta - eta_r) plus the other terms' (which do not depend on
+// the target), so moving one node's target changes that node's gradient alone, by exactly
+// -2 h B_j Q_pose times the move. set_dock_pose gives every node the dock pose again.
+TEST(PerNodeTargets, EachNodeIsDrawnToItsOwnTarget) {
+  DockingProblem problem = small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds);
+  DockingNlp nlp(problem);
+  const NlpLayout& layout = nlp.layout();
+  ASSERT_EQ(nlp.cost_node_count(), layout.intervals() * layout.degree());
+  EXPECT_FALSE(nlp.set_node_target(-1, Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(nlp.set_node_target(nlp.cost_node_count(), Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(nlp.set_node_target(0, Eigen::Vector3d(0.0, NAN, 0.0)));
+  const Eigen::VectorXd z = random_point(nlp, 3);
+  Eigen::VectorXd before(layout.variable_count()), after(layout.variable_count());
+  nlp.objective_gradient(z.data(), before.data());
+  const Eigen::Vector3d move(3.0, -4.0, 0.5);
+  const int moved = 4;
+  const Node at = layout.cost_node_at(moved);
+  ASSERT_TRUE(nlp.set_node_target(moved, nlp.node_target(at.interval, at.point) + move));
+  nlp.set_initial_state(nlp.initial_state());  // keeps the nodes' own targets
+  nlp.objective_gradient(z.data(), after.data());
+  const double weight = nlp.grid().length(at.interval) * nlp.scheme().quadrature(at.point);
+  for (int i = 0; i < layout.variable_count(); ++i) {
+    const int offset = i - layout.state(at.interval, at.point);
+    const double expected = offset >= 0 && offset < 3 ? -2.0 * weight * problem.weights.pose(offset) * move(offset) : 0.0;
+    EXPECT_NEAR(after(i) - before(i), expected, 1e-9 * std::max(1.0, std::abs(expected))) << "variable " << i;
+  }
+  EXPECT_NEAR(nlp.cost_node_time(moved, nlp.grid()),
+              nlp.grid().start(at.interval) + nlp.scheme().point(at.point) * nlp.grid().length(at.interval), 1e-12);
+  nlp.set_dock_pose(problem.dock_pose);
+  for (int node = 0; node < nlp.cost_node_count(); ++node) {
+    const Node n = layout.cost_node_at(node);
+    EXPECT_EQ(nlp.node_target(n.interval, n.point), problem.dock_pose) << "node " << node;
+  }
+}
 
 // Each node's rows are its own region's faces, S_b vertex by vertex, then absent faces that hold
 // anywhere; the node times follow the grid.

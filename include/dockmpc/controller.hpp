@@ -37,6 +37,7 @@
 #include "dockmpc/estimator.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/range_sensor.hpp"
+#include "dockmpc/route.hpp"
 #include "dockmpc/simulator.hpp"
 #include "dockmpc/solver.hpp"
 
@@ -73,6 +74,9 @@ struct RegionOptions {
   RegionSource source = RegionSource::kGiven;
   CorridorOptions corridor;   // kCorridor; corridor.region shapes its regions
   SafeRegionOptions sensed;   // kSensed
+  // kCorridor: the route through the corridor, whose poses ahead of the vessel the plan's cost
+  // nodes are drawn to (docs/formulation.md, "Route guidance"); at corridor.nominal_speed.
+  RouteOptions route;
 };
 
 struct ControllerOptions {
@@ -130,6 +134,8 @@ struct ControllerOutput {
   bool holding = false;
   // With a corridor, the stage the vessel has reached (Corridor::stage); -1 otherwise.
   int region_stage = -1;
+  // With a route, the vessel's progress along it [m] (Route::arc_of, never back); -1 otherwise.
+  double route_progress_m = -1.0;
 };
 
 class Controller {
@@ -155,6 +161,8 @@ class Controller {
   void set_range_scan(const RangeScan& scan) noexcept;
   // The corridor in use (RegionSource::kCorridor, after the first step), else null.
   const Corridor* corridor() const;
+  // The route the plan follows through the corridor (RegionOptions::route), else null.
+  const Route* route() const;
   // The region the vessel is in: the corridor's stage it reached, or the last sensed region;
   // the problem's with RegionSource::kGiven. Null before the first step with the other sources.
   const ConvexRegion* current_region() const;

@@ -195,7 +195,8 @@ class DockingSolver {
   // bounds [0, 0] and no singularity term; a stuck azimuth's rate bounds [0, 0]). Nothing is
   // allocated. Returns false for a thruster index out of range, or kStuck for a fixed thruster.
   bool set_thruster_status(int thruster, ThrusterStatus status);
-  // The pose the following solves drive towards; the problem's dock pose until changed.
+  // The pose the following solves drive towards; the problem's dock pose until changed. Every
+  // cost node's target again (see set_node_target).
   void set_dock_pose(const Eigen::Vector3d& pose);
 
   SolverBackend backend() const;
@@ -211,6 +212,18 @@ class DockingSolver {
   double spatial_node_time(int node, double first_interval_s = 0.0) const;
   bool set_node_region(int node, const ConvexRegion& region);
   bool set_region(const ConvexRegion& region);  // every node's
+  // Per-node pose targets (docs/formulation.md, "Route guidance"). The stage cost is evaluated at
+  // the cost nodes (the collocation points, in time order; see cost_node_time), each drawn to its
+  // own target pose [x, y, psi] in the pose term (the berth pull keeps pulling to the dock pose).
+  // By default every node's target is the dock pose, its heading on the branch nearest the
+  // guess's final heading; set_node_target gives one node its own, used as given (the heading
+  // on the branch the caller chose) until use_dock_pose_targets or set_dock_pose. Nothing is
+  // allocated; the sparsity never changes. False, changing nothing, for a node out of range or a
+  // non-finite pose.
+  int cost_node_count() const;
+  double cost_node_time(int node, double first_interval_s = 0.0) const;
+  bool set_node_target(int node, const Eigen::Vector3d& pose);
+  void use_dock_pose_targets();
   // Iteration and time limits of the following solves, for either backend.
   void set_limits(int max_iterations, double max_cpu_time);
 

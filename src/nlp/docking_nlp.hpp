@@ -64,6 +64,7 @@ class DockingNlp {
         thruster_status_(model_.thruster_count(), ThrusterStatus::kWorking),
         grid_{problem.transcription.intervals, interval_length(), interval_length()} {
     build_hessian_structure();
+    node_targets_.setZero(layout_.cost_node_count(), 3);
     set_initial_state(initial_state_);
     node_normals_.setZero(spatial_node_count() * face_capacity_, 2);
     node_offsets_.setZero(spatial_node_count() * face_capacity_);
@@ -125,20 +126,46 @@ class DockingNlp {
     cost_.set_thruster_lost(thruster, status == ThrusterStatus::kLost);
   }
   ThrusterStatus thruster_status(int thruster) const { return thruster_status_[thruster]; }
-  // The pose the cost drives towards (the problem's dock pose unless changed, e.g. to hold).
+  // The pose the cost drives towards (the problem's dock pose unless changed, e.g. to hold);
+  // every cost node's target again (forgets targets set node by node).
   void set_dock_pose(const Eigen::Vector3d& pose) {
     dock_pose_ = pose;
+    own_targets_ = false;
     set_initial_state(initial_state_);
   }
   const Eigen::Vector3d& dock_pose() const { return dock_pose_; }
 
+  // Cost node n (layout's cost_node(k, j)): the collocation point X(k,j), at this time [s] on `grid`.
+  int cost_node_count() const { return layout_.cost_node_count(); }
+  double cost_node_time(int node, const TimeGrid& grid) const {
+    const Node at = layout_.cost_node_at(node);
+    return grid.start(at.interval) + scheme_.point(at.point) * grid.length(at.interval);
+  }
+  // Node n's own pose target [x, y, psi] (a route's point ahead of the vessel), taken as given
+  // (no unwrapping) until set_dock_pose or use_dock_pose_targets. False, changing nothing, for a
+  // node out of range or a non-finite pose. The sparsity is unchanged; nothing is allocated.
+  bool set_node_target(int node, const Eigen::Vector3d& pose) {
+    if (node < 0 || node >= layout_.cost_node_count() || !pose.allFinite()) return false;
+    node_targets_.row(node) = pose.transpose();
+    own_targets_ = true;
+    return true;
+  }
+  // Back to the dock pose as every node's target (unwrapped near the heading, as set_initial_state says).
+  void use_dock_pose_targets() { set_dock_pose(dock_pose_); }
+  Eigen::Vector3d node_target(int interval, int point) const {
+    return node_targets_.row(layout_.cost_node(interval, point)).transpose();
+  }
+
   // The measured state the horizon starts from, and the dock heading taken on the branch
-  // psi_d + 2 pi k nearest `branch_heading` (by default x0's: the short way round).
+  // psi_d + 2 pi k nearest `branch_heading` (by default x0's: the short way round) as every
+  // cost node's target, unless the nodes have their own (set_node_target).
   void set_initial_state(const StateVector<double>& x0, double branch_heading = kInfinity) {
     initial_state_ = x0;
+    cost_.set_berth(dock_pose_.head<2>());
+    if (own_targets_) return;
     Eigen::Vector3d target = dock_pose_;
     target(2) = unwrap_near(dock_pose_(2), std::isfinite(branch_heading) ? branch_heading : x0(kHeading));
-    cost_.set_target(target);
+    node_targets_.rowwise() = target.transpose();
   }
 
   // Variable bounds: thrust and rate limits on the controls, speed and angle limits on every
@@ -230,7 +257,7 @@ class DockingNlp {
     Scalar total(0.0);
     for (int k = 0; k < layout_.intervals(); ++k)
       for (int j = 1; j <= layout_.degree(); ++j)
-        total += grid_.length(k) * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k));
+        total += grid_.length(k) * scheme_.quadrature(j) * cost_.value(state_of(z, k, j), control_of(z, k), node_target(k, j));
     if (layout_.soft_spatial())
       for (int k = 0; k < layout_.intervals(); ++k)
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
@@ -284,7 +311,7 @@ class DockingNlp {
       const auto u = control_of(z, k);
       for (int j = 1; j <= layout_.degree(); ++j) {
         gx.setZero();
-        cost_.add_gradient(state_of(z, k, j), u, h * scheme_.quadrature(j), gx, gu);
+        cost_.add_gradient(state_of(z, k, j), u, node_target(k, j), h * scheme_.quadrature(j), gx, gu);
         for (int i = 0; i < layout_.state_size(); ++i) gradient[layout_.state(k, j) + i] = gx(i);
       }
       for (int i = 0; i < layout_.control_size(); ++i) gradient[layout_.control(k) + i] = gu(i);
@@ -443,6 +470,9 @@ class DockingNlp {
   DynamicsStructure dynamics_structure_;
   NlpLayout layout_;
   Eigen::Vector3d dock_pose_;
+  // Per cost node, its pose target; own_targets_: set node by node, not from the dock pose.
+  Eigen::Matrix<double, Eigen::Dynamic, 3> node_targets_;
+  bool own_targets_ = false;
   Eigen::Vector3d velocity_limit_;
   double astern_limit_;
   StateVector<double> initial_state_;

@@ -84,6 +84,17 @@ class NlpLayout {
     assert(interval >= 0 && interval < intervals_);
     return interval_constraints(interval) + degree_ * state_size_;
   }
+  // The cost nodes: the collocation points X(k,j), j = 1..d, where the quadrature evaluates the
+  // stage cost, each with its own pose target (a route hands them out along the horizon).
+  int cost_node_count() const { return intervals_ * degree_; }
+  int cost_node(int interval, int point) const {
+    assert(interval >= 0 && interval < intervals_ && point >= 1 && point <= degree_);
+    return interval * degree_ + point - 1;
+  }
+  Node cost_node_at(int node) const {
+    assert(node >= 0 && node < cost_node_count());
+    return {node / degree_, node % degree_ + 1};
+  }
   int spatial_nodes_per_interval() const { return spatial_nodes_per_interval_; }
   // The s-th spatial node of interval k: its collocation points first (when imposed there),
   // then its end X(k+1,0).

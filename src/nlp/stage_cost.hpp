@@ -1,9 +1,11 @@
 // The stage cost of PROBLEM.md section 2 at one node,
-//   L(x, u) = |eta - eta_d|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + P(alpha))
+//   L(x, u; eta_r) = |eta - eta_r|^2_Q_pose + |nu|^2_Q_velocity + |f|^2_R_force + rho / (eps + P(alpha))
 //             + w_b r_b^2 (1 - exp(-|p - p_d|^2 / (2 r_b^2)))   (the berth pull),
+// where eta_r is the node's pose target (the dock pose eta_d, or a point of the route ahead of the
+// vessel, docs/formulation.md "Route guidance") and p_d the berth's position.
 // P = det(T W^-1 T^T) = sum over thruster triples S of det(T_S)^2 / w_S (Cauchy-Binet), with its
 // value as a template (for autodiff tests) and its analytic gradient and Hessian.
-// The dock heading passed in is already unwrapped to the branch nearest the current heading.
+// The target heading passed in is already unwrapped to the branch the vessel should turn to.
 #pragma once
 
 #include <Eigen/LU>
@@ -23,23 +25,25 @@ class StageCost {
       : model_(&model), weights_(resolved), lost_(model.thruster_count(), false) {}
 
   const CostWeights& weights() const { return weights_; }
-  void set_target(const Eigen::Vector3d& dock_pose) { target_ = dock_pose; }
-  const Eigen::Vector3d& target() const { return target_; }
+  // The berth the pull term pulls to (the pose term takes each node's own target).
+  void set_berth(const Eigen::Vector2d& berth) { berth_ = berth; }
+  const Eigen::Vector2d& berth() const { return berth_; }
   // A lost thruster leaves the singularity term: only triples of working thrusters count.
   void set_thruster_lost(int thruster, bool lost) { lost_[thruster] = lost; }
 
   template <class DerivedX, class DerivedU>
-  typename DerivedX::Scalar value(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u) const {
+  typename DerivedX::Scalar value(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u,
+                                  const Eigen::Vector3d& target) const {
     using Scalar = typename DerivedX::Scalar;
     using std::exp;
     Scalar cost(0.0);
     for (int i = 0; i < 3; ++i) {
-      const Scalar error = x(kNorth + i) - target_(i);
+      const Scalar error = x(kNorth + i) - target(i);
       cost += weights_.pose(i) * error * error + weights_.velocity(i) * x(kSurge + i) * x(kSurge + i);
     }
     if (weights_.berth_weight > 0.0) {
       const double r2 = weights_.berth_radius * weights_.berth_radius;
-      const Scalar north = x(kNorth) - target_(0), east = x(kEast) - target_(1);
+      const Scalar north = x(kNorth) - berth_(0), east = x(kEast) - berth_(1);
       cost += weights_.berth_weight * r2 * (1.0 - exp(-(north * north + east * east) / (2.0 * r2)));
     }
     for (int i = 0; i < model_->thruster_count(); ++i) {
@@ -62,10 +66,10 @@ class StageCost {
 
   // Adds weight * gradient of L to gx, gu.
   template <class DerivedX, class DerivedU>
-  void add_gradient(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u, double weight,
-                    StateVector<double>& gx, ControlVector<double>& gu) const {
+  void add_gradient(const Eigen::MatrixBase<DerivedX>& x, const Eigen::MatrixBase<DerivedU>& u,
+                    const Eigen::Vector3d& target, double weight, StateVector<double>& gx, ControlVector<double>& gu) const {
     for (int i = 0; i < 3; ++i) {
-      gx(kNorth + i) += weight * 2.0 * weights_.pose(i) * (x(kNorth + i) - target_(i));
+      gx(kNorth + i) += weight * 2.0 * weights_.pose(i) * (x(kNorth + i) - target(i));
       gx(kSurge + i) += weight * 2.0 * weights_.velocity(i) * x(kSurge + i);
     }
     if (weights_.berth_weight > 0.0) {
@@ -80,7 +84,8 @@ class StageCost {
     gx += (-weight * weights_.singularity_weight / (s.denominator * s.denominator)) * s.gradient;
   }
 
-  // Adds weight * Hessian of L to hxx (full symmetric block) and huu; L has no x-u cross terms.
+  // Adds weight * Hessian of L to hxx (full symmetric block) and huu; L has no x-u cross terms,
+  // and its Hessian does not depend on the node's target.
   template <class DerivedX>
   void add_hessian(const Eigen::MatrixBase<DerivedX>& x, double weight, StateMatrix& hxx, ControlMatrix& huu) const {
     for (int i = 0; i < 3; ++i) {
@@ -110,7 +115,7 @@ class StageCost {
   };
   template <class DerivedX>
   BerthPull berth_pull(const Eigen::MatrixBase<DerivedX>& x) const {
-    const Eigen::Vector2d error(x(kNorth) - target_(0), x(kEast) - target_(1));
+    const Eigen::Vector2d error(x(kNorth) - berth_(0), x(kEast) - berth_(1));
     const double radius = weights_.berth_radius;
     return {error, std::exp(-error.squaredNorm() / (2.0 * radius * radius))};
   }
@@ -183,7 +188,7 @@ class StageCost {
   const VesselModel* model_;
   CostWeights weights_;
   std::vector<bool> lost_;
-  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d berth_ = Eigen::Vector2d::Zero();
 };
 
 }  // namespace dockmpc::internal

@@ -34,20 +34,6 @@ double half_width(const Polygon& convex) {
   return 0.5 * smallest;
 }
 
-// The largest distance of a vertex from the body origin: the vessel turned any way about its
-// origin stays within it.
-double circumradius(const Polygon& body) {
-  double largest = 0.0;
-  for (const Point& p : body) largest = std::max(largest, p.norm());
-  return largest;
-}
-
-double distance_to(const std::vector<Segment>& land_edges, const Segment& s) {
-  double smallest = std::numeric_limits<double>::infinity();
-  for (const Segment& e : land_edges) smallest = std::min(smallest, internal::closest_points(e, s).distance);
-  return smallest;
-}
-
 bool on_land(const std::vector<Polygon>& land, const Point& p) {
   for (const Polygon& polygon : land)
     if (internal::contains(polygon, p)) return true;
@@ -74,7 +60,7 @@ std::vector<Point> grid_path(const std::vector<Polygon>& land, const std::vector
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j) {
       const Point p = centre(i, j);
-      const double d = on_land(land, p) ? 0.0 : distance_to(land_edges, {p, p});
+      const double d = on_land(land, p) ? 0.0 : internal::distance(land_edges, {p, p});
       const bool under_ends = internal::contains(start_boundary, p) || internal::contains(berth_boundary, p);
       penalty[i * ny + j] = (d < narrowest && !under_ends) ? 0.0 : 1.0 + 10.0 * std::max(0.0, clearance - d) / clearance;
     }
@@ -124,14 +110,14 @@ std::vector<Point> grid_path(const std::vector<Polygon>& land, const std::vector
 // Shortcuts: from each kept point, the farthest later point in straight sight (the line keeps
 // the clearance, or as much as its ends have).
 std::vector<Point> pulled_taut(const std::vector<Point>& path, const std::vector<Segment>& land_edges, double clearance) {
-  auto end_clearance = [&](const Point& p) { return std::min(clearance, distance_to(land_edges, {p, p})); };
+  auto end_clearance = [&](const Point& p) { return std::min(clearance, internal::distance(land_edges, {p, p})); };
   std::vector<Point> taut{path.front()};
   std::size_t at = 0;
   while (at + 1 < path.size()) {
     std::size_t next = at + 1;
     for (std::size_t j = path.size() - 1; j > at + 1; --j) {
       const double needed = std::min(end_clearance(path[at]), end_clearance(path[j])) - 1e-6;
-      if (distance_to(land_edges, {path[at], path[j]}) >= needed) {
+      if (internal::distance(land_edges, {path[at], path[j]}) >= needed) {
         next = j;
         break;
       }
@@ -206,23 +192,8 @@ int Corridor::max_faces() const {
   return most;
 }
 
-// Runs at every solve: arc lengths accumulated on the way, no copy of the path; segments outside
-// [from, to] are skipped before clamping (a clamp with its bounds crossed is undefined).
 double Corridor::arc_of(const Eigen::Vector2d& point, double from, double to) const {
-  double best_arc = std::max(from, 0.0), best = std::numeric_limits<double>::infinity();
-  double start = 0.0;
-  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    const Point d = path[i + 1] - path[i];
-    const double span = d.norm(), end = start + span;
-    const double low = std::max(start, from), high = std::min(end, to);
-    if (span > 0.0 && low <= high) {
-      const double s = std::clamp(start + (point - path[i]).dot(d) / span, low, high);
-      const double distance = (path[i] + (s - start) / span * d - point).norm();
-      if (distance < best) best = distance, best_arc = s;
-    }
-    start = end;
-  }
-  return std::min(best_arc, start);
+  return internal::nearest_arc(path, point, from, to);
 }
 
 int Corridor::stage_at_arc(double arc) const {
@@ -239,7 +210,7 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   const Polygon body = ConvexRegion::from_vertices(boundary, "safety boundary").vertices();
   const std::vector<Polygon> land_shapes = internal::land_polygons(land);
   const std::vector<Segment> land_edges = internal::edges(land_shapes);
-  const double clearance = options.path_clearance > 0.0 ? options.path_clearance : circumradius(body);
+  const double clearance = options.path_clearance > 0.0 ? options.path_clearance : internal::circumradius(body);
   const Polygon start_boundary = placed(body, start), berth_boundary = placed(body, berth);
 
   Corridor corridor;

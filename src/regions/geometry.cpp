@@ -34,6 +34,35 @@ double size_of(const Polygon& polygon) {
 
 }  // namespace
 
+double distance(const std::vector<Segment>& edges, const Segment& segment) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Segment& e : edges) smallest = std::min(smallest, closest_points(e, segment).distance);
+  return smallest;
+}
+
+double nearest_arc(const std::vector<Point>& polyline, const Point& point, double from, double to) {
+  double best_arc = std::max(from, 0.0), best = std::numeric_limits<double>::infinity();
+  double start = 0.0;
+  for (std::size_t i = 0; i + 1 < polyline.size(); ++i) {
+    const Point d = polyline[i + 1] - polyline[i];
+    const double span = d.norm(), end = start + span;
+    const double low = std::max(start, from), high = std::min(end, to);
+    if (span > 0.0 && low <= high) {
+      const double s = std::clamp(start + (point - polyline[i]).dot(d) / span, low, high);
+      const double distance = (polyline[i] + (s - start) / span * d - point).norm();
+      if (distance < best) best = distance, best_arc = s;
+    }
+    start = end;
+  }
+  return std::min(best_arc, start);
+}
+
+double circumradius(const Polygon& body) {
+  double largest = 0.0;
+  for (const Point& p : body) largest = std::max(largest, p.norm());
+  return largest;
+}
+
 bool segments_intersect(const Segment& s, const Segment& t) {
   const int o1 = orientation(s.a, s.b, t.a), o2 = orientation(s.a, s.b, t.b);
   const int o3 = orientation(t.a, t.b, s.a), o4 = orientation(t.a, t.b, s.b);

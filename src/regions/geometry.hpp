@@ -29,6 +29,13 @@ struct ClosestPoints {
 };
 ClosestPoints closest_points(const Segment& first, const Segment& second);
 bool segments_intersect(const Segment& first, const Segment& second);
+// The smallest distance of `segment` (a point when a == b) from any of `edges`; infinite when there are none.
+double distance(const std::vector<Segment>& edges, const Segment& segment);
+
+// The distance along the polyline of its point nearest `point`, among those at distances in
+// [from, to]. Runs at every solve: arc lengths accumulated on the way, no copy of the polyline;
+// legs outside [from, to] are skipped before clamping (a clamp with its bounds crossed is undefined).
+double nearest_arc(const std::vector<Point>& polyline, const Point& point, double from, double to);
 
 // Even-odd rule; any simple polygon, either orientation.
 bool contains(const Polygon& polygon, const Point& point);
@@ -50,6 +57,8 @@ Point centroid(const Polygon& convex);
 Polygon simplified(const Polygon& convex);
 // The intersection of two convex polygons (counter-clockwise); empty when they do not overlap.
 Polygon intersection(const Polygon& first, const Polygon& second);
+// The largest distance of a vertex from the origin: a body turned any way about its origin stays within it.
+double circumradius(const Polygon& body);
 // Every edge of every polygon, closing edges included.
 std::vector<Segment> edges(const std::vector<Polygon>& polygons);
 

@@ -1,6 +1,8 @@
 #include "regions/region_planner.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <string>
 
 #include "dockmpc/vessel.hpp"
@@ -31,6 +33,8 @@ std::vector<Eigen::Vector2d> RegionPlanner::placeholder_region(const DockingProb
 
 void RegionPlanner::reset() {
   corridor_.reset();
+  route_.reset();
+  route_progress_ = 0.0;
   stage_ = 0;
   progress_ = 0.0;
   has_scan_ = false;
@@ -48,8 +52,11 @@ const ConvexRegion* RegionPlanner::current() const {
   return nullptr;
 }
 
-void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
-  if (options_.source == RegionSource::kCorridor) follow_corridor(state, first_interval_s, solver);
+void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver) {
+  if (options_.source == RegionSource::kCorridor) {
+    follow_corridor(state, first_interval_s, solver);
+    if (guide && route_) guide_along_route(state, first_interval_s, solver);
+  }
   if (options_.source == RegionSource::kSensed) use_scan(state, solver);
 }
 
@@ -63,6 +70,12 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     corridor_ = plan_corridor(land_, boundary_, pose, berth_, options_.corridor);
     stage_ = 0;
     progress_ = 0.0;
+    route_progress_ = 0.0;
+    if (options_.route.enabled) {
+      const double clearance = options_.corridor.path_clearance > 0.0 ? options_.corridor.path_clearance
+                                                                      : internal::circumradius(boundary_);
+      route_.emplace(corridor_->path, berth_(2), land_, clearance, options_.route);
+    }
   }
   const Corridor& corridor = *corridor_;
   constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
@@ -81,6 +94,24 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     if (!solver.set_node_region(node, corridor.stage(q)))
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
+  }
+}
+
+// Node n's target: the route's reference pose at the vessel's progress plus the nominal pace
+// times the node's time (the berth beyond the route's end), its heading on the branch of the
+// vessel's own heading at its progress, so that the plan turns the way the route does.
+void RegionPlanner::guide_along_route(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
+  const Route& route = *route_;
+  constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
+  route_progress_ = std::max(route_progress_, route.arc_of(state.head<2>(), route_progress_ - kBehind,
+                                                           route_progress_ + kAhead));
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const double branch = kTwoPi * std::round((state(kHeading) - route.reference(route_progress_)(2)) / kTwoPi);
+  for (int node = 0; node < solver.cost_node_count(); ++node) {
+    Eigen::Vector3d target =
+        route.reference(route_progress_ + options_.corridor.nominal_speed * solver.cost_node_time(node, first_interval_s));
+    target(2) += branch;
+    solver.set_node_target(node, target);
   }
 }
 

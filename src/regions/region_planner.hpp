@@ -1,7 +1,10 @@
 // Which region each spatial node of the next solve keeps S_b in (ControllerOptions::regions):
 // the problem's own, a corridor's (planned once, from the first state it sees, to the berth),
-// or the region built from the latest range scan. Owned by the Controller; throws NoSafeRegion
-// when no region can be had (the controller turns that into a fallback).
+// or the region built from the latest range scan. With a corridor it also guides the plan along
+// its route (RegionOptions::route): each cost node's target is the route's pose the vessel would
+// reach at the nominal speed by the node's time, from the vessel's progress along the route.
+// Owned by the Controller; throws NoSafeRegion when no region can be had (the controller turns
+// that into a fallback).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,13 +23,16 @@ class RegionPlanner {
   RegionPlanner(const DockingProblem& problem, const RegionOptions& options, std::vector<Eigen::Vector2d> boundary);
 
   // Sets every spatial node's region in `solver` for a solve from `state` (NED pose first) on the
-  // grid whose first interval is first_interval_s. Does nothing for RegionSource::kGiven.
-  void assign(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
+  // grid whose first interval is first_interval_s, and with `guide` and a route every cost node's
+  // target. Does nothing for RegionSource::kGiven.
+  void assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver);
   void set_scan(const RangeScan& scan);
   // Forgets the corridor and the scan (a new docking).
   void reset();
 
   const Corridor* corridor() const { return corridor_ ? &*corridor_ : nullptr; }
+  const Route* route() const { return route_ ? &*route_ : nullptr; }
+  double route_progress() const { return route_progress_; }
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
   const ConvexRegion* current() const;
   int stage() const { return stage_; }
@@ -38,6 +44,7 @@ class RegionPlanner {
 
  private:
   void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
+  void guide_along_route(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
   void use_scan(const Eigen::VectorXd& state, DockingSolver& solver);
 
   RegionOptions options_;
@@ -47,6 +54,8 @@ class RegionPlanner {
   std::optional<Corridor> corridor_;
   int stage_ = 0;
   double progress_ = 0.0;  // [m] along the corridor's path
+  std::optional<Route> route_;
+  double route_progress_ = 0.0;  // [m] along the route
   RangeScan scan_;
   bool has_scan_ = false;
   std::optional<ConvexRegion> sensed_;
