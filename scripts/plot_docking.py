@@ -92,6 +92,10 @@ def draw_regions(ax, regions):
             ax.plot(ex, ey, "-", color=colours[i % 10], lw=1.0, label=f"corridor region {i}")
         path = corridor["path"]
         ax.plot([p[1] for p in path], [p[0] for p in path], "--", color="0.4", lw=0.8, label="coarse path")
+        route = regions.get("route")
+        if route:
+            ax.plot([p[1] for p in route], [p[0] for p in route], "-", color="tab:purple", lw=1.6, alpha=0.7,
+                    label="route")
         return
     samples = [s for s in regions.get("samples", []) if s["region"]]
     for j, sample in enumerate(samples[:: max(1, len(samples) // 6)]):
@@ -119,21 +123,57 @@ def draw_harbour(ax, scenario, regions=None):
     ax.set_ylabel("north [m]")
 
 
-def frame_limits(ax, scenario, log):
-    """Land-only scenarios have no region to frame the view: the path and berth with a margin."""
-    xs = log["x"] + [scenario["dock"]["pose"]["x"]]
-    ys = log["y"] + [scenario["dock"]["pose"]["y"]]
+def frame_limits(ax, scenario, log, regions):
+    """Land-only scenarios have no region to frame the view: the whole way (the path flown, the
+    coarse path and the route, start and berth) with a margin, so that a run that stopped short
+    still shows where it should have gone."""
+    way = []
+    if regions.get("corridor"):
+        way += regions["corridor"]["path"]
+    way += regions.get("route", [])
+    xs = log["x"] + [scenario["dock"]["pose"]["x"]] + [p[0] for p in way]
+    ys = log["y"] + [scenario["dock"]["pose"]["y"]] + [p[1] for p in way]
     margin = 0.25 * max(max(xs) - min(xs), max(ys) - min(ys), 100.0)
     ax.set_xlim(min(ys) - margin, max(ys) + margin)
     ax.set_ylim(min(xs) - margin, max(xs) + margin)
 
 
+def route_point(route, arc):
+    """The point `arc` metres along the drawn route (a polyline)."""
+    walked = 0.0
+    for a, b in zip(route, route[1:]):
+        span = math.hypot(b[0] - a[0], b[1] - a[1])
+        if span > 0 and walked + span >= arc:
+            t = (arc - walked) / span
+            return a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+        walked += span
+    return route[-1][0], route[-1][1]
+
+
+def draw_progress(ax, log, regions):
+    """Every minute, the vessel's progress along the route: a dot on the route joined to the vessel."""
+    route = (regions or {}).get("route")
+    if not route:
+        return
+    samples = {round(s["time"], 6): s for s in regions.get("samples", [])}
+    first = True
+    for i, t in enumerate(log["t"]):
+        sample = samples.get(round(t, 6))
+        if sample is None or sample.get("progress", -1) < 0 or i % 60:
+            continue
+        px, py = route_point(route, sample["progress"])
+        ax.plot([py, log["y"][i]], [px, log["x"][i]], "-", color="tab:purple", lw=0.6)
+        ax.plot(py, px, "o", color="tab:purple", ms=3, label="progress along the route (every 60 s)" if first else None)
+        first = False
+
+
 def map_figure(scenario, log, path, regions=None):
-    fig, ax = plt.subplots(figsize=(8, 7))
+    fig, ax = plt.subplots(figsize=(10.5, 7))
     draw_harbour(ax, scenario, regions)
     if regions:
-        frame_limits(ax, scenario, log)
+        frame_limits(ax, scenario, log, regions)
     ax.plot(log["y"], log["x"], "-", color="tab:red", lw=1.2, label="path")
+    draw_progress(ax, log, regions)
     hull, scale, _ = hull_and_limits(scenario)
     step = max(1, len(log["t"]) // 14)
     for i in list(range(0, len(log["t"]), step)) + [len(log["t"]) - 1]:
@@ -141,7 +181,8 @@ def map_figure(scenario, log, path, regions=None):
         ax.plot(ex, ey, "-", color="k", lw=0.7, alpha=0.8)
     ax.plot([], [], "-", color="k", lw=0.7, label="safety boundary $S_b$ along the path")
     ax.set_title(f"{scenario.get('name', '')}: docking (layout approximate)")
-    ax.legend(loc="best", fontsize=8)
+    # Outside the axes: a legend over the harbour hides the path.
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0)
     save(fig, path)
 
 
@@ -240,9 +281,10 @@ def disturbance_figure(scenario, log, path):
 
 def gif(scenario, log, path, regions=None):
     fig, ax = plt.subplots(figsize=(6, 5.5))
-    draw_harbour(ax, scenario, {"corridor": regions["corridor"]} if regions and regions.get("corridor") else None)
+    drawn = {k: regions[k] for k in ("corridor", "route") if k in regions} if regions and regions.get("corridor") else None
+    draw_harbour(ax, scenario, drawn)
     if regions:
-        frame_limits(ax, scenario, log)
+        frame_limits(ax, scenario, log, regions)
     by_time = {round(s["time"], 6): s for s in regions["samples"]} if regions else {}
     (current,) = ax.plot([], [], "-", color="magenta", lw=2.2, label="region in use")
     hull, scale, _ = hull_and_limits(scenario)

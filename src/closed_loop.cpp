@@ -88,6 +88,10 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     } else if (!inside) {
       inside_since = -1.0;
     }
+    if (summary.docked && summary.time_to_berth_s < 0.0 &&
+        std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.berthed_position &&
+        std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.berthed_heading)
+      summary.time_to_berth_s = time;
   };
   watch(0.0, initial_state);
   std::vector<ThrusterFault> faults = settings.faults;
@@ -111,6 +115,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     }
     const ControllerOutput output = controller.step(time, plant.measure());
     sample.region_stage = output.region_stage;
+    sample.route_progress_m = output.route_progress_m;
     if (const ConvexRegion* in_use = controller.current_region()) sample.region = in_use->vertices();
     sample.command = output.command;
     sample.status = output.status;
@@ -154,6 +159,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     plant.advance(output.command, next - plant.time(), observe);
   }
   if (controller.corridor()) run.corridor = *controller.corridor();
+  if (controller.route()) run.route = controller.route()->points();
   summary.held = !run.samples.empty() && run.samples.back().holding;
   summary.time_last_entered_s = inside_since;
   summary.dwell_s = inside_since >= 0.0 ? plant.time() - inside_since : 0.0;

@@ -56,6 +56,9 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("regions.corridor." + region_error);
   if (regions.source == RegionSource::kSensed && !regions.sensed.IsValid(&region_error))
     return fail("regions." + region_error);
+  if (!(berth_pull_time_constant >= 0.0) || !std::isfinite(berth_pull_time_constant))
+    return fail("closed_loop.berth_pull_time_constant_s: must be finite and >= 0, got " +
+                format_number(berth_pull_time_constant));
   if (!regions.route.IsValid(&region_error)) return fail("regions.route." + region_error);
   return estimator.IsValid(error);
 }
@@ -69,11 +72,20 @@ const char* to_string(RegionSource source) {
   return "given";
 }
 
+CostWeights with_berth_pull(CostWeights weights, const ControllerOptions& options) {
+  if (weights.berth_weight > 0.0 || options.berth_pull_time_constant <= 0.0) return weights;
+  const double tau = options.berth_pull_time_constant;
+  weights.berth_weight = 2.0 * std::max(weights.velocity(0), weights.velocity(1)) / (tau * tau);
+  weights.berth_radius = 1.0;
+  return weights;
+}
+
 namespace {
 
 DockingProblem with_soft_constraints(DockingProblem problem, const ControllerOptions& options) {
   problem.transcription.spatial_slack_penalty = options.spatial_slack_penalty;
   problem.transcription.spatial_backoff = options.spatial_backoff;
+  problem.weights = with_berth_pull(problem.weights, options);
   problem.region_faces = internal::RegionPlanner::faces_needed(problem, options.regions);
   problem.region = internal::RegionPlanner::placeholder_region(problem);
   return problem;

@@ -326,6 +326,7 @@ Scenario read_scenario(const json& document) {
     co.hold_after_plans = c.integer("hold_after_plans", co.hold_after_plans);
     co.hold_distance = c.number("hold_distance_m", co.hold_distance);
     co.hold_heading = c.number("hold_heading_deg", co.hold_heading / kDegree) * kDegree;
+    co.berth_pull_time_constant = c.number("berth_pull_time_constant_s", co.berth_pull_time_constant);
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
     s.simulation.dwell_time = c.number("dwell_s", s.simulation.dwell_time);

@@ -28,6 +28,9 @@ struct DockingTolerances {
   double heading = 2.0 * 3.14159265358979323846 / 180.0;   // [rad]
   double speed = 0.1;                          // [m/s], each of |u| and |v|
   double yaw_rate = 0.2 * 3.14159265358979323846 / 180.0;  // [rad/s]
+  // On the berth: within this much of the dock pose (PROBLEM.md section 5's aim in calm water).
+  double berthed_position = 0.2;                                  // [m]
+  double berthed_heading = 0.5 * 3.14159265358979323846 / 180.0;  // [rad]
 };
 
 // A thruster failure in the plant from `time` on; the controller hears of it (its
@@ -65,6 +68,7 @@ struct Sample {
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
   int region_stage = -1;                     // ControllerOutput::region_stage
+  double route_progress_m = -1.0;            // ControllerOutput::route_progress_m
   std::vector<Eigen::Vector2d> region;       // the region the vessel is in (Controller::current_region)
 };
 
@@ -75,6 +79,9 @@ struct ClosedLoopSummary {
   double time_to_dock_s = -1.0;           // when the criterion was first met; -1 when it was not
   double time_last_entered_s = -1.0;      // when it was last entered (the start of the final dwell)
   double dwell_s = 0.0;                   // how long it held at the end of the run
+  // When the plant first came within berthed_position and berthed_heading of the dock pose
+  // after first meeting the criterion; -1 when it did not before the run stopped.
+  double time_to_berth_s = -1.0;
   // Errors of the final state: at the end of the dwell when settled.
   double final_position_error_m = 0.0;
   double final_heading_error_deg = 0.0;
@@ -100,6 +107,7 @@ struct ClosedLoopRun {
   std::vector<Sample> samples;
   ClosedLoopSummary summary;
   Corridor corridor;  // the controller's (RegionSource::kCorridor); empty otherwise
+  std::vector<Eigen::Vector2d> route;  // the route's points (Controller::route), start to berth; empty without one
 };
 
 // Runs the loop from `initial_state`; `progress` (if set) is called after every sample.

@@ -74,8 +74,9 @@ struct RegionOptions {
   RegionSource source = RegionSource::kGiven;
   CorridorOptions corridor;   // kCorridor; corridor.region shapes its regions
   SafeRegionOptions sensed;   // kSensed
-  // kCorridor: the route through the corridor, whose poses ahead of the vessel the plan's cost
-  // nodes are drawn to (docs/formulation.md, "Route guidance"); at corridor.nominal_speed.
+  // kCorridor of more than one region: the route through the corridor, whose poses ahead of the
+  // vessel the plan's cost nodes are drawn to (docs/formulation.md, "Route guidance"), at
+  // corridor.nominal_speed. A corridor of one region (the berth in plain sight) has none.
   RouteOptions route;
 };
 
@@ -107,6 +108,12 @@ struct ControllerOptions {
   int hold_after_plans = 3;
   double hold_distance = 5.0;      // [m]
   double hold_heading = 0.1745;    // [rad] 10 deg
+  // The berth pull (CostWeights::berth_weight) the controller plans with when the problem has
+  // none: w_b = 2 max(Q_u, Q_v) / tau^2, radius 1 m, so that within a metre of the berth the
+  // pull against the velocity weights closes the gap with a time constant of about tau [s]
+  // instead of the creep of the pose term alone (docs/formulation.md, "Berth pull"). 0: none.
+  // A problem's own berth_weight is kept.
+  double berth_pull_time_constant = 4.0;
   // The state and disturbance estimator (on by default): the controller plans from its estimate
   // of the state, under its estimate of the disturbance b, instead of from the raw measurement.
   EstimatorOptions estimator;
@@ -137,6 +144,10 @@ struct ControllerOutput {
   // With a route, the vessel's progress along it [m] (Route::arc_of, never back); -1 otherwise.
   double route_progress_m = -1.0;
 };
+
+// The weights a Controller with these options plans with: the problem's, with the default berth
+// pull added when they have none (ControllerOptions::berth_pull_time_constant).
+CostWeights with_berth_pull(CostWeights weights, const ControllerOptions& options);
 
 class Controller {
  public:

@@ -137,6 +137,13 @@ nlohmann::json points_json(const std::vector<Eigen::Vector2d>& points) {
   return out;
 }
 
+// [m] of the route the run followed (0 without one).
+double route_length(const dockmpc::ClosedLoopRun& run) {
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < run.route.size(); ++i) length += (run.route[i + 1] - run.route[i]).norm();
+  return length;
+}
+
 // The regions a docking used, for its figures: the corridor (path, regions, links) and, per
 // sample, the region the vessel was in.
 std::string regions_json(const dockmpc::ClosedLoopRun& run, dockmpc::RegionSource source) {
@@ -151,9 +158,19 @@ std::string regions_json(const dockmpc::ClosedLoopRun& run, dockmpc::RegionSourc
     for (const Eigen::Vector3d& l : run.corridor.links) corridor["links"].push_back({l(0), l(1), l(2)});
     out["corridor"] = corridor;
   }
+  if (!run.route.empty()) {
+    // Every fifth metre is enough to draw it.
+    std::vector<Eigen::Vector2d> drawn;
+    for (std::size_t i = 0; i < run.route.size(); i += 5) drawn.push_back(run.route[i]);
+    drawn.push_back(run.route.back());
+    out["route"] = points_json(drawn);
+  }
   out["samples"] = nlohmann::json::array();
   for (const dockmpc::Sample& sample : run.samples)
-    out["samples"].push_back({{"time", sample.time}, {"stage", sample.region_stage}, {"region", points_json(sample.region)}});
+    out["samples"].push_back({{"time", sample.time},
+                              {"stage", sample.region_stage},
+                              {"progress", sample.route_progress_m},
+                              {"region", points_json(sample.region)}});
   return out.dump() + "\n";
 }
 
@@ -226,6 +243,8 @@ int run_dock(const CommandLine& line) {
                           {"time_last_entered_s",
                            s.time_last_entered_s >= 0.0 ? nlohmann::json(s.time_last_entered_s) : nlohmann::json(nullptr)},
                           {"dwell_s", s.dwell_s},
+                          {"time_to_berth_s", s.time_to_berth_s >= 0.0 ? nlohmann::json(s.time_to_berth_s) : nlohmann::json(nullptr)},
+                          {"route_length_m", route_length(run)},
                           {"final_position_error_m", s.final_position_error_m},
                           {"final_heading_error_deg", s.final_heading_error_deg},
                           {"final_speed_m_s", s.final_speed_m_s},
@@ -265,6 +284,11 @@ int run_dock(const CommandLine& line) {
                   scenario.simulation.dwell_time, s.time_last_entered_s);
     else
       std::printf("settled             no\n");
+    if (s.time_to_berth_s >= 0.0)
+      std::printf("on the berth        at %.1f s (within %.1f m and %.1f deg), %.1f s after docking\n", s.time_to_berth_s,
+                  scenario.simulation.tolerances.berthed_position,
+                  scenario.simulation.tolerances.berthed_heading * 180.0 / 3.14159265358979323846,
+                  s.time_to_berth_s - s.time_to_dock_s);
     std::printf("final errors        %.3f m, %.3f deg, speed %.3f m/s\n", s.final_position_error_m,
                 s.final_heading_error_deg, s.final_speed_m_s);
     if (region_source == dockmpc::RegionSource::kGiven) {
@@ -274,6 +298,9 @@ int run_dock(const CommandLine& line) {
       std::printf("regions             %s%s\n", dockmpc::to_string(region_source),
                   run.corridor.regions.empty() ? ""
                                                : (" of " + std::to_string(run.corridor.regions.size()) + " regions").c_str());
+      if (!run.route.empty())
+        std::printf("route               %.0f m, start to berth, reached %.0f m along it\n", route_length(run),
+                    run.samples.empty() ? 0.0 : run.samples.back().route_progress_m);
       std::printf("closest to land     S_b %.3f m, hull %.3f m%s\n", s.min_boundary_distance_m, s.min_hull_distance_m,
                   s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
     }
