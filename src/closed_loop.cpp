@@ -124,6 +124,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.feedback_latency_s = output.feedback_latency_s;
     sample.sensitivity_corrected = output.sensitivity_corrected;
     sample.holding = output.holding;
+    sample.stall_recovery = output.stall_recovery;
+    if (output.stall_recovery) ++summary.stalls;
     sample.disturbance_estimate = output.disturbance_estimate;
     sample.disturbance_true = plant.disturbance_force();
     if (output.sensitivity_corrected) ++summary.sensitivity_corrected;

@@ -59,6 +59,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(berth_pull_time_constant >= 0.0) || !std::isfinite(berth_pull_time_constant))
     return fail("closed_loop.berth_pull_time_constant_s: must be finite and >= 0, got " +
                 format_number(berth_pull_time_constant));
+  if (!stall.IsValid(&region_error)) return fail("closed_loop.stall." + region_error);
   if (!regions.route.IsValid(&region_error)) return fail("regions.route." + region_error);
   return estimator.IsValid(error);
 }
@@ -70,6 +71,16 @@ const char* to_string(RegionSource source) {
     case RegionSource::kSensed: return "sensed";
   }
   return "given";
+}
+
+bool StallOptions::IsValid(std::string* error) const {
+  auto check = [&](const char* name, double value) {
+    if (value > 0.0 && std::isfinite(value)) return true;
+    if (error) *error = std::string(name) + ": must be finite and > 0, got " + format_number(value);
+    return false;
+  };
+  return check("time_s", time) && check("distance_m", distance) && check("progress_m", progress) &&
+         check("plan_reach_m", plan_reach);
 }
 
 CostWeights with_berth_pull(CostWeights weights, const ControllerOptions& options) {
@@ -223,7 +234,74 @@ struct Controller::Implementation {
       failed.outcome = SolveStatus::kFailed;
       return failed;
     }
-    return solver.solve(state, guess);
+    SolveResult result = solver.solve(state, guess);
+    stall_recovery = false;
+    if (result.succeeded() && options.stall.enabled && !holding && stalled(time, state, result))
+      return recover_from_stall(state, std::move(result));
+    return result;
+  }
+
+  // Progress is the route's (or the fall of the distance to the berth); a stall is no progress
+  // for stall.time, far from the berth, with a plan that ends where it starts.
+  bool stalled(double time, const Eigen::VectorXd& state, const SolveResult& result) {
+    const Eigen::Vector2d position = state.head<2>();
+    const double distance = (position - problem_dock_pose.head<2>()).norm();
+    const double advance = regions.route() ? regions.route_progress() : -distance;
+    if (!has_stall_reference || advance > stall_advance + options.stall.progress || distance <= options.stall.distance) {
+      has_stall_reference = true;
+      stall_advance = advance;
+      stall_since = time;
+      return false;
+    }
+    if (time - stall_since < options.stall.time) return false;
+    stall_since = time;  // found: the next one is looked for after another stall.time
+    const Eigen::Vector2d end = result.trajectory.states.bottomRows<1>().leftCols<2>().transpose();
+    return (end - position).norm() <= std::min(options.stall.plan_reach, 0.5 * distance);
+  }
+
+  // Cold solves from three other guesses; the lowest cost of those and the stalled plan wins.
+  SolveResult recover_from_stall(const Eigen::VectorXd& state, SolveResult best) {
+    stall_recovery = true;
+    const Eigen::Vector3d start = state.head<3>();
+    const Eigen::Vector2d berth = problem_dock_pose.head<2>();
+    const double speed = regions.nominal_speed();
+    // The way in: the route's reference, or straight at the berth, at the nominal pace.
+    auto way_in = [&](double t) -> Eigen::Vector3d {
+      if (regions.route()) return regions.route_pose(start(2), std::max(t, 0.0));
+      const Eigen::Vector2d towards = berth - start.head<2>();
+      const double length = towards.norm(), travelled = std::clamp(speed * t, 0.0, length);
+      const double heading = start(2) + std::remainder(problem_dock_pose(2) - start(2), 2.0 * std::numbers::pi);
+      const double w = length > 0.0 ? travelled / length : 1.0;
+      const Eigen::Vector2d p = start.head<2>() + (length > 0.0 ? travelled / length : 0.0) * towards;
+      return {p.x(), p.y(), start(2) + w * (heading - start(2))};
+    };
+    // Astern first: 30 m astern at 0.5 m/s along the heading, then at rest.
+    auto astern = [&](double t) -> Eigen::Vector3d {
+      const double back = std::clamp(0.5 * t, 0.0, 30.0);
+      return {start(0) - back * std::cos(start(2)), start(1) - back * std::sin(start(2)), start(2)};
+    };
+    // A turn on the spot towards the way in 60 s ahead, at 1 deg/s, at most half a turn.
+    const Eigen::Vector3d ahead = way_in(60.0);
+    const double bearing = std::atan2(ahead(1) - start(1), ahead(0) - start(0));
+    const double turn = std::remainder(bearing - start(2), 2.0 * std::numbers::pi);
+    auto on_the_spot = [&](double t) -> Eigen::Vector3d {
+      const double turned = std::copysign(std::min(std::abs(turn), std::clamp(t, 0.0, 1e9) * std::numbers::pi / 180.0), turn);
+      return {start(0), start(1), start(2) + turned};
+    };
+    for (const auto& path : {std::function<Eigen::Vector3d(double)>(way_in), std::function<Eigen::Vector3d(double)>(astern),
+                             std::function<Eigen::Vector3d(double)>(on_the_spot)}) {
+      InitialGuess guess;
+      guess.primal = solver.path_guess(state, path);
+      configure(false, false, guess);
+      SolveResult candidate = solver.solve(state, guess);
+      if (candidate.succeeded() && candidate.objective < best.objective) {
+        candidate.solve_time_s += best.solve_time_s;
+        best = std::move(candidate);
+      } else {
+        best.solve_time_s += candidate.solve_time_s;
+      }
+    }
+    return best;
   }
 
   static void record(const SolveResult& result, ControllerOutput& output) {
@@ -286,6 +364,7 @@ struct Controller::Implementation {
     ControllerOutput output;
     SolveResult result = solve_from(time, measured);
     record(result, output);
+    output.stall_recovery = stall_recovery;
     if (!result.succeeded()) {
       output = fail(ControllerStatus::kFallback, time, output, &measured);
       output.feedback_latency_s = seconds_since(start);
@@ -316,6 +395,9 @@ struct Controller::Implementation {
   internal::RegionPlanner regions;
   ConvexRegion given_region;  // the problem's (for current_region with RegionSource::kGiven)
   int unreachable_plans = 0;  // in a row, since the last failure
+  // Stall detection: the progress measured at stall_since, the last time it grew by stall.progress.
+  bool has_stall_reference = false, stall_recovery = false;
+  double stall_advance = 0.0, stall_since = 0.0;
   bool holding = false;
   Command zero_command;
   SolveResult plan;
@@ -362,6 +444,7 @@ void Controller::reset() {
   implementation_->estimator.reset();
   implementation_->has_measurement_time = false;
   implementation_->consecutive_failures = 0;
+  implementation_->has_stall_reference = false;
   implementation_->regions.reset();
 }
 
@@ -405,6 +488,7 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
   output.solver_status = preparation.solver_status;
   output.iterations = preparation.iterations;
   output.solve_time_s = preparation.solve_time_s;
+  output.stall_recovery = preparation.stall_recovery;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
   return output;
 }
@@ -493,6 +577,7 @@ ControllerOutput Controller::prepare() noexcept {
                                 im.solver.disturbance());
     SolveResult result = im.solve_from(next_time, predicted);
     Implementation::record(result, output);
+    output.stall_recovery = im.stall_recovery;
     output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!result.succeeded()) return output;
     im.prepared = std::move(result);

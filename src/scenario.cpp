@@ -327,6 +327,17 @@ Scenario read_scenario(const json& document) {
     co.hold_distance = c.number("hold_distance_m", co.hold_distance);
     co.hold_heading = c.number("hold_heading_deg", co.hold_heading / kDegree) * kDegree;
     co.berth_pull_time_constant = c.number("berth_pull_time_constant_s", co.berth_pull_time_constant);
+    if (c.has("stall")) {
+      ObjectReader st(c.at("stall"), "closed_loop.stall");
+      co.stall.enabled = st.boolean("enabled", co.stall.enabled);
+      co.stall.time = st.number("time_s", co.stall.time);
+      co.stall.distance = st.number("distance_m", co.stall.distance);
+      co.stall.progress = st.number("progress_m", co.stall.progress);
+      co.stall.plan_reach = st.number("plan_reach_m", co.stall.plan_reach);
+      st.finish();
+    } else {
+      c.mark_used("stall");
+    }
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
     s.simulation.dwell_time = c.number("dwell_s", s.simulation.dwell_time);

@@ -310,6 +310,34 @@ Eigen::VectorXd DockingSolver::trivial_guess(const Eigen::VectorXd& initial_stat
   return guess;
 }
 
+// Velocities from central differences of the pose over +-0.5 s: a starting point for the solver,
+// not a derivative of the NLP.
+Eigen::VectorXd DockingSolver::path_guess(const Eigen::VectorXd& initial_state,
+                                          const std::function<Eigen::Vector3d(double)>& pose_at) const {
+  const internal::DockingNlp& nlp = implementation_->nlp.nlp();
+  const internal::NlpLayout& layout = nlp.layout();
+  Eigen::VectorXd guess = trivial_guess(initial_state);
+  const internal::TimeGrid grid = grid_of(nlp, 0.0);
+  constexpr double kHalfStep = 0.5;  // [s]
+  for (int k = 0; k <= layout.intervals(); ++k)
+    for (int j = (k == 0 ? 1 : 0); j <= (k == layout.intervals() ? 0 : layout.degree()); ++j) {
+      const double t = k == layout.intervals() ? grid.end() : grid.start(k) + nlp.scheme().point(j) * grid.length(k);
+      const Eigen::Vector3d pose = pose_at(t);
+      const Eigen::Vector3d rate = (pose_at(t + kHalfStep) - pose_at(t - kHalfStep)) / (2.0 * kHalfStep);
+      if (!pose.allFinite() || !rate.allFinite()) continue;
+      const double c = std::cos(pose(2)), s = std::sin(pose(2));
+      double* x = guess.data() + layout.state(k, j);
+      x[kNorth] = pose(0);
+      x[kEast] = pose(1);
+      x[kHeading] = pose(2);
+      x[kSurge] = c * rate(0) + s * rate(1);
+      x[kSway] = -s * rate(0) + c * rate(1);
+      x[kYawRate] = rate(2);
+    }
+  nlp.initialise_slacks(guess.data());
+  return guess;
+}
+
 InitialGuess DockingSolver::shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
                                           bool with_duals, bool fixed_grid) const {
   const internal::DockingNlp& nlp = implementation_->nlp.nlp();

@@ -65,6 +65,7 @@ struct Sample {
   double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
   bool sensitivity_corrected = false;
   bool holding = false;  // ControllerOutput::holding
+  bool stall_recovery = false;  // ControllerOutput::stall_recovery
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
   int region_stage = -1;                     // ControllerOutput::region_stage
@@ -99,6 +100,7 @@ struct ClosedLoopSummary {
   int safe_stops = 0;                     // of those, steps that commanded the safe stop
   int budget_misses = 0;                  // steps whose solve took longer than the sample period
   int faults = 0;                         // thruster failures that happened during the run
+  int stalls = 0;                         // steps that found a stall and re-planned (ControllerOutput::stall_recovery)
   bool held = false;                      // the controller ended holding: the berth was out of reach
   int steps = 0;
 };

@@ -80,6 +80,21 @@ struct RegionOptions {
   RouteOptions route;
 };
 
+// A stall: the NLP's local minimum is to stay (docs/formulation.md, "Stall recovery"). When the
+// vessel has made no progress (along the route, or towards the berth without one) for `time`
+// while farther than `distance` from the berth, and a solved plan ends within plan_reach (or half
+// the distance to the berth, if less) of where it starts, the controller re-plans cold from
+// alternative guesses (along the way in, astern first, a turn on the spot) and keeps the plan of
+// lowest cost, the stalled one included.
+struct StallOptions {
+  bool enabled = true;
+  double time = 60.0;        // [s]
+  double distance = 3.0;     // [m] from the berth
+  double progress = 2.0;     // [m] that counts as progress
+  double plan_reach = 5.0;   // [m]
+  bool IsValid(std::string* error) const;
+};
+
 struct ControllerOptions {
   double sample_period = 1.0;      // [s], for the first warm start; later ones use the real time step
   double max_solve_time = 1.0;     // [s] time limit of a warm-started step's solve (either backend)
@@ -118,6 +133,7 @@ struct ControllerOptions {
   // of the state, under its estimate of the disturbance b, instead of from the raw measurement.
   EstimatorOptions estimator;
   RegionOptions regions;
+  StallOptions stall;
 
   bool IsValid(std::string* error) const;
 };
@@ -143,6 +159,9 @@ struct ControllerOutput {
   int region_stage = -1;
   // With a route, the vessel's progress along it [m] (Route::arc_of, never back); -1 otherwise.
   double route_progress_m = -1.0;
+  // This step's solve found a stall and re-planned from alternative guesses (StallOptions); its
+  // solve time includes theirs.
+  bool stall_recovery = false;
 };
 
 // The weights a Controller with these options plans with: the problem's, with the default berth

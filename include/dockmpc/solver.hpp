@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -166,6 +167,12 @@ class DockingSolver {
 
   // Every state node equal to the initial state, every control zero (PROBLEM.md section 7).
   Eigen::VectorXd trivial_guess(const Eigen::VectorXd& initial_state) const;
+  // A guess along a path: every state node's pose from pose_at(t) ([x, y, psi] at t seconds from
+  // the start of a uniform grid), its velocities those of that motion in the body frame, the
+  // azimuth angles and X(0,0) the initial state's, every control zero (a non-finite pose leaves
+  // its node at the initial state).
+  Eigen::VectorXd path_guess(const Eigen::VectorXd& initial_state,
+                             const std::function<Eigen::Vector3d(double)>& pose_at) const;
   // A previous solution shifted forward by `delta` seconds (docs/formulation.md, warm start),
   // with X(0,0) set to `initial_state`; with_duals also shifts the multipliers. With fixed_grid
   // the interval boundaries stay where they are in time (the first interval shortens, and is

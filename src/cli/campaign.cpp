@@ -322,6 +322,8 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"safe_stops", s.safe_stops},
           {"held", s.held},
           {"faults", s.faults},
+          {"stalls", s.stalls},
+          {"time_to_berth_s", s.time_to_berth_s >= 0.0 ? json(s.time_to_berth_s) : json(nullptr)},
           {"steps", s.steps},
           {"wall_time_s", wall_time_s},
           {"error", nullptr}};

@@ -264,6 +264,7 @@ int run_dock(const CommandLine& line) {
                           {"safe_stops", s.safe_stops},
                           {"budget_misses", s.budget_misses},
                           {"faults", s.faults},
+                          {"stalls", s.stalls},
                           {"disturbance_estimate",
                            run.samples.empty() ? nlohmann::json(nullptr)
                                                : nlohmann::json({run.samples.back().disturbance_estimate(0),
@@ -311,6 +312,7 @@ int run_dock(const CommandLine& line) {
     std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
+    if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);
     if (!run.samples.empty()) {
       const Eigen::Vector3d& b = run.samples.back().disturbance_estimate;
       std::printf("disturbance at end  %.1f kN north, %.1f kN east, %.2f MN m (estimated)\n", b(0) / 1e3, b(1) / 1e3,

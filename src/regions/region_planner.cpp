@@ -108,14 +108,16 @@ void RegionPlanner::guide_along_route(const Eigen::VectorXd& state, double first
   constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
   route_progress_ = std::max(route_progress_, route.arc_of(state.head<2>(), route_progress_ - kBehind,
                                                            route_progress_ + kAhead));
+  for (int node = 0; node < solver.cost_node_count(); ++node)
+    solver.set_node_target(node, route_pose(state(kHeading), solver.cost_node_time(node, first_interval_s)));
+}
+
+Eigen::Vector3d RegionPlanner::route_pose(double heading, double time) const {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const double branch = kTwoPi * std::round((state(kHeading) - route.reference(route_progress_)(2)) / kTwoPi);
-  for (int node = 0; node < solver.cost_node_count(); ++node) {
-    Eigen::Vector3d target =
-        route.reference(route_progress_ + options_.corridor.nominal_speed * solver.cost_node_time(node, first_interval_s));
-    target(2) += branch;
-    solver.set_node_target(node, target);
-  }
+  const double branch = kTwoPi * std::round((heading - route_->reference(route_progress_)(2)) / kTwoPi);
+  Eigen::Vector3d pose = route_->reference(route_progress_ + options_.corridor.nominal_speed * time);
+  pose(2) += branch;
+  return pose;
 }
 
 void RegionPlanner::use_scan(const Eigen::VectorXd& state, DockingSolver& solver) {

@@ -33,6 +33,10 @@ class RegionPlanner {
   const Corridor* corridor() const { return corridor_ ? &*corridor_ : nullptr; }
   const Route* route() const { return route_ ? &*route_ : nullptr; }
   double route_progress() const { return route_progress_; }
+  // The route's reference pose `time` seconds ahead at the nominal pace from the vessel's
+  // progress, its heading on the branch nearest `heading` at the progress (a route must exist).
+  Eigen::Vector3d route_pose(double heading, double time) const;
+  double nominal_speed() const { return options_.corridor.nominal_speed; }
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
   const ConvexRegion* current() const;
   int stage() const { return stage_; }
