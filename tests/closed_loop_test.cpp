@@ -281,6 +281,9 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
 TEST(DisturbedClosedLoop, DockingInCurrentEndsCloserWithTheEstimator) {
   const Scenario s = testing::reference_scenario();
   ControllerOptions options = testing::generous_budget(s.controller);
+  // The estimator's gain alone: the default berth pull also pulls the offset in (with it, measured:
+  // 0.531 m with the estimator, 0.721 m without, summed over the four directions).
+  options.berth_pull_time_constant = 0.0;
   double total[2] = {0.0, 0.0};
   for (int direction = 0; direction < 4; ++direction) {
     SimulationSettings settings = disturbed(s.simulation, direction * kPi / 2);

@@ -171,7 +171,10 @@ TEST_P(LandOnlyDocking, DocksWithTheHullClearOfAllLand) {
 
 INSTANTIATE_TEST_SUITE_P(
     Harbours, LandOnlyDocking,
-    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 428.0, 5},
+    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 439.0, 5},
+                      // The way in leads away from the berth first: without the route the vessel
+                      // stalls 150 m from it (docs/formulation.md, "Route guidance").
+                      LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 868.0, 8},
                       LandOnly{"trondheim", RegionSource::kCorridor, SolverBackend::kRiccati, 190.0, 1},
                       LandOnly{"lundevagen", RegionSource::kSensed, SolverBackend::kRiccati, 236.0, 0}),
     [](const auto& info) {

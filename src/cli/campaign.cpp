@@ -16,9 +16,11 @@
 #include <thread>
 
 #include "cli/output_files.hpp"
+#include "dockmpc/land.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/vessel.hpp"
 #include "io/json_reader.hpp"
+#include "regions/region_planner.hpp"
 
 extern char** environ;
 
@@ -118,7 +120,13 @@ CampaignSpec parse_campaign_spec(const std::string& text, const std::string& sou
     if (r.has("start")) {
       ObjectReader s(r.at("start"), "start");
       const std::string position = s.text("position", "region");
-      if (position != "region") throw_field_error("start.position", "must be \"region\", got \"" + position + "\"");
+      if (position != "region" && position != "water")
+        throw_field_error("start.position", "must be \"region\" or \"water\", got \"" + position + "\"");
+      spec.start_in_water = position == "water";
+      if (spec.start_in_water && spec.base_scenario.problem.land.empty())
+        throw_field_error("start.position", "\"water\" needs a base scenario with land, " + spec.base_path + " has none");
+      // In the water the first region must hold S_b with the controller's back-off inside its clearance.
+      if (spec.start_in_water) spec.clearance_m += spec.base_scenario.controller.regions.corridor.region.clearance;
       spec.start_x = read_range(s, "x", empty, -kAny, kAny);
       spec.start_y = read_range(s, "y", empty, -kAny, kAny);
       spec.heading_deg = read_range(s, "heading_deg", spec.heading_deg, -kAny, kAny);
@@ -196,15 +204,22 @@ CampaignSpec load_campaign_spec(const std::string& path) {
 DrawnRun draw_run(const CampaignSpec& spec, int index) {
   const Scenario& base = spec.base_scenario;
   const VesselModel model(base.problem.vessel);
-  const ConvexRegion region = ConvexRegion::from_vertices(base.problem.region, "region");
+  const std::vector<Eigen::Vector2d> drawn_in =
+      spec.start_in_water ? internal::RegionPlanner::placeholder_region(base.problem) : base.problem.region;
+  const ConvexRegion region = ConvexRegion::from_vertices(drawn_in, "region");
 
   Stream heading_stream(spec.seed, index, Quantity::kHeading);
   const double heading_deg = heading_stream.uniform(spec.heading_deg);
   const double heading = heading_deg * kDegree;
   Range x_range = spec.start_x, y_range = spec.start_y;
   if (x_range.low > x_range.high || y_range.low > y_range.high) {
-    Eigen::Vector2d low = region.vertices().front(), high = low;
-    for (const Eigen::Vector2d& v : region.vertices()) {
+    std::vector<Eigen::Vector2d> extent = region.vertices();
+    if (spec.start_in_water) {
+      extent.clear();
+      for (const LandPolygon& piece : base.problem.land) extent.insert(extent.end(), piece.vertices.begin(), piece.vertices.end());
+    }
+    Eigen::Vector2d low = extent.front(), high = low;
+    for (const Eigen::Vector2d& v : extent) {
       low = low.cwiseMin(v);
       high = high.cwiseMax(v);
     }
@@ -219,13 +234,20 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
   constexpr int kAttempts = 100000;
   for (int attempt = 0; attempt < kAttempts && !found; ++attempt) {
     start = {position_stream.uniform(x_range), position_stream.uniform(y_range)};
+    if (spec.start_in_water) {
+      const std::vector<Eigen::Vector2d> placed_boundary = placed(model.safety_boundary(), {start.x(), start.y(), heading});
+      found = !touches_land(base.problem.land, placed_boundary) &&
+              land_distance(base.problem.land, placed_boundary) >= spec.clearance_m;
+      continue;
+    }
     found = std::all_of(model.safety_boundary().begin(), model.safety_boundary().end(), [&](const Eigen::Vector2d& v) {
       return region.margin(start + Eigen::Vector2d(c * v.x() - s * v.y(), s * v.x() + c * v.y())) <= -spec.clearance_m;
     });
   }
   if (!found)
     throw std::invalid_argument(spec.source + ": start: no position found for run " + std::to_string(index) +
-                                " (heading " + format_number(heading_deg) + " deg) where the safety boundary fits in the region with " +
+                                " (heading " + format_number(heading_deg) + " deg) where the safety boundary fits in the " +
+                                (spec.start_in_water ? "water" : "region") + " with " +
                                 format_number(spec.clearance_m) + " m clearance");
 
   Stream velocity_stream(spec.seed, index, Quantity::kVelocity);

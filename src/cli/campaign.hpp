@@ -33,8 +33,11 @@ struct CampaignSpec {
   unsigned long long seed = 1;
   int runs = 100;
   // Start: position uniform over the region's bounding box (or x, y) where the safety boundary
-  // fits with `clearance` to spare, heading and body velocities uniform.
-  Range start_x, start_y;      // empty (low > high) means the region's extent
+  // fits with `clearance` to spare, heading and body velocities uniform. In the water
+  // (start.position "water", for land-only harbours): uniform over the land's bounding box (or
+  // x, y) where the safety boundary keeps `clearance` from all land.
+  bool start_in_water = false;
+  Range start_x, start_y;      // empty (low > high) means the region's (the land's) extent
   Range heading_deg{-180.0, 180.0};
   Range surge_m_s, sway_m_s, yaw_rate_deg_s;
   double clearance_m = 0.0;

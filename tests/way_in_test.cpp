@@ -1,0 +1,72 @@
+// The way in (issue "The way in, not just the berth"): stalls found and recovered from, and the
+// final approach that converges whatever the weights. Whole dockings (label closed_loop).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "dockmpc/closed_loop.hpp"
+#include "dockmpc/scenario.hpp"
+#include "nlp_fixtures.hpp"
+
+namespace dockmpc {
+namespace {
+
+ClosedLoopRun fly(const Scenario& s) {
+  return run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+}
+
+// The Trondheim calm campaign's two stalls (docs/benchmarks.md, class 2), replayed from their
+// scenario files: run 16 starts bow first in the corner between the quay and the region's
+// western face and, without the recovery, never moves (230.9 m off at 600 s); run 178 passed the
+// berth and came to rest 36 m beyond it. With it, one stall each is found and both dock
+// (measured: 236.7 s and 424.5 s).
+class Stall : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Stall, IsFoundAndTheRunDocks) {
+  const Scenario s = load_scenario(std::string(DOCKMPC_SOURCE_DIR "/tests/data/") + GetParam() + ".json");
+  ASSERT_TRUE(s.controller.stall.enabled);
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("%s: docked %d in %.1f s, %d stalls, final %.3f m\n", GetParam(), summary.docked, summary.time_to_dock_s,
+              summary.stalls, summary.final_position_error_m);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.stalls, 1);
+  EXPECT_LE(summary.stalls, 3);  // measured: 1 each
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  int flagged = 0;
+  for (const Sample& sample : run.samples) flagged += sample.stall_recovery;
+  EXPECT_EQ(flagged, summary.stalls);
+}
+
+INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"));
+
+// A scenario without a berth_weight: the controller's default berth pull brings the vessel onto
+// the berth (0.2 m, 0.5 deg) within 30 s of first meeting the criterion. Measured on Trondheim's
+// weights without the pull: docked at 316.7 s and still 0.564 m off 30 s later; with the default:
+// docked at 196.1 s, 0.003 m off at the end of a 30 s dwell.
+TEST(BerthPull, WithoutABerthWeightTheVesselStillComesOntoTheBerth) {
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
+  s.problem.weights.berth_weight = 0.0;
+  s.simulation.dwell_time = 30.0;
+  ASSERT_GT(s.controller.berth_pull_time_constant, 0.0);
+  EXPECT_GT(with_berth_pull(s.problem.weights, s.controller).berth_weight, 0.0);
+  const ClosedLoopSummary summary = fly(s).summary;
+  std::printf("docked %d at %.1f s, on the berth at %.1f s, final %.3f m %.3f deg\n", summary.docked, summary.time_to_dock_s,
+              summary.time_to_berth_s, summary.final_position_error_m, summary.final_heading_error_deg);
+  ASSERT_TRUE(summary.success);
+  ASSERT_GE(summary.time_to_berth_s, 0.0);
+  EXPECT_LE(summary.time_to_berth_s - summary.time_to_dock_s, 30.0);
+  EXPECT_LT(summary.final_position_error_m, 0.2);
+  EXPECT_LT(summary.final_heading_error_deg, 0.5);
+  // A problem's own pull is kept; a time constant of 0 turns the default off.
+  CostWeights own = s.problem.weights;
+  own.berth_weight = 7.0;
+  EXPECT_EQ(with_berth_pull(own, s.controller).berth_weight, 7.0);
+  ControllerOptions off = s.controller;
+  off.berth_pull_time_constant = 0.0;
+  EXPECT_EQ(with_berth_pull(s.problem.weights, off).berth_weight, 0.0);
+}
+
+}  // namespace
+}  // namespace dockmpc
