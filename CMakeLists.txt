@@ -32,6 +32,7 @@ find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(PROJ REQUIRED CONFIG)
 include(cmake/dockmpcUmfpack.cmake)
 
 add_library(dockmpc
@@ -51,6 +52,7 @@ add_library(dockmpc
   src/sensitivity/kkt_sensitivity.cpp
   src/estimation/disturbance_estimator.cpp
   src/io/json_reader.cpp
+  src/io/geojson_land.cpp
   src/regions/geometry.cpp
   src/regions/safe_region.cpp
   src/regions/range_sensor.cpp
@@ -62,7 +64,7 @@ add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json)
+target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json PROJ::proj)
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

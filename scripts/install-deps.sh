@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
-  libgtest-dev libbenchmark-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev nlohmann-json3-dev libproj-dev
   python3-matplotlib python3-numpy python3-pil
   parallel clang libclang-rt-14-dev
 )

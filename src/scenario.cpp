@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
 #include <sstream>
 
+#include "dockmpc/chart.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/simulator.hpp"
 #include "error.hpp"
@@ -86,7 +88,27 @@ Eigen::Vector3d read_pose(ObjectReader& parent, const std::string& key) {
   return pose;
 }
 
-Scenario read_scenario(const json& document) {
+// Land from a chart (include/dockmpc/chart.hpp): `path` relative to the scenario's folder.
+void read_land_file(ObjectReader& parent, const std::string& folder, std::vector<LandPolygon>& land) {
+  ObjectReader f(parent.at("land_file"), "land_file");
+  std::filesystem::path path = f.text("path", "");
+  if (path.empty()) throw_field_error("land_file.path", "must name a GeoJSON file, got \"\"");
+  if (path.is_relative() && !folder.empty()) path = std::filesystem::path(folder) / path;
+  ObjectReader o(f.at("origin"), "land_file.origin");
+  GeoOrigin origin;
+  origin.latitude_deg = o.number("latitude_deg");
+  origin.longitude_deg = o.number("longitude_deg");
+  o.finish();
+  f.finish();
+  try {
+    const std::vector<LandPolygon> charted = read_geojson_land(path.string(), origin);
+    land.insert(land.end(), charted.begin(), charted.end());
+  } catch (const ChartError& e) {
+    throw_field_error("land_file", e.what());
+  }
+}
+
+Scenario read_scenario(const json& document, const std::string& folder) {
   ObjectReader r(document, "");
   Scenario s;
   s.name = r.text("name", "scenario");
@@ -113,6 +135,8 @@ Scenario read_scenario(const json& document) {
   } else {
     r.mark_used("land");
   }
+  if (r.has("land_file")) read_land_file(r, folder, s.problem.land);
+  else r.mark_used("land_file");
   r.mark_used("origin");
   RegionSource source = RegionSource::kGiven;
   if (r.has("regions")) {
@@ -139,6 +163,7 @@ Scenario read_scenario(const json& document) {
       o.corridor.margin = c.number("margin_m", o.corridor.margin);
       o.corridor.max_regions = c.integer("max_regions", o.corridor.max_regions);
       o.corridor.nominal_speed = c.number("nominal_speed_m_s", o.corridor.nominal_speed);
+      o.corridor.final_leg = c.number("final_leg_m", o.corridor.final_leg);
       c.finish();
       if (!o.corridor.IsValid(&error)) throw std::invalid_argument("regions.corridor." + error);
     } else {
@@ -437,7 +462,8 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source)
     throw ScenarioError(e.what());
   }
   try {
-    return read_scenario(document);
+    const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+    return read_scenario(document, folder.string());
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(source + ": " + e.what());
   }

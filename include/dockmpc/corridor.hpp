@@ -3,7 +3,8 @@
 // boundary (docs/formulation.md, "Corridors").
 //
 // plan_corridor() first finds a coarse path for the vessel's centre: A* over a grid of the
-// water at least `path_clearance` from land, then pulled taut (shortcuts where the straight
+// water at least `path_clearance` from land to a point `final_leg` astern of the berth (the last
+// leg then comes in along the berth's heading), then pulled taut (shortcuts where the straight
 // line keeps that clearance). The first region is grown from the start pose towards the path's
 // next corner; then, walking along the path, the farthest pose (on the path, heading along it)
 // whose S_b still fits in the last region becomes the link to a new region grown from that pose,
@@ -30,6 +31,10 @@ struct CorridorOptions {
   // [m/s] the pace along the path at which the controller hands the plan's nodes from one region
   // to the next (by their time along the horizon).
   double nominal_speed = 1.0;
+  // [m] the path's last leg comes in straight along the berth's heading from this far astern of
+  // the berth (shortened, by halves, where its S_b would not be clear of land); < 0: the vessel's
+  // length. 0: none, straight from the coarse path.
+  double final_leg = -1.0;
   SafeRegionOptions region;
   bool IsValid(std::string* error) const;
 };

@@ -267,6 +267,15 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
   run.index = index;
   json& doc = run.scenario = spec.base;
   doc["name"] = base.name + "-run-" + std::to_string(index);
+  // A drawn run lives in the campaign's folder: a chart named relative to the base scenario's
+  // folder is named absolutely, so that the run replays from anywhere.
+  if (doc.contains("land_file") && doc["land_file"].is_object() && doc["land_file"].contains("path") &&
+      doc["land_file"]["path"].is_string()) {
+    const std::filesystem::path chart = doc["land_file"]["path"].get<std::string>();
+    if (chart.is_relative())
+      doc["land_file"]["path"] =
+          std::filesystem::absolute(std::filesystem::path(spec.base_path).parent_path() / chart).lexically_normal().string();
+  }
   doc["start"]["pose"] = {{"x", start.x()}, {"y", start.y()}, {"heading_deg", heading_deg}};
   doc["start"]["velocity"] = {surge, sway, yaw_rate_deg * kDegree};
   if (!doc["disturbances"].is_object()) doc["disturbances"] = json::object();

@@ -20,6 +20,13 @@ std::string pose_text(const Eigen::Vector3d& pose) {
   return "(" + format_number(pose(0)) + ", " + format_number(pose(1)) + ")";
 }
 
+// Half the largest extent of the body along its own x axis (half a ship's length).
+double half_length(const Polygon& body) {
+  double low = 0.0, high = 0.0;
+  for (const Point& p : body) low = std::min(low, p.x()), high = std::max(high, p.x());
+  return 0.5 * (high - low);
+}
+
 // Half the smallest width of a convex polygon: over its edges, the farthest vertex from the edge's line.
 double half_width(const Polygon& convex) {
   double smallest = std::numeric_limits<double>::infinity();
@@ -180,6 +187,7 @@ bool CorridorOptions::IsValid(std::string* error) const {
   if (max_regions < 1 || max_regions > 1000) return fail("max_regions: must be in [1, 1000], got " + std::to_string(max_regions));
   if (!(nominal_speed > 0.0) || !std::isfinite(nominal_speed))
     return fail("nominal_speed_m_s: must be finite and > 0, got " + format_number(nominal_speed));
+  if (!std::isfinite(final_leg)) return fail("final_leg_m: must be finite, got " + format_number(final_leg));
   std::string region_error;
   if (!region.IsValid(&region_error)) return fail("region." + region_error);
   return true;
@@ -214,9 +222,27 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   const Polygon start_boundary = placed(body, start), berth_boundary = placed(body, berth);
 
   Corridor corridor;
-  corridor.path = pulled_taut(grid_path(land_shapes, land_edges, start_boundary, berth_boundary, start.head<2>(),
-                                        berth.head<2>(), half_width(body), clearance, options),
+  // The last leg comes in along the berth's heading: from the pose `final_leg` astern of the
+  // berth (shortened while its S_b is not clear of land by the regions' clearance, or the leg
+  // itself is not), so that a ship reaches a slip or a narrow berth already straight.
+  const Point along(std::cos(berth(2)), std::sin(berth(2)));
+  double leg = options.final_leg >= 0.0 ? options.final_leg : 2.0 * half_length(body);
+  Point approach = berth.head<2>();
+  for (; leg >= options.grid_cell; leg *= 0.5) {
+    const Point p = berth.head<2>() - leg * along;
+    const Polygon b = placed(body, {p.x(), p.y(), berth(2)});
+    if (!touches_land(land, b) && land_distance(land, b) >= options.region.clearance &&
+        internal::distance(land_edges, {p, berth.head<2>()}) >= half_width(body)) {
+      approach = p;
+      break;
+    }
+  }
+  const bool has_leg = (approach - berth.head<2>()).norm() > 0.0;
+  const Polygon approach_boundary = placed(body, {approach.x(), approach.y(), berth(2)});
+  corridor.path = pulled_taut(grid_path(land_shapes, land_edges, start_boundary, has_leg ? approach_boundary : berth_boundary,
+                                        start.head<2>(), approach, half_width(body), clearance, options),
                               land_edges, clearance);
+  if (has_leg) corridor.path.push_back(berth.head<2>());
   const PathWalk walk(corridor.path);
   // The region grown from the berth, towards the last corner before it: the chain's goal.
   const ConvexRegion goal = safe_region(land, berth_boundary, walk.points[walk.points.size() - 2], options.region);
