@@ -93,6 +93,12 @@ CostWeights with_berth_pull(CostWeights weights, const ControllerOptions& option
 
 namespace {
 
+// The corridor's last region holds the berth with the plans' back-off to spare.
+RegionOptions with_berth_margin(RegionOptions options, double backoff) {
+  options.corridor.berth_margin = std::max(options.corridor.berth_margin, backoff);
+  return options;
+}
+
 DockingProblem with_soft_constraints(DockingProblem problem, const ControllerOptions& options) {
   problem.transcription.spatial_slack_penalty = options.spatial_slack_penalty;
   problem.transcription.spatial_backoff = options.spatial_backoff;
@@ -170,7 +176,7 @@ struct Controller::Implementation {
         law(model, thruster_status),
         problem_dock_pose(problem.dock_pose),
         horizon(problem.transcription.horizon),
-        regions(problem, o.regions, model.safety_boundary()),
+        regions(problem, with_berth_margin(o.regions, o.spatial_backoff), model.safety_boundary()),
         given_region(ConvexRegion::from_vertices(internal::RegionPlanner::placeholder_region(problem), "region")) {
     zero_command.forces = Eigen::VectorXd::Zero(model.thruster_count());
     zero_command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());

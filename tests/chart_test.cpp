@@ -182,9 +182,11 @@ TEST(GeoJson, AScenarioTakesItsLandFromAChart) {
     load_scenario((folder / "missing.json").string());
     FAIL() << "a missing chart accepted";
   } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("land_file"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("nowhere.geojson"), std::string::npos) << e.what();
   }
+  EXPECT_THROW(read_geojson_land("/dev/zero", kTrondheim), ChartError);
   std::filesystem::remove_all(folder);
 }
 

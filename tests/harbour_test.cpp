@@ -154,6 +154,11 @@ TEST_P(LandOnlyDocking, DocksWithTheHullClearOfAllLand) {
   EXPECT_GT(summary.min_hull_distance_m, 0.0);
   EXPECT_LE(summary.time_to_dock_s, 1.1 * c.time_to_dock_s) << "docking got slower than recorded";
   EXPECT_EQ(summary.safe_stops, 0);
+  // On the berth (0.2 m, 0.5 deg) within 30 s of first meeting the criterion, so within the dwell
+  // (measured: 0-1.6 s after docking in every harbour here).
+  EXPECT_GE(summary.time_to_berth_s, 0.0) << "not within 0.2 m and 0.5 deg by the end of the dwell";
+  EXPECT_LE(summary.time_to_berth_s - summary.time_to_dock_s, 30.0);
+  EXPECT_LT(summary.final_position_error_m, 0.2);
   int previous_stage = 0;
   for (const Sample& sample : run.samples) {
     EXPECT_FALSE(overlaps_land(s, hull_at(s, sample.state.head<3>()))) << "at t = " << sample.time;
@@ -171,10 +176,13 @@ TEST_P(LandOnlyDocking, DocksWithTheHullClearOfAllLand) {
 
 INSTANTIATE_TEST_SUITE_P(
     Harbours, LandOnlyDocking,
-    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 439.0, 5},
-                      // The way in leads away from the berth first: without the route the vessel
-                      // stalls 150 m from it (docs/formulation.md, "Route guidance").
-                      LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 868.0, 8},
+    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 457.2, 5},
+                      // The gallery (docs/scenarios.md). The breakwater's way in leads away from the
+                      // berth first: without the route the vessel stalls 150 m from it.
+                      LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 866.8, 8},
+                      LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 713.0, 4},
+                      LandOnly{"marina", RegionSource::kCorridor, SolverBackend::kRiccati, 307.7, 2},
+                      LandOnly{"basin", RegionSource::kCorridor, SolverBackend::kRiccati, 455.6, 2},
                       LandOnly{"trondheim", RegionSource::kCorridor, SolverBackend::kRiccati, 190.0, 1},
                       LandOnly{"lundevagen", RegionSource::kSensed, SolverBackend::kRiccati, 236.0, 0}),
     [](const auto& info) {

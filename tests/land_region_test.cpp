@@ -102,7 +102,8 @@ TEST_P(LandHarbour, ScannedRegionNeverIntersectsLand) {
   EXPECT_GE(found, 36) << "regions found for " << found << " of 40 poses";
 }
 
-INSTANTIATE_TEST_SUITE_P(Harbours, LandHarbour, ::testing::Values("trondheim", "lundevagen", "pier"));
+INSTANTIATE_TEST_SUITE_P(Harbours, LandHarbour,
+                         ::testing::Values("trondheim", "lundevagen", "pier", "breakwater", "channel", "marina", "basin"));
 
 TEST(SafeRegion, FailsCleanlyWhereNothingFits) {
   const Scenario s = harbour("pier");

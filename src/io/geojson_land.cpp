@@ -1,6 +1,7 @@
 #include <proj.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -167,6 +168,11 @@ std::vector<LandPolygon> parse_geojson_land(const std::string& text, const std::
 }
 
 std::vector<LandPolygon> read_geojson_land(const std::string& path, const GeoOrigin& origin) {
+  // A device or a pipe (say /dev/zero) would never end; a chart of a harbour is a few MB.
+  constexpr std::uintmax_t kMaxBytes = 256u << 20;
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) throw ChartError(path + ": not a regular file");
+  if (std::filesystem::file_size(path, error) > kMaxBytes) throw ChartError(path + ": larger than 256 MB");
   std::ifstream file(path);
   if (!file) throw ChartError(path + ": cannot be opened");
   std::stringstream text;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <queue>
 
 #include "error.hpp"
@@ -25,6 +26,28 @@ double half_length(const Polygon& body) {
   double low = 0.0, high = 0.0;
   for (const Point& p : body) low = std::min(low, p.x()), high = std::max(high, p.x());
   return 0.5 * (high - low);
+}
+
+// The convex polygon grown by at least `margin` on every side: the hull of each vertex moved
+// `margin / cos(pi / 16)` in 16 directions (an inscribed 16-gon's inradius is margin).
+Polygon dilated(const Polygon& convex, double margin) {
+  if (margin <= 0.0) return convex;
+  constexpr int kDirections = 16;
+  const double reach = margin / std::cos(std::numbers::pi / kDirections);
+  std::vector<Point> points;
+  for (const Point& v : convex)
+    for (int i = 0; i < kDirections; ++i) {
+      const double angle = 2.0 * std::numbers::pi * (i + 0.5) / kDirections;
+      points.push_back(v + reach * Point(std::cos(angle), std::sin(angle)));
+    }
+  return internal::simplified(internal::convex_hull(points));
+}
+
+// The chain's goal: grown from the berth's S_b with `margin` to spare on every side, so that the
+// plan can put S_b on the berth inside its back-off.
+ConvexRegion berth_region(const std::vector<LandPolygon>& land, const Polygon& berth_boundary, const Point& towards,
+                          double margin, const SafeRegionOptions& options) {
+  return safe_region(land, dilated(berth_boundary, margin), towards, options);
 }
 
 // Half the smallest width of a convex polygon: over its edges, the farthest vertex from the edge's line.
@@ -188,6 +211,8 @@ bool CorridorOptions::IsValid(std::string* error) const {
   if (!(nominal_speed > 0.0) || !std::isfinite(nominal_speed))
     return fail("nominal_speed_m_s: must be finite and > 0, got " + format_number(nominal_speed));
   if (!std::isfinite(final_leg)) return fail("final_leg_m: must be finite, got " + format_number(final_leg));
+  if (!(berth_margin >= 0.0) || !std::isfinite(berth_margin))
+    return fail("berth_margin_m: must be finite and >= 0, got " + format_number(berth_margin));
   std::string region_error;
   if (!region.IsValid(&region_error)) return fail("region." + region_error);
   return true;
@@ -210,8 +235,30 @@ int Corridor::stage_at_arc(double arc) const {
   return 2 * region;
 }
 
+namespace {
+Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
+                    const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,
+                    double berth_margin);
+}  // namespace
+
+// With the berth margin where a chain can be had with it (measured: the basin's goal region then
+// holds the berth 1.5 m inside, and the vessel reaches it instead of stopping 0.56 m short), else without.
 Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options) {
+  if (options.berth_margin > 0.0) {
+    try {
+      return plan_chain(land, boundary, start, berth, options, options.berth_margin);
+    } catch (const NoSafeRegion&) {
+    }
+  }
+  return plan_chain(land, boundary, start, berth, options, 0.0);
+}
+
+namespace {
+
+Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
+                    const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,
+                    double berth_margin) {
   std::string error;
   if (!options.IsValid(&error)) throw_field_error("corridor", error);
   if (!start.allFinite() || !berth.allFinite()) throw_field_error("corridor", "start and berth poses must be finite");
@@ -223,12 +270,15 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
 
   Corridor corridor;
   // The last leg comes in along the berth's heading: from the pose `final_leg` astern of the
-  // berth (shortened while its S_b is not clear of land by the regions' clearance, or the leg
-  // itself is not), so that a ship reaches a slip or a narrow berth already straight.
+  // berth (halved while its S_b is not clear of land by the regions' clearance, or the leg
+  // itself is not), so that a ship reaches a slip or a narrow berth already straight. A leg
+  // shorter than half the vessel's length is none: its corner, too tight to round, would sit
+  // right at the berth (measured: a 21 m leg left a sharp 90 degree turn in the breakwater's route).
   const Point along(std::cos(berth(2)), std::sin(berth(2)));
   double leg = options.final_leg >= 0.0 ? options.final_leg : 2.0 * half_length(body);
+  const double shortest = std::max(options.grid_cell, std::min(leg, half_length(body)));
   Point approach = berth.head<2>();
-  for (; leg >= options.grid_cell; leg *= 0.5) {
+  for (; leg > 0.0 && leg >= shortest; leg *= 0.5) {
     const Point p = berth.head<2>() - leg * along;
     const Polygon b = placed(body, {p.x(), p.y(), berth(2)});
     if (!touches_land(land, b) && land_distance(land, b) >= options.region.clearance &&
@@ -245,7 +295,7 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   if (has_leg) corridor.path.push_back(berth.head<2>());
   const PathWalk walk(corridor.path);
   // The region grown from the berth, towards the last corner before it: the chain's goal.
-  const ConvexRegion goal = safe_region(land, berth_boundary, walk.points[walk.points.size() - 2], options.region);
+  const ConvexRegion goal = berth_region(land, berth_boundary, walk.points[walk.points.size() - 2], berth_margin, options.region);
   if (internal::holds(goal, start_boundary)) {
     corridor.regions.push_back(goal);
     return corridor;
@@ -289,5 +339,7 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
     arc = farthest;
   }
 }
+
+}  // namespace
 
 }  // namespace dockmpc
