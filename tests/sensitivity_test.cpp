@@ -392,5 +392,51 @@ TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
             << worst_position << " m and " << worst_heading << " rad\n";
 }
 
+// Route guidance: every cost node its own target, along a made-up way in (the start, a waypoint
+// 150 m off the straight line, the berth) at 1 m/s, the heading along it. The gain against
+// re-solves, and the Riccati recursion's gain against UMFPACK's, at the solution.
+TEST(Sensitivity, PerNodeTargetsGainMatchesFiniteDifferencesAndBackendsAgree) {
+  const Scenario scenario = testing::reference_scenario();
+  const Eigen::VectorXd state = state_after_60s(scenario);
+  const Eigen::Vector2d start = state.head<2>(), berth = scenario.problem.dock_pose.head<2>();
+  const Eigen::Vector2d waypoint = 0.5 * (start + berth) + 150.0 * Eigen::Vector2d(1.0, 1.0).normalized();
+  auto setup = [&](DockingSolver& solver) {
+    for (int node = 0; node < solver.cost_node_count(); ++node) {
+      const double walked = 1.0 * solver.cost_node_time(node);
+      const double first = (waypoint - start).norm(), second = (berth - waypoint).norm();
+      const Eigen::Vector2d from = walked < first ? start : waypoint, to = walked < first ? waypoint : berth;
+      const double along = std::min(walked < first ? walked : walked - first, walked < first ? first : second);
+      const Eigen::Vector2d p = from + along * (to - from).normalized();
+      const Eigen::Vector2d d = to - from;
+      ASSERT_TRUE(solver.set_node_target(node, {p.x(), p.y(), std::atan2(d.y(), d.x())}));
+    }
+  };
+  const GainComparison gains = compare_gains(scenario, state, setup);
+  const double size = gains.finite_difference.norm();
+  EXPECT_GT(size, 1e-2);
+  // Measured: 2.4e-6 (gain) and 4.5e-5 (whole plan) relative to re-solves; 10x that asserted.
+  EXPECT_LT((gains.kkt - gains.finite_difference).norm(), 2.5e-5 * size);
+  EXPECT_LT((gains.primal_kkt - gains.primal_finite_difference).norm(), 4.5e-4 * gains.primal_finite_difference.norm());
+  std::cout << "per-node targets: gain vs re-solves " << (gains.kkt - gains.finite_difference).norm() / size
+            << ", plan derivative vs re-solves "
+            << (gains.primal_kkt - gains.primal_finite_difference).norm() / gains.primal_finite_difference.norm() << "\n";
+
+  DockingSolver ipopt(scenario.problem, tight(scenario.solver));
+  SolverOptions riccati_options = scenario.solver;
+  riccati_options.backend = SolverBackend::kRiccati;
+  riccati_options.tolerance = 1e-10;
+  DockingSolver riccati(scenario.problem, riccati_options);
+  setup(ipopt);
+  setup(riccati);
+  const SolveResult a = ipopt.solve(state);
+  ASSERT_EQ(a.status, "Solve_Succeeded");
+  Sensitivity umfpack, recursion;
+  ASSERT_TRUE(ipopt.sensitivity(a, umfpack));
+  ASSERT_TRUE(riccati.sensitivity(a, recursion));
+  EXPECT_LT((umfpack.gain - recursion.gain).norm(), 3e-12 * umfpack.gain.norm());  // measured 2.8e-13
+  std::cout << "per-node targets: Riccati vs UMFPACK gain " << (umfpack.gain - recursion.gain).norm() / umfpack.gain.norm()
+            << "\n";
+}
+
 }  // namespace
 }  // namespace dockmpc
