@@ -88,6 +88,19 @@ Eigen::Vector3d read_pose(ObjectReader& parent, const std::string& key) {
   return pose;
 }
 
+// Reads the optional object `key` of `parent` with `read` (then rejects any key it did not read),
+// or marks it read when absent.
+template <class Read>
+void optional_object(ObjectReader& parent, const std::string& key, Read&& read) {
+  if (!parent.has(key)) {
+    parent.mark_used(key);
+    return;
+  }
+  ObjectReader object(parent.at(key), parent.field(key));
+  read(object);
+  object.finish();
+}
+
 // Land from a chart (include/dockmpc/chart.hpp): `path` relative to the scenario's folder.
 void read_land_file(ObjectReader& parent, const std::string& folder, std::vector<LandPolygon>& land) {
   ObjectReader f(parent.at("land_file"), "land_file");
@@ -169,17 +182,13 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     } else {
       g.mark_used("corridor");
     }
-    if (g.has("route")) {
-      ObjectReader c(g.at("route"), "regions.route");
+    optional_object(g, "route", [&](ObjectReader& c) {
       o.route.enabled = c.boolean("enabled", o.route.enabled);
       o.route.corner_radius = c.number("corner_radius_m", o.route.corner_radius);
       o.route.approach = c.number("approach_m", o.route.approach);
       o.route.spacing = c.number("spacing_m", o.route.spacing);
-      c.finish();
-      if (!o.route.IsValid(&error)) throw std::invalid_argument("regions.route." + error);
-    } else {
-      g.mark_used("route");
-    }
+    });
+    if (!o.route.IsValid(&error)) throw std::invalid_argument("regions.route." + error);
     if (g.has("sensor")) {
       ObjectReader c(g.at("sensor"), "regions.sensor");
       RangeSensorOptions& sensor = s.simulation.sensor;
@@ -352,17 +361,13 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     co.hold_distance = c.number("hold_distance_m", co.hold_distance);
     co.hold_heading = c.number("hold_heading_deg", co.hold_heading / kDegree) * kDegree;
     co.berth_pull_time_constant = c.number("berth_pull_time_constant_s", co.berth_pull_time_constant);
-    if (c.has("stall")) {
-      ObjectReader st(c.at("stall"), "closed_loop.stall");
+    optional_object(c, "stall", [&](ObjectReader& st) {
       co.stall.enabled = st.boolean("enabled", co.stall.enabled);
       co.stall.time = st.number("time_s", co.stall.time);
       co.stall.distance = st.number("distance_m", co.stall.distance);
       co.stall.progress = st.number("progress_m", co.stall.progress);
       co.stall.plan_reach = st.number("plan_reach_m", co.stall.plan_reach);
-      st.finish();
-    } else {
-      c.mark_used("stall");
-    }
+    });
     s.simulation.time_limit = c.number("time_limit_s", s.simulation.time_limit);
     s.simulation.max_substep = c.number("max_substep_s", s.simulation.max_substep);
     s.simulation.dwell_time = c.number("dwell_s", s.simulation.dwell_time);
