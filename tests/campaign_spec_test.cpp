@@ -3,18 +3,27 @@
 // differ in one range share the other draws; bad specs name the file and the field.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "cli/campaign.hpp"
 #include "dockmpc/region.hpp"
+#include "polygon_check.hpp"
 #include "statistics.hpp"
 
 namespace dockmpc::cli {
 namespace {
 
 const std::string kData = DOCKMPC_SOURCE_DIR "/data";
+
+double distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (a + t * d - p).norm();
+}
 
 CampaignSpec spec_from(const std::string& text) { return parse_campaign_spec(text, "spec.json", kData); }
 
@@ -57,6 +66,43 @@ TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
     }
     EXPECT_LT(lowest_heading, -150.0) << name;  // any heading
     EXPECT_GT(highest_heading, 150.0) << name;
+  }
+}
+
+// Starts in the water: never on or near land. Each drawn start's S_b is judged against the land
+// by the independent polygon check (no overlap) and by its vertices' and the land's distances
+// (at least the spec's clearance); the starts spread over the harbour: in the breakwater's
+// basin (inside, south of its north arm and east of its west arm) and outside it alike.
+TEST(Campaign, WaterStartsNeverOnOrNearLand) {
+  for (const char* name : {"breakwater_water", "channel_water", "marina_water", "basin_water"}) {
+    const CampaignSpec spec = load_campaign_spec(kData + "/campaigns/" + name + ".json");
+    ASSERT_TRUE(spec.start_in_water) << name;
+    const Scenario& base = spec.base_scenario;
+    const VesselModel model(base.problem.vessel);
+    int inside_basin = 0, outside = 0;
+    for (int i = 0; i < 60; ++i) {
+      const DrawnRun run = draw_run(spec, i);
+      const Eigen::Vector3d pose(run.inputs["x_m"], run.inputs["y_m"], run.inputs["heading_deg"].get<double>() * M_PI / 180);
+      std::vector<Eigen::Vector2d> boundary;
+      for (const Eigen::Vector2d& v : model.safety_boundary())
+        boundary.push_back(pose.head<2>() + Eigen::Rotation2Dd(pose(2)) * v);
+      for (const LandPolygon& land : base.problem.land) {
+        ASSERT_FALSE(testing::polygons_overlap(land.vertices, boundary)) << name << " run " << i << " on " << land.name;
+        for (const Eigen::Vector2d& p : boundary)
+          for (std::size_t k = 0; k < land.vertices.size(); ++k)
+            EXPECT_GE(distance_to_segment(p, land.vertices[k], land.vertices[(k + 1) % land.vertices.size()]),
+                      spec.clearance_m - 1e-9) << name << " run " << i;
+        for (const Eigen::Vector2d& q : land.vertices)
+          for (std::size_t k = 0; k < boundary.size(); ++k)
+            EXPECT_GE(distance_to_segment(q, boundary[k], boundary[(k + 1) % boundary.size()]), spec.clearance_m - 1e-9)
+                << name << " run " << i;
+      }
+      if (std::string(name) == "breakwater_water") (pose(0) < 305 && pose(1) > 15 && pose(1) < 380 ? inside_basin : outside)++;
+    }
+    if (std::string(name) == "breakwater_water") {
+      EXPECT_GT(inside_basin, 0);
+      EXPECT_GT(outside, 0);
+    }
   }
 }
 
@@ -112,6 +158,10 @@ TEST(Campaign, BadSpecsNameTheFileTheFieldAndTheValue) {
   expect_error(R"({"base": "reference.json", "runs": 0})", "spec.json: runs: must be >= 1, got 0");
   expect_error(R"({"base": "reference.json", "start": {"x": "near"}})", "spec.json: start.x: must be a number or [low, high], got \"near\"");
   expect_error(R"({"base": "reference.json", "seed": 1e999})", "spec.json: seed: number overflow");
+  expect_error(R"({"base": "reference.json", "start": {"position": "water"}})",
+               "spec.json: start.position: \"water\" needs a base scenario with land");
+  expect_error(R"({"base": "reference.json", "start": {"position": "sea"}})",
+               "spec.json: start.position: must be \"region\" or \"water\", got \"sea\"");
   // No start fits: the run says so, naming the spec.
   const CampaignSpec tight = spec_from(R"({"base": "reference.json", "start": {"clearance_m": 500}})");
   try {
