@@ -106,7 +106,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const std::vector<json>& runs = results.runs;
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0,
-      with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0;
+      with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
+      stalls = 0, with_stalls = 0;
   for (const json& run : runs) {
     successes += run.value("success", false);
     if (!ran(run)) {
@@ -124,6 +125,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     with_misses += run.value("budget_misses", 0) > 0;
     steps += run.value("steps", 0);
     faults += run.value("faults", 0);
+    stalls += run.value("stalls", 0);
+    with_stalls += run.value("stalls", 0) > 0;
   }
   const internal::Interval interval = internal::wilson_interval(successes, n);
   json summary = {{"name", results.campaign.value("name", "")},
@@ -138,6 +141,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"hull_violations", hull_violations},
                   {"held", held},
                   {"faults", faults},
+                  {"stalls", stalls},
+                  {"runs_with_stalls", with_stalls},
                   {"runs_with_fallbacks", with_fallbacks},
                   {"safe_stop_steps", safe_stops},
                   {"budget_misses", budget_misses},
@@ -219,6 +224,8 @@ int run_report(const CommandLine& line) {
   std::printf("left the region     S_b in %d runs, the hull S_v in %d runs\n", summary["boundary_violations"].get<int>(),
               summary["hull_violations"].get<int>());
   std::printf("faults / held       %d / %d\n", summary["faults"].get<int>(), summary["held"].get<int>());
+  std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
+              summary["runs_with_stalls"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),
               summary["safe_stop_steps"].get<int>());
   std::printf("budget misses       %d of %d steps (in %d runs) took longer than the sample period\n",
