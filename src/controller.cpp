@@ -299,6 +299,9 @@ struct Controller::Implementation {
       InitialGuess guess;
       guess.primal = solver.path_guess(state, path);
       configure(false, false, guess);
+      // A cold start's iterations, a warm step's time: a recovery step takes at most four solve
+      // budgets (the stalled solve and three others), once per stall.time, with the vessel at rest.
+      solver.set_limits(iteration_limit_override ? iteration_limit : options.cold_iterations, options.max_solve_time);
       SolveResult candidate = solver.solve(state, guess);
       if (candidate.succeeded() && candidate.objective < best.objective) {
         candidate.solve_time_s += best.solve_time_s;
