@@ -272,13 +272,14 @@ struct Controller::Implementation {
     const Eigen::Vector2d berth = problem_dock_pose.head<2>();
     const double speed = regions.nominal_speed();
     // The way in: the route's reference, or straight at the berth, at the nominal pace.
+    const double branch = regions.route() ? regions.route_branch(start(2)) : 0.0;
+    const Eigen::Vector2d towards = berth - start.head<2>();
+    const double length = towards.norm();
+    const double heading = start(2) + std::remainder(problem_dock_pose(2) - start(2), 2.0 * std::numbers::pi);
     auto way_in = [&](double t) -> Eigen::Vector3d {
-      if (regions.route()) return regions.route_pose(start(2), std::max(t, 0.0));
-      const Eigen::Vector2d towards = berth - start.head<2>();
-      const double length = towards.norm(), travelled = std::clamp(speed * t, 0.0, length);
-      const double heading = start(2) + std::remainder(problem_dock_pose(2) - start(2), 2.0 * std::numbers::pi);
-      const double w = length > 0.0 ? travelled / length : 1.0;
-      const Eigen::Vector2d p = start.head<2>() + (length > 0.0 ? travelled / length : 0.0) * towards;
+      if (regions.route()) return regions.route_pose(branch, std::max(t, 0.0));
+      const double w = length > 0.0 ? std::clamp(speed * t, 0.0, length) / length : 1.0;
+      const Eigen::Vector2d p = start.head<2>() + w * towards;
       return {p.x(), p.y(), start(2) + w * (heading - start(2))};
     };
     // Astern first: 30 m astern at 0.5 m/s along the heading, then at rest.

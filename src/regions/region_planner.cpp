@@ -108,13 +108,17 @@ void RegionPlanner::guide_along_route(const Eigen::VectorXd& state, double first
   constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
   route_progress_ = std::max(route_progress_, route.arc_of(state.head<2>(), route_progress_ - kBehind,
                                                            route_progress_ + kAhead));
+  const double branch = route_branch(state(kHeading));
   for (int node = 0; node < solver.cost_node_count(); ++node)
-    solver.set_node_target(node, route_pose(state(kHeading), solver.cost_node_time(node, first_interval_s)));
+    solver.set_node_target(node, route_pose(branch, solver.cost_node_time(node, first_interval_s)));
 }
 
-Eigen::Vector3d RegionPlanner::route_pose(double heading, double time) const {
+double RegionPlanner::route_branch(double heading) const {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const double branch = kTwoPi * std::round((heading - route_->reference(route_progress_)(2)) / kTwoPi);
+  return kTwoPi * std::round((heading - route_->reference(route_progress_)(2)) / kTwoPi);
+}
+
+Eigen::Vector3d RegionPlanner::route_pose(double branch, double time) const {
   Eigen::Vector3d pose = route_->reference(route_progress_ + options_.corridor.nominal_speed * time);
   pose(2) += branch;
   return pose;

@@ -33,9 +33,11 @@ class RegionPlanner {
   const Corridor* corridor() const { return corridor_ ? &*corridor_ : nullptr; }
   const Route* route() const { return route_ ? &*route_ : nullptr; }
   double route_progress() const { return route_progress_; }
-  // The route's reference pose `time` seconds ahead at the nominal pace from the vessel's
-  // progress, its heading on the branch nearest `heading` at the progress (a route must exist).
-  Eigen::Vector3d route_pose(double heading, double time) const;
+  // The 2 pi k that puts the route's reference heading at the vessel's progress nearest `heading`,
+  // and the reference pose `time` seconds ahead at the nominal pace from that progress, its heading
+  // on that branch (a route must exist).
+  double route_branch(double heading) const;
+  Eigen::Vector3d route_pose(double branch, double time) const;
   double nominal_speed() const { return options_.corridor.nominal_speed; }
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
   const ConvexRegion* current() const;
