@@ -137,6 +137,10 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     if (output.status == ControllerStatus::kSafeStop) ++summary.safe_stops;
     if (output.solve_time_s > controller_options.sample_period) ++summary.budget_misses;
     run.samples.push_back(sample);
+    if (!controller.corridor_error().empty()) {
+      if (run.corridor_error.empty()) run.corridor_error = controller.corridor_error();
+      ++summary.steps_without_corridor;
+    }
     if (progress) progress(run.samples.back());
     // Stop once settled, at the time limit if the criterion was never met, or when a dwell begun
     // within the time limit can no longer be completed.

@@ -467,6 +467,7 @@ void Controller::set_range_scan(const RangeScan& scan) noexcept {
 }
 
 const Corridor* Controller::corridor() const { return implementation_->regions.corridor(); }
+const std::string& Controller::corridor_error() const { return implementation_->regions.corridor_error(); }
 const Route* Controller::route() const { return implementation_->regions.route(); }
 
 const ConvexRegion* Controller::current_region() const {

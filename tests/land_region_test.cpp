@@ -209,6 +209,27 @@ TEST(Corridor, ThroughThePierHarbourEachRegionClearAndOverlappingTheNext) {
   EXPECT_EQ(previous, corridor.stage_count() - 1);
 }
 
+// The breakwater water campaign's run 21 (docs/benchmarks.md): the path turns back round the mole's
+// head so tightly that no pose along it with the path's heading seeds a region that gets further;
+// links at other headings do (measured: without them the chain stalled 604 m along the path of
+// 696 m; with them, 4 regions).
+TEST(Corridor, LinksTurnThroughATightCorner) {
+  const Scenario s = harbour("breakwater");
+  const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();
+  const Eigen::Vector3d start(287.09214934340184, 711.9122125678748, 53.73494834736837 * std::numbers::pi / 180.0);
+  CorridorOptions options = s.controller.regions.corridor;
+  options.berth_margin = s.controller.spatial_backoff;
+  const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
+  ASSERT_GE(corridor.regions.size(), 3u);
+  EXPECT_TRUE(holds(corridor.regions.front(), placed(boundary, start)));
+  EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, s.problem.dock_pose)));
+  for (const ConvexRegion& region : corridor.regions) EXPECT_FALSE(overlaps_land(s.problem.land, region.vertices()));
+  for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
+    const Polygon link = placed(boundary, corridor.links[i]);
+    EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
+  }
+}
+
 TEST(Corridor, NoPathIsAClearError) {
   const Scenario s = harbour("pier");
   const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();

@@ -41,6 +41,28 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
 
 INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"));
 
+// The breakwater water campaign's run 57: no corridor can be had from the start (its stern a few
+// metres off the mole's corner, across the path). Before, every step was the safe stop and the
+// vessel coasted to rest 92 m from the berth (run 21 of that campaign coasted onto the shore so).
+// Now every node keeps S_b in a region grown around the vessel's, the corridor is tried again
+// every 10 steps, and once the vessel has moved one is found (measured: 40 steps without, docked
+// at 287.2 s).
+TEST(NoCorridor, HeldInARegionAroundTheVesselUntilOneIsFound) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/breakwater_water_run57.json");
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d in %.1f s, %d steps without a corridor (%s), S_b %.3f m from land\n", summary.docked,
+              summary.time_to_dock_s, summary.steps_without_corridor, run.corridor_error.c_str(),
+              summary.min_boundary_distance_m);
+  EXPECT_NE(run.corridor_error.find("no corridor"), std::string::npos) << run.corridor_error;
+  EXPECT_GE(summary.steps_without_corridor, 10);
+  EXPECT_LE(summary.steps_without_corridor, 400);  // measured: 40
+  EXPECT_EQ(summary.safe_stops, 0);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_FALSE(run.corridor.regions.empty());
+  EXPECT_TRUE(summary.success);
+}
+
 // A scenario without a berth_weight: the controller's default berth pull brings the vessel onto
 // the berth (0.2 m, 0.5 deg) within 30 s of first meeting the criterion. Measured on Trondheim's
 // weights without the pull: docked at 316.7 s and still 0.564 m off 30 s later; with the default:

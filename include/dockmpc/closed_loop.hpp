@@ -101,6 +101,7 @@ struct ClosedLoopSummary {
   int budget_misses = 0;                  // steps whose solve took longer than the sample period
   int faults = 0;                         // thruster failures that happened during the run
   int stalls = 0;                         // steps that found a stall and re-planned (ControllerOutput::stall_recovery)
+  int steps_without_corridor = 0;        // steps held in a region around the vessel (Controller::corridor_error)
   bool held = false;                      // the controller ended holding: the berth was out of reach
   int steps = 0;
 };
@@ -109,6 +110,8 @@ struct ClosedLoopRun {
   std::vector<Sample> samples;
   ClosedLoopSummary summary;
   Corridor corridor;  // the controller's (RegionSource::kCorridor); empty otherwise
+  // Controller::corridor_error at the first step it was set (empty if a corridor was had at once).
+  std::string corridor_error;
   std::vector<Eigen::Vector2d> route;  // the route's points (Controller::route), start to berth; empty without one
 };
 

@@ -191,6 +191,10 @@ class Controller {
   void set_range_scan(const RangeScan& scan) noexcept;
   // The corridor in use (RegionSource::kCorridor, after the first step), else null.
   const Corridor* corridor() const;
+  // Why the corridor could not be planned when last tried (RegionSource::kCorridor): while that
+  // lasts every node keeps S_b in a region grown around the vessel's, the plan drawn to the berth
+  // inside it, and the corridor is tried again every 10 steps. Empty once one is in use.
+  const std::string& corridor_error() const;
   // The route the plan follows through the corridor (RegionOptions::route), else null.
   const Route* route() const;
   // The region the vessel is in: the corridor's stage it reached, or the last sensed region;

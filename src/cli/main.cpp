@@ -252,6 +252,8 @@ int run_dock(const CommandLine& line) {
                           {"min_hull_distance_m", s.min_hull_distance_m},
                           {"regions", dockmpc::to_string(region_source)},
                           {"corridor_regions", run.corridor.regions.size()},
+                          {"corridor_error", run.corridor_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.corridor_error)},
+                          {"steps_without_corridor", s.steps_without_corridor},
                           {"solve_time_median_s", s.solve_time_median_s},
                           {"solve_time_p95_s", s.solve_time_p95_s},
                           {"solve_time_max_s", s.solve_time_max_s},
@@ -299,6 +301,9 @@ int run_dock(const CommandLine& line) {
       std::printf("regions             %s%s\n", dockmpc::to_string(region_source),
                   run.corridor.regions.empty() ? ""
                                                : (" of " + std::to_string(run.corridor.regions.size()) + " regions").c_str());
+      if (!run.corridor_error.empty())
+        std::printf("without a corridor  %d steps, held in a region around the vessel: %s\n", s.steps_without_corridor,
+                    run.corridor_error.c_str());
       if (!run.route.empty())
         std::printf("route               %.0f m, start to berth, reached %.0f m along it\n", route_length(run),
                     run.samples.empty() ? 0.0 : run.samples.back().route_progress_m);

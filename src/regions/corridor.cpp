@@ -303,29 +303,49 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
   corridor.regions.push_back(safe_region(land, start_boundary, walk.corner_after(0.0), options.region));
   double arc = 0.0;
   const double step = std::min(1.0, options.grid_cell / 5.0);
+  // Headings a link may take at a path pose: along the path (and the berth's, for the goal), and
+  // only where those stall, any heading in 15 degree steps nearest the path's first, as a ship
+  // turns through a tight corner or leaves a start that lies across the path (measured: breakwater
+  // starts off the mole's head and across the path at a berth-side quay stalled without them).
+  auto headings = [&](double s, bool sweep, bool goal) {
+    std::vector<double> h{walk.heading(s)};
+    if (goal) h.push_back(berth(2));
+    if (sweep)
+      for (int k = 1; k <= 12; ++k)
+        for (int sign : {1, -1})
+          if (k < 12 || sign > 0) h.push_back(walk.heading(s) + sign * k * std::numbers::pi / 12.0);
+    return h;
+  };
   while (true) {
     const ConvexRegion& last = corridor.regions.back();
     if (internal::holds(last, berth_boundary)) return corridor;
-    // A link straight into the goal region: a path pose (heading along the path or the berth's) in both.
-    for (double s = walk.length(); s >= arc; s -= step) {
-      for (double heading : {walk.heading(s), berth(2)}) {
-        const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), heading);
-        const Polygon b = placed(body, pose);
-        if (internal::holds(last, b) && internal::holds(goal, b)) {
-          corridor.links.push_back(pose);
-          corridor.link_arc.push_back(s);
-          corridor.overlaps.push_back(overlap_of(last, goal, b, options.region.max_faces));
-          corridor.regions.push_back(goal);
-          return corridor;
-        }
-      }
-    }
-    // Otherwise the farthest path pose still in the last region seeds the next one.
     double farthest = -1.0;
     Eigen::Vector3d link;
-    for (double s = arc + step; s <= walk.length(); s += step) {
-      const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), walk.heading(s));
-      if (internal::holds(last, placed(body, pose))) farthest = s, link = pose;
+    for (bool sweep : {false, true}) {
+      // A link straight into the goal region: a path pose in both.
+      for (double s = walk.length(); s >= arc; s -= step) {
+        for (double heading : headings(s, sweep, true)) {
+          const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), heading);
+          const Polygon b = placed(body, pose);
+          if (internal::holds(last, b) && internal::holds(goal, b)) {
+            corridor.links.push_back(pose);
+            corridor.link_arc.push_back(s);
+            corridor.overlaps.push_back(overlap_of(last, goal, b, options.region.max_faces));
+            corridor.regions.push_back(goal);
+            return corridor;
+          }
+        }
+      }
+      // Otherwise the farthest path pose still in the last region seeds the next one.
+      for (double s = arc + step; s <= walk.length(); s += step)
+        for (double heading : headings(s, sweep, false)) {
+          const Eigen::Vector3d pose(walk.at(s).x(), walk.at(s).y(), heading);
+          if (internal::holds(last, placed(body, pose))) {
+            farthest = s, link = pose;
+            break;
+          }
+        }
+      if (farthest > arc + step) break;
     }
     if (farthest <= arc + step || static_cast<int>(corridor.regions.size()) >= options.max_regions)
       throw NoSafeRegion("no corridor: the chain of regions stalls at " + pose_text({walk.at(arc).x(), walk.at(arc).y(), 0.0}) +

@@ -33,6 +33,9 @@ std::vector<Eigen::Vector2d> RegionPlanner::placeholder_region(const DockingProb
 
 void RegionPlanner::reset() {
   corridor_.reset();
+  hold_.reset();
+  assigns_until_retry_ = 0;
+  corridor_error_.clear();
   route_.reset();
   route_progress_ = 0.0;
   stage_ = 0;
@@ -48,6 +51,7 @@ void RegionPlanner::set_scan(const RangeScan& scan) {
 
 const ConvexRegion* RegionPlanner::current() const {
   if (options_.source == RegionSource::kCorridor && corridor_) return &corridor_->stage(stage_);
+  if (options_.source == RegionSource::kCorridor && hold_) return &*hold_;
   if (options_.source == RegionSource::kSensed && sensed_) return &*sensed_;
   return nullptr;
 }
@@ -66,19 +70,9 @@ void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s
 // behind the vessel's.
 void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
   const Eigen::Vector3d pose = state.head<3>();
-  if (!corridor_) {
-    corridor_ = plan_corridor(land_, boundary_, pose, berth_, options_.corridor);
-    stage_ = 0;
-    progress_ = 0.0;
-    route_progress_ = 0.0;
-    // One region holding start and berth: the berth is in plain sight, and the paper's pose cost
-    // (every node drawn to the berth) docks at the vessel's own pace (measured: Trondheim from its
-    // land in 190 s; drawn along the route at the nominal 1 m/s, 410 s).
-    if (options_.route.enabled && corridor_->regions.size() > 1) {
-      const double clearance = options_.corridor.path_clearance > 0.0 ? options_.corridor.path_clearance
-                                                                      : internal::circumradius(boundary_);
-      route_.emplace(corridor_->path, berth_(2), land_, clearance, options_.route);
-    }
+  if (!corridor_ && !plan_corridor_from(pose)) {
+    hold_in_place(pose, solver);
+    return;
   }
   const Corridor& corridor = *corridor_;
   constexpr double kBehind = 50.0, kAhead = 300.0;  // [m] the window the vessel's progress is searched in
@@ -98,6 +92,51 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
   }
+}
+
+// Plans the corridor from `pose` (and the route along it); false when none can be had. Then it is
+// tried again only every kRetryAssigns solves, from wherever the vessel has got to.
+bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
+  constexpr int kRetryAssigns = 10;
+  if (assigns_until_retry_ > 0) {
+    --assigns_until_retry_;
+    return false;
+  }
+  try {
+    corridor_ = plan_corridor(land_, boundary_, pose, berth_, options_.corridor);
+  } catch (const NoSafeRegion& e) {
+    assigns_until_retry_ = kRetryAssigns - 1;
+    corridor_error_ = e.what();
+    return false;
+  }
+  hold_.reset();
+  corridor_error_.clear();
+  stage_ = 0;
+  progress_ = 0.0;
+  route_progress_ = 0.0;
+  // One region holding start and berth: the berth is in plain sight, and the paper's pose cost
+  // (every node drawn to the berth) docks at the vessel's own pace (measured: Trondheim from its
+  // land in 190 s; drawn along the route at the nominal 1 m/s, 410 s).
+  if (options_.route.enabled && corridor_->regions.size() > 1) {
+    const double clearance = options_.corridor.path_clearance > 0.0 ? options_.corridor.path_clearance
+                                                                    : internal::circumradius(boundary_);
+    route_.emplace(corridor_->path, berth_(2), land_, clearance, options_.route);
+  }
+  return true;
+}
+
+// No corridor: every node keeps S_b in one region grown around the vessel's own (from the first
+// failed plan, kept while the vessel's S_b stays in it), drawn to the berth inside it, so that a
+// vessel whose corridor cannot be had stays clear of land instead of coasting with idle
+// thrusters (measured: a breakwater start coasted 9 m onto the shore that way). Throws
+// NoSafeRegion when S_b is already too near land for any region.
+void RegionPlanner::hold_in_place(const Eigen::Vector3d& pose, DockingSolver& solver) {
+  const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
+  if (!hold_ || !holds(*hold_, here)) hold_ = safe_region(land_, here, berth_.head<2>(), options_.corridor.region);
+  for (int node = 0; node < solver.spatial_node_count(); ++node)
+    if (!solver.set_node_region(node, *hold_))
+      throw NoSafeRegion("the region held without a corridor has more faces than the NLP has room for");
+  solver.use_dock_pose_targets();
 }
 
 // Node n's target: the route's reference pose at the vessel's progress plus the nominal pace

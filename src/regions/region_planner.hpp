@@ -3,12 +3,14 @@
 // or the region built from the latest range scan. With a corridor it also guides the plan along
 // its route (RegionOptions::route): each cost node's target is the route's pose the vessel would
 // reach at the nominal speed by the node's time, from the vessel's progress along the route.
-// Owned by the Controller; throws NoSafeRegion when no region can be had (the controller turns
-// that into a fallback).
+// Where no corridor can be had, every node keeps one region grown around the vessel's S_b (and the
+// corridor is tried again every few solves). Owned by the Controller; throws NoSafeRegion when no
+// region can be had at all (the controller turns that into a fallback).
 #pragma once
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "dockmpc/controller.hpp"
@@ -32,6 +34,8 @@ class RegionPlanner {
 
   const Corridor* corridor() const { return corridor_ ? &*corridor_ : nullptr; }
   const Route* route() const { return route_ ? &*route_ : nullptr; }
+  // Why no corridor could be had (empty while one is in use or none was needed).
+  const std::string& corridor_error() const { return corridor_error_; }
   double route_progress() const { return route_progress_; }
   // The 2 pi k that puts the route's reference heading at the vessel's progress nearest `heading`,
   // and the reference pose `time` seconds ahead at the nominal pace from that progress, its heading
@@ -49,6 +53,8 @@ class RegionPlanner {
   static std::vector<Eigen::Vector2d> placeholder_region(const DockingProblem& problem);
 
  private:
+  bool plan_corridor_from(const Eigen::Vector3d& pose);
+  void hold_in_place(const Eigen::Vector3d& pose, DockingSolver& solver);
   void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
   void guide_along_route(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
   void use_scan(const Eigen::VectorXd& state, DockingSolver& solver);
@@ -58,6 +64,9 @@ class RegionPlanner {
   Eigen::Vector3d berth_;
   std::vector<Eigen::Vector2d> boundary_;
   std::optional<Corridor> corridor_;
+  std::optional<ConvexRegion> hold_;  // while no corridor can be had
+  int assigns_until_retry_ = 0;       // of the corridor's planning
+  std::string corridor_error_;        // why the last attempt failed
   int stage_ = 0;
   double progress_ = 0.0;  // [m] along the corridor's path
   std::optional<Route> route_;
