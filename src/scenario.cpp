@@ -275,6 +275,7 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     tr.degree = t.integer("degree", tr.degree);
     tr.spatial_slack_penalty = t.number("spatial_slack_penalty", tr.spatial_slack_penalty);
     tr.spatial_backoff = t.number("spatial_backoff_m", tr.spatial_backoff);
+    tr.motion_margin = t.boolean("motion_margin", tr.motion_margin);
     tr.spatial = t.choice<SpatialPlacement>("spatial", "collocation_points_and_interval_ends",
                           {{"collocation_points_and_interval_ends", SpatialPlacement::kCollocationPointsAndIntervalEnds},
                            {"interval_ends", SpatialPlacement::kIntervalEnds}});

@@ -246,6 +246,44 @@ TEST(ModelDerivatives, SpatialConstraintMatchesAutodiff) {
   }
 }
 
+// The motion margin's gradient and Hessian in (u, v, r), against autodiff of the same templated
+// function and central differences, at rest, at r = 0 (the rounded kink), and spinning.
+TEST(ModelDerivatives, MotionMarginMatchesAutodiffAndFiniteDifferences) {
+  const Eigen::Vector2d vertex(41.91, -9.9);
+  const double spacing = 3.87;
+  for (const Eigen::Vector3d& nu : {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(2.5, -0.3, 0.0),
+                                    Eigen::Vector3d(1.0, 0.2, 1e-4), Eigen::Vector3d(-0.4, 0.6, -0.12),
+                                    Eigen::Vector3d(6.0, 0.0, 0.05)}) {
+    const internal::MotionMarginDerivatives d =
+        internal::motion_margin_derivatives(spacing, vertex, nu(0), nu(1), nu(2));
+    const Eigen::VectorXd z = nu;
+    const Eigen::MatrixXd ad = autodiff_jacobian(
+        [&](const ADVector& w) {
+          ADVector g(1);
+          g(0) = internal::motion_margin(spacing, vertex, w(0), w(1), w(2));
+          return g;
+        },
+        z);
+    expect_matrix_near(d.gradient.transpose(), ad, 1e-13, 1e-12, "dm vs autodiff");
+    const Eigen::MatrixXd ad2 = autodiff_hessian(
+        [&](const AD2Vector& w) { return internal::motion_margin(spacing, vertex, w(0), w(1), w(2)); }, z);
+    expect_matrix_near(d.hessian, ad2, 1e-11, 1e-11, "d2m vs autodiff");
+    const double step = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d up = nu, down = nu;
+      up(i) += step;
+      down(i) -= step;
+      const double fd = (internal::motion_margin(spacing, vertex, up(0), up(1), up(2)) -
+                         internal::motion_margin(spacing, vertex, down(0), down(1), down(2))) / (2 * step);
+      EXPECT_NEAR(d.gradient(i), fd, 1e-6 * (1.0 + std::abs(fd))) << "component " << i;
+      const Eigen::Vector3d fd_row = (internal::motion_margin_derivatives(spacing, vertex, up(0), up(1), up(2)).gradient -
+                                      internal::motion_margin_derivatives(spacing, vertex, down(0), down(1), down(2)).gradient) /
+                                     (2 * step);
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(d.hessian(i, j), fd_row(j), 1e-4 * (1.0 + std::abs(fd_row(j)))) << i << j;
+    }
+  }
+}
+
 TEST(VesselModel, RejectsBadParametersNamingTheField) {
   VesselParameters p = northern_clipper();
   p.thrusters[1].max_force = -1.0;

@@ -100,6 +100,8 @@ struct Case {
   int lost_thruster = -1;  // reported lost: out of the singularity term, force bounds [0, 0]
   bool per_node_regions = false;  // every spatial node its own region, of 3 to 7 faces, room for 7
   bool per_node_targets = false;  // every cost node its own pose target (a route's), see node_target
+  bool motion_margin = true;      // Transcription::motion_margin
+  double first_interval = NAN;    // [s] the grid's first interval (a fixed-grid warm start's); NAN: T / N
 };
 
 // Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
@@ -124,7 +126,9 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.weights.berth_weight = c.berth_weight;
   problem.weights.berth_radius = c.berth_radius;
   if (c.per_node_regions) problem.region_faces = 7;
+  problem.transcription.motion_margin = c.motion_margin;
   DockingNlp nlp(problem);
+  if (!std::isnan(c.first_interval)) nlp.set_first_interval(c.first_interval);
   if (c.per_node_regions) {
     ASSERT_FALSE(nlp.set_node_region(0, ConvexRegion::from_vertices({{0, 0}, {1, 0}, {2, 1}, {2, 2}, {1, 3}, {0, 3}, {-1, 2}, {-1, 1}})))
         << "a region of 8 faces where there is room for 7";
@@ -212,7 +216,15 @@ INSTANTIATE_TEST_SUITE_P(
                            1.0, Eigen::Vector3d::Zero(), -1, true},
                       // Route guidance: every cost node its own target, with the berth pull (to the berth) on.
                       Case{"per_node_targets", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 1.0,
-                           150.0, Eigen::Vector3d::Zero(), -1, true, true}),
+                           150.0, Eigen::Vector3d::Zero(), -1, true, true},
+                      // The rows at the nodes only (no motion margin), and the motion margin on a
+                      // grid whose first interval a fixed-grid warm start has shortened.
+                      Case{"no_motion_margin", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, false, false, false},
+                      Case{"motion_margin_short_first_interval", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN,
+                           NAN, 1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), -1, true, false, true, 0.37},
+                      Case{"motion_margin_interval_ends_short_first", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0,
+                           1.0, Eigen::Vector3d::Zero(), -1, false, false, true, 0.37}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The pose term of each cost node is drawn to that node's own target: the objective's gradient
@@ -256,6 +268,7 @@ TEST(PerNodeTargets, EachNodeIsDrawnToItsOwnTarget) {
 TEST(PerNodeRegions, RowsAreEachNodesOwnFaces) {
   DockingProblem problem = small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds);
   problem.region_faces = 7;
+  problem.transcription.motion_margin = false;  // the faces alone (MotionMargin below adds the rest)
   DockingNlp nlp(problem);
   for (int node = 0; node < nlp.spatial_node_count(); ++node) ASSERT_TRUE(nlp.set_node_region(node, node_region(node)));
   const Eigen::VectorXd z = random_point(nlp, 3);
@@ -299,6 +312,48 @@ TEST(PerNodeRegions, RowsAreEachNodesOwnFaces) {
       for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
         for (int f = 0; f < reference.face_capacity(); ++f)
           EXPECT_EQ(again(layout.spatial(k, s, v, f)), expected(reference.layout().spatial(k, s, v, f)));
+}
+
+// Each spatial row with the motion margin is the row without it plus h^2 / 8 sqrt(|w|^2 r^2 + eps^2)
+// (w the vertex's body-frame velocity, h the wider gap to the neighbouring spatial nodes, from
+// t = 0 for the first), the same in every face's row of a vertex, and never below the sagitta of
+// the circular arc the vertex sweeps at the node's velocities over either gap.
+TEST(MotionMargin, RowsCarryTheSagittaOfTheNodesOwnMotion) {
+  for (SpatialPlacement placement : {SpatialPlacement::kCollocationPointsAndIntervalEnds, SpatialPlacement::kIntervalEnds}) {
+    DockingProblem problem = small_reference_problem(placement);
+    DockingNlp with(problem);
+    problem.transcription.motion_margin = false;
+    DockingNlp without(problem);
+    with.set_first_interval(0.37 * with.interval_length());
+    without.set_first_interval(0.37 * with.interval_length());
+    const Eigen::VectorXd z = random_point(with, 4);
+    const int m = with.layout().constraint_count();
+    Eigen::VectorXd g_with(m), g_without(m);
+    with.constraints(z.data(), g_with.data());
+    without.constraints(z.data(), g_without.data());
+    const NlpLayout& layout = with.layout();
+    const auto& boundary = with.model().safety_boundary();
+    const int per_interval = layout.spatial_nodes_per_interval(), nodes = with.spatial_node_count();
+    for (int node = 0; node < nodes; ++node) {
+      const int k = node / per_interval, s = node % per_interval;
+      const double time = with.spatial_node_time(node, with.grid());
+      const double before = time - (node == 0 ? 0.0 : with.spatial_node_time(node - 1, with.grid()));
+      const double after = node + 1 < nodes ? with.spatial_node_time(node + 1, with.grid()) - time : 0.0;
+      const double h = std::max(before, after);
+      const double* x = z.data() + layout.state(layout.spatial_node(k, s));
+      const double r = x[kYawRate];
+      for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
+        const Eigen::Vector2d w(x[kSurge] - r * boundary[v].y(), x[kSway] + r * boundary[v].x());
+        const double expected = h * h / 8.0 * std::sqrt(w.squaredNorm() * r * r + 0.02 * 0.02);
+        const double sagitta = w.norm() / std::abs(r) * (1.0 - std::cos(r * h / 2.0));
+        for (int f = 0; f < with.face_capacity(); ++f) {
+          const int row = layout.spatial(k, s, v, f);
+          EXPECT_NEAR(g_with(row) - g_without(row), expected, 1e-10 * (1.0 + expected)) << "node " << node;
+          EXPECT_GE(g_with(row) - g_without(row), sagitta) << "node " << node;
+        }
+      }
+    }
+  }
 }
 
 TEST(PerNodeRegions, CapacityBelowTheRegionsFacesIsRefused) {

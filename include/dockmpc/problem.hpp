@@ -50,6 +50,10 @@ struct Transcription {
   // The planned hull keeps this far inside the region [m] (a_f . p - b_f <= -spatial_backoff), so
   // that the plant, checked between the spatial nodes too, stays inside.
   double spatial_backoff = 0.0;
+  // Safe between the spatial nodes too: each node's rows are tightened by how far a vertex of S_b
+  // can leave the chord to the neighbouring nodes at the node's own body velocity and yaw rate
+  // (docs/formulation.md, "Safe between the nodes"). Off: the rows hold at the nodes only.
+  bool motion_margin = true;
 };
 
 struct DockingProblem {

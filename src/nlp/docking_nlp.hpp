@@ -233,9 +233,7 @@ class DockingNlp {
         const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
-          for (int f = 0; f < face_capacity_; ++f)
-            worst = std::max(worst, spatial_margin(face_normal(k, s, f), face_offset(k, s, f), boundary[v], x[kNorth],
-                                                   x[kEast], x[kHeading]));
+          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, spatial_row(k, s, v, f, x));
         z[layout_.slack(k, s)] = worst;
       }
     }
@@ -291,8 +289,7 @@ class DockingNlp {
         const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
           for (int f = 0; f < face_capacity_; ++f) {
-            Scalar margin = spatial_margin(face_normal(k, s, f), face_offset(k, s, f), boundary[v], x[kNorth], x[kEast],
-                                           x[kHeading]);
+            Scalar margin = spatial_row(k, s, v, f, x);
             if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
             g[layout_.spatial(k, s, v, f)] = margin;
           }
@@ -351,13 +348,20 @@ class DockingNlp {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
+        const double spacing = node_spacing(k, s);
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+          const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
+          Eigen::Vector3d motion = Eigen::Vector3d::Zero();
+          if (transcription_.motion_margin)
+            motion = motion_margin_derivatives(spacing, vertex, z[x + kSurge], z[x + kSway], z[x + kYawRate]).gradient;
           for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
             const Eigen::Vector2d normal = face_normal(k, s, f);
             sink(row, x + kNorth, normal.x());
             sink(row, x + kEast, normal.y());
-            sink(row, x + kHeading, spatial_derivatives(normal, model_.safety_boundary()[v], z[x + kHeading]).heading);
+            sink(row, x + kHeading, spatial_derivatives(normal, vertex, z[x + kHeading]).heading);
+            if (transcription_.motion_margin)
+              for (int i = 0; i < 3; ++i) sink(row, x + kSurge + i, motion(i));
             if (layout_.soft_spatial()) sink(row, layout_.slack(k, s), -1.0);
           }
         }
@@ -390,8 +394,8 @@ class DockingNlp {
       for (const auto& [r, c] : control_hessian_) sink(layout_.control(k) + r, layout_.control(k) + c, huu(r, c));
       hxx.setZero(nx, nx);
       add_spatial_hessian(z, multipliers, k, layout_.spatial_nodes_per_interval() - 1, hxx);
-      const int end = layout_.state(k + 1, 0) + kHeading;
-      sink(end, end, hxx(kHeading, kHeading));
+      const int end = layout_.state(k + 1, 0);
+      for (const auto& [r, c] : interval_end_hessian_) sink(end + r, end + c, hxx(r, c));
     }
   }
 
@@ -419,6 +423,31 @@ class DockingNlp {
   }
   bool spatial_at_collocation_points() const { return layout_.spatial_nodes_per_interval() > 1; }
 
+  // The time of spatial node s of interval k on this NLP's grid, and the wider of its gaps to the
+  // spatial nodes before and after it (before the first: t = 0, where the state is the measured
+  // one; after the last: none): the spacing its motion margin covers on either side.
+  double node_time(int k, int s) const { return spatial_node_time(k * layout_.spatial_nodes_per_interval() + s, grid_); }
+  double node_spacing(int k, int s) const {
+    const int per_interval = layout_.spatial_nodes_per_interval();
+    const int node = k * per_interval + s;
+    const double here = node_time(k, s);
+    double widest = here - (node == 0 ? 0.0 : node_time((node - 1) / per_interval, (node - 1) % per_interval));
+    if (node + 1 < spatial_node_count())
+      widest = std::max(widest, node_time((node + 1) / per_interval, (node + 1) % per_interval) - here);
+    return widest;
+  }
+
+  // Row (k, s, v, f)'s value at the state x of its node: the face's margin of the vertex, plus
+  // the motion margin that keeps the vertex inside between the nodes (Transcription::motion_margin).
+  template <class Scalar>
+  Scalar spatial_row(int k, int s, int v, int f, const Scalar* x) const {
+    const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
+    Scalar row = spatial_margin(face_normal(k, s, f), face_offset(k, s, f), vertex, x[kNorth], x[kEast], x[kHeading]);
+    if (transcription_.motion_margin)
+      row += motion_margin(node_spacing(k, s), vertex, x[kSurge], x[kSway], x[kYawRate]);
+    return row;
+  }
+
   template <class Visit>
   void for_each_spatial_row(Visit&& visit) const {
     for (int k = 0; k < layout_.intervals(); ++k)
@@ -427,14 +456,24 @@ class DockingNlp {
           for (int f = 0; f < face_capacity_; ++f) visit(layout_.spatial(k, s, v, f), layout_.spatial_node(k, s), v, f);
   }
 
-  // Adds sum_rows multiplier * d2g/dpsi2 of spatial node s of interval k into hxx(psi, psi).
+  // Adds sum_rows multiplier * (d2g/dpsi2 into hxx(psi, psi), and the motion margin's Hessian
+  // into the (u, v, r) block) of spatial node s of interval k.
   void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, StateMatrix& hxx) const {
-    const double heading = z[layout_.state(layout_.spatial_node(k, s)) + kHeading];
+    const double* x = z + layout_.state(layout_.spatial_node(k, s));
+    const double spacing = transcription_.motion_margin ? node_spacing(k, s) : 0.0;
     double sum = 0.0;
-    for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v)
-      for (int f = 0; f < face_capacity_; ++f)
-        sum += multipliers[layout_.spatial(k, s, v, f)] *
-               spatial_derivatives(face_normal(k, s, f), model_.safety_boundary()[v], heading).heading_second;
+    for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+      const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
+      double vertex_sum = 0.0;  // the motion margin is the same in every face's row of a vertex
+      for (int f = 0; f < face_capacity_; ++f) {
+        const double multiplier = multipliers[layout_.spatial(k, s, v, f)];
+        sum += multiplier * spatial_derivatives(face_normal(k, s, f), vertex, x[kHeading]).heading_second;
+        vertex_sum += multiplier;
+      }
+      if (transcription_.motion_margin && vertex_sum != 0.0)
+        hxx.block<3, 3>(kSurge, kSurge) +=
+            vertex_sum * motion_margin_derivatives(spacing, vertex, x[kSurge], x[kSway], x[kYawRate]).hessian;
+    }
     hxx(kHeading, kHeading) += sum;
   }
 
@@ -447,11 +486,17 @@ class DockingNlp {
       for (int r = c; r < nx; ++r) {
         const bool diagonal = r == c;
         const bool rotation = c == kHeading && (r == kSurge || r == kSway);
+        const bool motion = transcription_.motion_margin && c >= kSurge && c <= kYawRate && r > c && r <= kYawRate;
         const bool position = c == kNorth && r == kEast && cost_.weights().berth_weight > 0.0;  // the berth pull
         const bool angles = r >= kFirstAngle && c >= kFirstAngle;
-        if (diagonal || rotation || position || angles) state_hessian_.emplace_back(r, c);
+        if (diagonal || rotation || position || angles || motion) state_hessian_.emplace_back(r, c);
       }
     }
+    // An interval end's state enters only its spatial rows: the heading, and the motion margin's (u, v, r).
+    interval_end_hessian_.emplace_back(kHeading, kHeading);
+    if (transcription_.motion_margin)
+      for (int c = kSurge; c <= kYawRate; ++c)
+        for (int r = c; r <= kYawRate; ++r) interval_end_hessian_.emplace_back(r, c);
     for (int i = 0; i < model_.thruster_count(); ++i) {
       if (model_.angle_state(i) >= 0) control_state_hessian_.emplace_back(model_.force_control(i), model_.angle_state(i));
       control_hessian_.emplace_back(model_.force_control(i), model_.force_control(i));
@@ -479,7 +524,7 @@ class DockingNlp {
   std::vector<ThrusterStatus> thruster_status_;
   Eigen::Vector3d disturbance_ = Eigen::Vector3d::Zero();
   TimeGrid grid_;
-  LocalPattern state_hessian_, control_state_hessian_, control_hessian_;
+  LocalPattern state_hessian_, control_state_hessian_, control_hessian_, interval_end_hessian_;
 };
 
 }  // namespace dockmpc::internal
