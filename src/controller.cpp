@@ -39,6 +39,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("closed_loop.max_iterations: must be >= 1, got " + std::to_string(max_iterations));
   if (max_consecutive_failures < 0)
     return fail("closed_loop.max_consecutive_failures: must be >= 0, got " + std::to_string(max_consecutive_failures));
+  if (!(speed_slack_penalty >= 0.0) || !std::isfinite(speed_slack_penalty))
+    return fail("closed_loop.speed_slack_penalty: must be finite and >= 0, got " + format_number(speed_slack_penalty));
   if (!(spatial_slack_penalty >= 0.0) || !std::isfinite(spatial_slack_penalty))
     return fail("closed_loop.spatial_slack_penalty: must be finite and >= 0, got " + format_number(spatial_slack_penalty));
   if (!(spatial_backoff >= 0.0) || !std::isfinite(spatial_backoff))
@@ -101,6 +103,7 @@ RegionOptions with_berth_margin(RegionOptions options, double backoff) {
 
 DockingProblem with_soft_constraints(DockingProblem problem, const ControllerOptions& options) {
   problem.transcription.spatial_slack_penalty = options.spatial_slack_penalty;
+  problem.transcription.speed_slack_penalty = options.speed_slack_penalty;
   problem.transcription.spatial_backoff = options.spatial_backoff;
   problem.weights = with_berth_pull(problem.weights, options);
   problem.region_faces = internal::RegionPlanner::faces_needed(problem, options.regions);

@@ -51,6 +51,8 @@ void validate(const Transcription& t) {
     throw_field_error("transcription.horizon", "must be finite and > 0, got " + format_number(t.horizon));
   if (t.intervals < 1 || t.intervals > 10000)
     throw_field_error("transcription.intervals", "must be in 1..10000, got " + std::to_string(t.intervals));
+  if (!std::isfinite(t.speed_slack_penalty) || t.speed_slack_penalty < 0.0)
+    throw_field_error("transcription.speed_slack_penalty", "must be finite and >= 0, got " + format_number(t.speed_slack_penalty));
   if (!std::isfinite(t.spatial_slack_penalty) || t.spatial_slack_penalty < 0.0)
     throw_field_error("transcription.spatial_slack_penalty",
                       "must be finite and >= 0, got " + format_number(t.spatial_slack_penalty));

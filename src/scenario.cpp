@@ -274,6 +274,7 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     tr.intervals = t.integer("intervals", tr.intervals);
     tr.degree = t.integer("degree", tr.degree);
     tr.spatial_slack_penalty = t.number("spatial_slack_penalty", tr.spatial_slack_penalty);
+    tr.speed_slack_penalty = t.number("speed_slack_penalty", tr.speed_slack_penalty);
     tr.spatial_backoff = t.number("spatial_backoff_m", tr.spatial_backoff);
     tr.motion_margin = t.boolean("motion_margin", tr.motion_margin);
     tr.spatial = t.choice<SpatialPlacement>("spatial", "collocation_points_and_interval_ends",
@@ -346,6 +347,7 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
     co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);
     co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
+    co.speed_slack_penalty = c.number("speed_slack_penalty", co.speed_slack_penalty);
     co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
     co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
     co.warm_start = c.choice<WarmStart>("warm_start", "fixed_grid",

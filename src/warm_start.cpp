@@ -74,6 +74,8 @@ void shift_duals(const NlpLayout& layout, const TimeGrid& from, const TimeGrid& 
     copy(layout.control(k), layout.control(source), layout.control_size());
     if (layout.soft_spatial())
       for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) copy(layout.slack(k, s), layout.slack(source, s), 1);
+    for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+      for (int c = 0; c < layout.speed_count(); ++c) copy(layout.speed_slack(k, s, c), layout.speed_slack(source, s, c), 1);
   }
 }
 

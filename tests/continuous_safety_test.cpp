@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <limits>
 
+#include "dockmpc/closed_loop.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
 #include "dockmpc/vessel.hpp"
+#include "nlp_fixtures.hpp"
 
 namespace dockmpc {
 namespace {
@@ -61,6 +63,20 @@ TEST(MotionMargin, ThePlanKeepsItsBackOffBetweenTheNodes) {
   const Clearance with = plan_clearance(true);
   EXPECT_GE(with.dense, backoff);
   EXPECT_GT(with.nodes, with.dense);
+}
+
+// The whole closed loop of run 85 with the controller's defaults: S_b stays inside at every plant
+// sub-step (measured: 0.371 m at the closest). Before, with the rows at the nodes only and the
+// spatial penalty of 1e5, -0.661 m (-0.108 m with the margin alone, -0.416 m with the penalty
+// of 1e7 alone: both are needed).
+TEST(MotionMargin, ReferenceRun85KeepsSbInsideAtEveryPlantSubStep) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_calm_run85.json");
+  ASSERT_TRUE(s.problem.transcription.motion_margin);
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  std::printf("run 85: docked %d in %.1f s, S_b %.3f m inside at the closest\n", run.summary.docked, run.summary.time_to_dock_s,
+              run.summary.min_boundary_distance_m);
+  EXPECT_TRUE(run.summary.success);
+  EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
 }
 
 }  // namespace

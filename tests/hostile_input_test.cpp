@@ -231,10 +231,22 @@ TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
   s.problem.land.push_back({"dam", {{250, -320}, {270, -320}, {270, 320}, {250, 320}}});
   Controller dammed(s.problem, s.solver, testing::generous_budget(s.controller));
   ControllerOutput output;
+  // No corridor through the dam: the vessel is held in a region grown around its own S_b.
   ASSERT_NO_THROW(output = dammed.step(0.0, s.initial_state));
+  EXPECT_TRUE(solved(output.status)) << to_string(output.status);
+  EXPECT_EQ(dammed.corridor(), nullptr);
+  EXPECT_NE(dammed.corridor_error().find("no corridor: no path"), std::string::npos) << dammed.corridor_error();
+  ASSERT_NE(dammed.current_region(), nullptr);
+  EXPECT_FALSE(touches_land(s.problem.land, dammed.current_region()->vertices()));
+  // And no region at all (S_b already over the quay): the safe stop.
+  Eigen::VectorXd on_the_quay = s.initial_state;
+  on_the_quay(kNorth) = 100.0;  // on the pier
+  on_the_quay(kEast) = 0.0;
+  Controller stranded(s.problem, s.solver, testing::generous_budget(s.controller));
+  ASSERT_NO_THROW(output = stranded.step(0.0, on_the_quay));
   EXPECT_EQ(output.status, ControllerStatus::kSafeStop);
   EXPECT_EQ(output.command.forces.norm(), 0.0);
-  EXPECT_EQ(dammed.corridor(), nullptr);
+  EXPECT_EQ(stranded.current_region(), nullptr);
 
   Scenario t = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
   use_regions(t, RegionSource::kSensed);

@@ -102,6 +102,7 @@ struct Case {
   bool per_node_targets = false;  // every cost node its own pose target (a route's), see node_target
   bool motion_margin = true;      // Transcription::motion_margin
   double first_interval = NAN;    // [s] the grid's first interval (a fixed-grid warm start's); NAN: T / N
+  double speed_penalty = -1.0;    // >= 0: speed limits (3 m/s, 0.5 astern, 1 m/s sway, 3 deg/s), soft when > 0
 };
 
 // Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
@@ -127,7 +128,13 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.weights.berth_radius = c.berth_radius;
   if (c.per_node_regions) problem.region_faces = 7;
   problem.transcription.motion_margin = c.motion_margin;
+  if (c.speed_penalty >= 0.0) {
+    problem.velocity_limit = Eigen::Vector3d(3.0, 1.0, 3.0 * kPi / 180.0);
+    problem.astern_limit = 0.5;
+    problem.transcription.speed_slack_penalty = c.speed_penalty;
+  }
   DockingNlp nlp(problem);
+  if (c.speed_penalty > 0.0) ASSERT_EQ(nlp.layout().speed_count(), 3);
   if (!std::isnan(c.first_interval)) nlp.set_first_interval(c.first_interval);
   if (c.per_node_regions) {
     ASSERT_FALSE(nlp.set_node_region(0, ConvexRegion::from_vertices({{0, 0}, {1, 0}, {2, 1}, {2, 2}, {1, 3}, {0, 3}, {-1, 2}, {-1, 1}})))
@@ -224,7 +231,15 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"motion_margin_short_first_interval", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN,
                            NAN, 1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), -1, true, false, true, 0.37},
                       Case{"motion_margin_interval_ends_short_first", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0,
-                           1.0, Eigen::Vector3d::Zero(), -1, false, false, true, 0.37}),
+                           1.0, Eigen::Vector3d::Zero(), -1, false, false, true, 0.37},
+                      // Speed limits, as hard bounds and as soft rows with their slacks (a small
+                      // penalty: 1e6 x the slacks would swamp the objective's central differences).
+                      Case{"hard_speed_limits", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, false, false, true, NAN, 0.0},
+                      Case{"soft_speed_limits", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, false, false, true, 0.37, 50.0},
+                      Case{"soft_speed_limits_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, true, false, true, NAN, 50.0}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The pose term of each cost node is drawn to that node's own target: the objective's gradient

@@ -61,6 +61,9 @@ inline Eigen::VectorXd random_point(const internal::DockingNlp& nlp, unsigned se
   if (layout.soft_spatial())
     for (int k = 0; k < layout.intervals(); ++k)
       for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) z(layout.slack(k, s)) = 2.0 + uniform(random);
+  for (int k = 0; k < layout.intervals(); ++k)
+    for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+      for (int c = 0; c < layout.speed_count(); ++c) z(layout.speed_slack(k, s, c)) = 0.5 + 0.4 * uniform(random);
   return z;
 }
 

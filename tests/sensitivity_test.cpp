@@ -109,6 +109,38 @@ Eigen::VectorXd state_after_60s(const Scenario& scenario) {
   return run.trajectory.states.row(6 * 4).transpose();
 }
 
+// The gain of the Riccati backend's sensitivity against UMFPACK's at Ipopt's tight solution from
+// `state`, relative to UMFPACK's.
+double riccati_against_umfpack(const Scenario& scenario, const Eigen::VectorXd& state,
+                               const std::function<void(DockingSolver&)>& setup, const char* what) {
+  DockingSolver ipopt(scenario.problem, tight(scenario.solver));
+  SolverOptions riccati_options = scenario.solver;
+  riccati_options.backend = SolverBackend::kRiccati;
+  riccati_options.tolerance = 1e-10;
+  DockingSolver riccati(scenario.problem, riccati_options);
+  if (setup) setup(ipopt), setup(riccati);
+  const SolveResult a = ipopt.solve(state);
+  EXPECT_EQ(a.status, "Solve_Succeeded");
+  Sensitivity umfpack, recursion;
+  EXPECT_TRUE(ipopt.sensitivity(a, umfpack));
+  EXPECT_TRUE(riccati.sensitivity(a, recursion));
+  const double difference = (umfpack.gain - recursion.gain).norm() / umfpack.gain.norm();
+  std::cout << what << ": Riccati vs UMFPACK gain " << difference << "\n";
+  return difference;
+}
+
+// The reference scenario without the motion margin (Transcription::motion_margin): the tests of
+// per-node regions, per-node targets and the correction were recorded at its optima. With the
+// margin the plans move, and at the per-node targets' waypoint a spatial row becomes just active
+// (measured: gain vs re-solves 1.4e-3 at every step from 1e-5 to 1e-3 of the scales, i.e. a kink at
+// the nominal point, not truncation; 2.3e-4 with the waypoint at 140 m, 3.5e-7 at 160 m). The
+// margin's own sensitivity: MidManoeuvre, RiccatiGainEqualsUmfpackGain and SoftSpeedLimits below.
+Scenario reference_without_motion_margin() {
+  Scenario scenario = testing::reference_scenario();
+  scenario.problem.transcription.motion_margin = false;
+  return scenario;
+}
+
 // Rows: f1, f2, f3, omega1, omega2.
 TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
   const Scenario scenario = testing::reference_scenario();
@@ -145,7 +177,7 @@ TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
 // U(0) (what a fallback without the correction sends) and with U(0) + K dx clipped to the limits
 // (the advanced step's command): the correction must remove most of the change.
 TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviations) {
-  const Scenario scenario = testing::reference_scenario();
+  const Scenario scenario = reference_without_motion_margin();
   const Eigen::VectorXd state = state_after_60s(scenario);
   DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
   const SolveResult nominal = solver.solve(state);
@@ -322,7 +354,7 @@ struct CorridorLikeCase {
 };
 
 CorridorLikeCase corridor_like_case() {
-  CorridorLikeCase c{testing::reference_scenario(), {}, {}, {}};
+  CorridorLikeCase c{reference_without_motion_margin(), {}, {}, {}};
   c.state = state_after_60s(c.scenario);
   DockingSolver solver(c.scenario.problem, tight(c.scenario.solver));
   c.one_region = solver.solve(c.state);
@@ -396,7 +428,7 @@ TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
 // 150 m off the straight line, the berth) at 1 m/s, the heading along it. The gain against
 // re-solves, and the Riccati recursion's gain against UMFPACK's, at the solution.
 TEST(Sensitivity, PerNodeTargetsGainMatchesFiniteDifferencesAndBackendsAgree) {
-  const Scenario scenario = testing::reference_scenario();
+  const Scenario scenario = reference_without_motion_margin();
   const Eigen::VectorXd state = state_after_60s(scenario);
   const Eigen::Vector2d start = state.head<2>(), berth = scenario.problem.dock_pose.head<2>();
   const Eigen::Vector2d waypoint = 0.5 * (start + berth) + 150.0 * Eigen::Vector2d(1.0, 1.0).normalized();
@@ -421,21 +453,41 @@ TEST(Sensitivity, PerNodeTargetsGainMatchesFiniteDifferencesAndBackendsAgree) {
             << ", plan derivative vs re-solves "
             << (gains.primal_kkt - gains.primal_finite_difference).norm() / gains.primal_finite_difference.norm() << "\n";
 
-  DockingSolver ipopt(scenario.problem, tight(scenario.solver));
-  SolverOptions riccati_options = scenario.solver;
-  riccati_options.backend = SolverBackend::kRiccati;
-  riccati_options.tolerance = 1e-10;
-  DockingSolver riccati(scenario.problem, riccati_options);
-  setup(ipopt);
-  setup(riccati);
-  const SolveResult a = ipopt.solve(state);
-  ASSERT_EQ(a.status, "Solve_Succeeded");
-  Sensitivity umfpack, recursion;
-  ASSERT_TRUE(ipopt.sensitivity(a, umfpack));
-  ASSERT_TRUE(riccati.sensitivity(a, recursion));
-  EXPECT_LT((umfpack.gain - recursion.gain).norm(), 3e-12 * umfpack.gain.norm());  // measured 2.8e-13
-  std::cout << "per-node targets: Riccati vs UMFPACK gain " << (umfpack.gain - recursion.gain).norm() / umfpack.gain.norm()
-            << "\n";
+  // Measured 2.8e-13.
+  EXPECT_LT(riccati_against_umfpack(scenario, state, setup, "per-node targets"), 3e-12);
+}
+
+// Soft speed limits on the reference docking (1.5 m/s ahead and astern, 0.5 m/s sideways, 2 deg/s,
+// below what its plan from 60 s on would use), with a penalty of 1e8 and the motion margin: the speed rows and their slacks in the KKT system of both backends.
+TEST(Sensitivity, SoftSpeedLimitsGainMatchesFiniteDifferencesAndBackendsAgree) {
+  Scenario scenario = testing::reference_scenario();
+  const Eigen::VectorXd state = state_after_60s(scenario);
+  scenario.problem.velocity_limit = Eigen::Vector3d(1.5, 0.5, 2.0 * kDegree);
+  scenario.problem.transcription.speed_slack_penalty = 1e8;  // exact (tests/speed_limit_test.cpp)
+  const GainComparison gains = compare_gains(scenario, state);
+  const double size = gains.finite_difference.norm();
+  EXPECT_GT(size, 1e-2);
+  const double gain_error = (gains.kkt - gains.finite_difference).norm() / size;
+  const double plan_error = (gains.primal_kkt - gains.primal_finite_difference).norm() / gains.primal_finite_difference.norm();
+  std::cout << "soft speed limits: gain vs re-solves " << gain_error << ", plan derivative vs re-solves " << plan_error << "\n";
+  // Measured: 7.3e-6, 3.6e-6 and 4.2e-9 (the penalty's 1e8 conditions the KKT matrix less well
+  // than the hard problem's 1e-13); 10x that asserted.
+  EXPECT_LT(gain_error, 7.3e-5);
+  EXPECT_LT(plan_error, 3.6e-5);
+  EXPECT_LT(riccati_against_umfpack(scenario, state, {}, "soft speed limits"), 4.2e-8);
+  // The rows bind: the start runs beyond a limit (its excess held by the first nodes' slacks),
+  // and from 30 s on the plan keeps every limit (measured: 4.54 and 0.48 of a limit).
+  DockingSolver solver(scenario.problem, tight(scenario.solver));
+  const SolveResult plan = solver.solve(state);
+  double start = 0.0, later = 0.0;
+  for (int n = 0; n < plan.trajectory.states.rows(); ++n)
+    for (int i = 0; i < 3; ++i) {
+      const double ratio = std::abs(plan.trajectory.states(n, kSurge + i)) / scenario.problem.velocity_limit(i);
+      (plan.trajectory.time(n) >= 30.0 ? later : start) = std::max(plan.trajectory.time(n) >= 30.0 ? later : start, ratio);
+    }
+  std::cout << "soft speed limits: " << start << " of a limit before 30 s, " << later << " after\n";
+  EXPECT_GT(start, 1.5);
+  EXPECT_LT(later, 1.0 + 1e-6);
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ ClosedLoopRun fly(const Scenario& s) {
 // The Trondheim calm campaign's two stalls (docs/benchmarks.md, class 2), replayed from their
 // scenario files: run 16 starts bow first in the corner between the quay and the region's
 // western face and, without the recovery, never moves (230.9 m off at 600 s); run 178 passed the
-// berth and came to rest 36 m beyond it. With it, one stall each is found and both dock
+// berth and came to rest 36 m beyond it. With it, one stall each was found and both docked
 // (measured: 236.7 s and 424.5 s).
 class Stall : public ::testing::TestWithParam<const char*> {};
 
@@ -31,8 +31,10 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
   std::printf("%s: docked %d in %.1f s, %d stalls, final %.3f m\n", GetParam(), summary.docked, summary.time_to_dock_s,
               summary.stalls, summary.final_position_error_m);
   EXPECT_TRUE(summary.success);
-  EXPECT_GE(summary.stalls, 1);
-  EXPECT_LE(summary.stalls, 3);  // measured: 1 each
+  // Run 16 still stalls (measured: 1 stall, docked at 139 s); run 178, with the motion margin and
+  // the penalty of 1e7, no longer comes to rest beyond the berth (docked at 88 s without a stall).
+  if (std::string(GetParam()) == "trondheim_calm_run16") EXPECT_GE(summary.stalls, 1);
+  EXPECT_LE(summary.stalls, 3);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
   int flagged = 0;
   for (const Sample& sample : run.samples) flagged += sample.stall_recovery;

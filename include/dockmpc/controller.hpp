@@ -105,7 +105,19 @@ struct ControllerOptions {
   int max_consecutive_failures = 10;
   WarmStart warm_start = WarmStart::kFixedGrid;
   // Replaces the problem's transcription.spatial_slack_penalty; 0 makes the constraints hard.
-  double spatial_slack_penalty = 1e5;
+  // 1e7: exact where the hard problem is feasible (measured on the reference calm campaign, with
+  // the motion margin: 1e5 let S_b out in 2 of 200 runs, by up to 0.56 m, trading the slack's
+  // cost against the objective's 1e5; 1e7 in none, 18 % more solve time).
+  double spatial_slack_penalty = 1e7;
+  // Replaces the problem's transcription.speed_slack_penalty; 0 (the default) keeps the speed
+  // limits hard bounds (widened on the first interval to admit the measured state). > 0 makes
+  // them soft, so that a measured speed beyond one never makes the plan infeasible; to be exact
+  // where the limits can be kept it must be large (measured on Trondheim: 1e6 let the plan run
+  // 0.05 m/s beyond a limit 15 s on; 1e8 none), and so large a penalty beside the spatial one
+  // conditions the barrier problem badly (measured: the breakwater's run 57 with 1e8 fell back in
+  // 55 of 316 steps, 200 iterations each, against none with hard limits). Not the default until
+  // that is solved (docs/benchmarks.md, "Safe at every instant").
+  double speed_slack_penalty = 0.0;
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
   // inside the region, since the plant moves between the spatial nodes too.
   double spatial_backoff = 0.25;

@@ -50,6 +50,11 @@ struct Transcription {
   // The planned hull keeps this far inside the region [m] (a_f . p - b_f <= -spatial_backoff), so
   // that the plant, checked between the spatial nodes too, stays inside.
   double spatial_backoff = 0.0;
+  // 0: hard speed limits (bounds on u, v, r at every state node after t = 0, widened on the first
+  // interval to admit the initial state). > 0: soft ones, every limited speed at every such node
+  // relaxed by its own slack e >= 0 with the exact L1 penalty speed_slack_penalty * e in the cost
+  // [cost units per m/s, per rad/s for r]: a measured speed beyond a limit never makes the NLP infeasible.
+  double speed_slack_penalty = 0.0;
   // Safe between the spatial nodes too: each node's rows are tightened by how far a vertex of S_b
   // can leave the chord to the neighbouring nodes at the node's own body velocity and yaw rate
   // (docs/formulation.md, "Safe between the nodes"). Off: the rows hold at the nodes only.

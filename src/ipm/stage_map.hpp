@@ -5,8 +5,8 @@
 // Stage k = 0..N holds the vector w_k = [s_k | v_k | e_k] (y_k = [s_k | v_k] stays in the recursion):
 //   s_k  the state at the start of interval k, X(k,0) (the final state X(N,0) for k = N);
 //   e_k  the collocation states X(k,1..d), eliminated through their collocation rows (k < N);
-//   v_k  the free variables: U(k) (k < N) and the slacks of the spatial nodes that lie in
-//        interval k's time (a node X(k+1,0) at an interval end belongs to stage k+1).
+//   v_k  the free variables: U(k) (k < N) and the slacks of the spatial and speed nodes that lie
+//        in interval k's time (a node X(k+1,0) at an interval end belongs to stage k+1).
 // Rows: the initial condition acts on s_0; interval k's collocation rows on stage k
 // (square in e_k); its continuity rows link stage k to s_{k+1}; every inequality row (the
 // spatial rows) touches one stage only, so its barrier term condenses into that stage's Hessian.
@@ -69,6 +69,8 @@ class StageMap {
     if (layout.soft_spatial())
       for (int k = 0; k < N; ++k)
         for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) ++stages_[owner_of_slack(k, s)].free;
+    for (int k = 0; k < N; ++k)
+      for (int s = 0; s < layout.speed_nodes_per_interval(); ++s) stages_[layout.speed_node(k, s).interval].free += layout.speed_count();
     std::vector<int> next_free(N + 1);
     for (int k = 0; k <= N; ++k) {
       for (int i = 0; i < nx; ++i) variable_place_[layout.state(k, 0) + i] = {k, i};
@@ -83,6 +85,12 @@ class StageMap {
         for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) {
           const int owner = owner_of_slack(k, s);
           variable_place_[layout.slack(k, s)] = {owner, nx + next_free[owner]++};
+        }
+    for (int k = 0; k < N; ++k)
+      for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+        for (int c = 0; c < layout.speed_count(); ++c) {
+          const int owner = layout.speed_node(k, s).interval;
+          variable_place_[layout.speed_slack(k, s, c)] = {owner, nx + next_free[owner]++};
         }
     for (const StageEntry& place : variable_place_)
       if (place.stage < 0) throw std::logic_error("StageMap: a variable has no stage");

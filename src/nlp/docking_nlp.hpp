@@ -56,7 +56,8 @@ class DockingNlp {
         dynamics_structure_(model_),
         layout_(problem.transcription.intervals, problem.transcription.degree, model_.state_size(),
                 model_.control_size(), static_cast<int>(model_.safety_boundary().size()),
-                face_capacity_, problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0),
+                face_capacity_, problem.transcription.spatial, problem.transcription.spatial_slack_penalty > 0.0,
+                soft_speed_states(problem)),
         dock_pose_(problem.dock_pose),
         velocity_limit_(problem.velocity_limit),
         astern_limit_(problem.astern_limit),
@@ -177,11 +178,11 @@ class DockingNlp {
     std::fill(upper, upper + layout_.variable_count(), kInfinity);
     const auto& thrusters = model_.parameters().thrusters;
     auto bound_angles = [&](int first) {
-      for (int i = 0; i < 3; ++i) {
-        lower[first + kSurge + i] = -velocity_limit_(i);
-        upper[first + kSurge + i] = velocity_limit_(i);
-      }
-      lower[first + kSurge] = std::max(lower[first + kSurge], -astern_limit_);
+      if (!layout_.soft_speed())
+        for (int i = kSurge; i <= kYawRate; ++i) {
+          lower[first + i] = speed_lower(i);
+          upper[first + i] = speed_upper(i);
+        }
       for (int i = 0; i < model_.thruster_count(); ++i) {
         if (model_.angle_state(i) < 0) continue;
         lower[first + model_.angle_state(i)] = thrusters[i].min_angle;
@@ -222,10 +223,18 @@ class DockingNlp {
     if (layout_.soft_spatial())
       for (int k = 0; k < layout_.intervals(); ++k)
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) lower[layout_.slack(k, s)] = 0.0;
+    for_each_speed_slack([&](int, int, int, int slack) { lower[slack] = 0.0; });
   }
 
   // Sets every slack to the largest violation of its node's rows at z (zero when inside).
   void initialise_slacks(double* z) const {
+    for_each_speed_node([&](int k, int s, const Node node) {
+      for (int c = 0; c < layout_.speed_count(); ++c) {
+        const int i = layout_.speed_state(c);
+        const double x = z[layout_.state(node) + i];
+        z[layout_.speed_slack(k, s, c)] = std::max({0.0, x - speed_upper(i), speed_lower(i) - x});
+      }
+    });
     if (!layout_.soft_spatial()) return;
     const auto& boundary = model_.safety_boundary();
     for (int k = 0; k < layout_.intervals(); ++k) {
@@ -247,6 +256,15 @@ class DockingNlp {
       lower[row] = -kInfinity;
       upper[row] = -transcription_.spatial_backoff;
     });
+    for_each_speed_node([&](int k, int s, const Node) {
+      for (int c = 0; c < layout_.speed_count(); ++c) {
+        const int i = layout_.speed_state(c);
+        lower[layout_.speed_row(k, s, c, 0)] = -kInfinity;
+        upper[layout_.speed_row(k, s, c, 0)] = speed_upper(i);
+        lower[layout_.speed_row(k, s, c, 1)] = speed_lower(i);
+        upper[layout_.speed_row(k, s, c, 1)] = kInfinity;
+      }
+    });
   }
 
   // J = sum_k sum_j h B_j L(X(k,j), U(k)): the cost in physical units by the collocation quadrature.
@@ -260,6 +278,7 @@ class DockingNlp {
       for (int k = 0; k < layout_.intervals(); ++k)
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
           total += transcription_.spatial_slack_penalty * z[layout_.slack(k, s)];
+    for_each_speed_slack([&](int, int, int, int slack) { total += transcription_.speed_slack_penalty * z[slack]; });
     return total;
   }
 
@@ -296,6 +315,14 @@ class DockingNlp {
         }
       }
     }
+    for_each_speed_node([&](int k, int s, const Node node) {
+      for (int c = 0; c < layout_.speed_count(); ++c) {
+        const Scalar& x = z[layout_.state(node) + layout_.speed_state(c)];
+        const Scalar& e = z[layout_.speed_slack(k, s, c)];
+        g[layout_.speed_row(k, s, c, 0)] = x - e;
+        g[layout_.speed_row(k, s, c, 1)] = x + e;
+      }
+    });
   }
 
   void objective_gradient(const double* z, double* gradient) const {
@@ -316,6 +343,7 @@ class DockingNlp {
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s)
           gradient[layout_.slack(k, s)] = transcription_.spatial_slack_penalty;
     }
+    for_each_speed_slack([&](int, int, int, int slack) { gradient[slack] = transcription_.speed_slack_penalty; });
   }
 
   template <class Sink>
@@ -366,6 +394,13 @@ class DockingNlp {
           }
         }
       }
+      for (int s = 0; s < layout_.speed_nodes_per_interval() && layout_.soft_speed(); ++s)
+        for (int c = 0; c < layout_.speed_count(); ++c)
+          for (int side = 0; side < 2; ++side) {
+            const int row = layout_.speed_row(k, s, c, side);
+            sink(row, layout_.state(layout_.speed_node(k, s)) + layout_.speed_state(c), 1.0);
+            sink(row, layout_.speed_slack(k, s, c), side == 0 ? -1.0 : 1.0);
+          }
     }
   }
 
@@ -446,6 +481,32 @@ class DockingNlp {
     if (transcription_.motion_margin)
       row += motion_margin(node_spacing(k, s), vertex, x[kSurge], x[kSway], x[kYawRate]);
     return row;
+  }
+
+  // The speed limits as bounds on state i (u, v or r): [-limit, limit], surge at least -astern.
+  double speed_upper(int i) const { return velocity_limit_(i - kSurge); }
+  double speed_lower(int i) const {
+    return i == kSurge ? -std::min(velocity_limit_(0), astern_limit_) : -velocity_limit_(i - kSurge);
+  }
+  // The limited speeds (u, v, r) when the transcription softens them (speed_slack_penalty > 0).
+  static std::vector<int> soft_speed_states(const DockingProblem& problem) {
+    std::vector<int> speeds;
+    if (!(problem.transcription.speed_slack_penalty > 0.0)) return speeds;
+    for (int i = 0; i < 3; ++i)
+      if (std::isfinite(problem.velocity_limit(i)) || (i == 0 && std::isfinite(problem.astern_limit))) speeds.push_back(kSurge + i);
+    return speeds;
+  }
+  template <class Visit>
+  void for_each_speed_node(Visit&& visit) const {
+    if (!layout_.soft_speed()) return;
+    for (int k = 0; k < layout_.intervals(); ++k)
+      for (int s = 0; s < layout_.speed_nodes_per_interval(); ++s) visit(k, s, layout_.speed_node(k, s));
+  }
+  template <class Visit>
+  void for_each_speed_slack(Visit&& visit) const {
+    for_each_speed_node([&](int k, int s, const Node) {
+      for (int c = 0; c < layout_.speed_count(); ++c) visit(k, s, c, layout_.speed_slack(k, s, c));
+    });
   }
 
   template <class Visit>

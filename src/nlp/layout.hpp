@@ -3,14 +3,17 @@
 // Variables, interval by interval: [X(k,0), X(k,1) .. X(k,d), U(k)] for k = 0..N-1, then the
 // final state X(N,0). X(k,0) is the state at the start of interval k, X(k,j) (j = 1..d) at its
 // collocation points; U(k) is the control held over interval k. With soft spatial constraints,
-// one slack per spatial node follows (interval-major), shared by all rows of that node.
+// one slack per spatial node follows (interval-major), shared by all rows of that node; with soft
+// speed limits, one slack per speed node and limited speed (interval-major, node, speed).
 // Constraints: the initial condition X(0,0) = x0 first, then per interval k: the collocation
-// equations at j = 1..d, the continuity equation X(k+1,0) = sum_r D_r X(k,r), and the spatial
-// rows of that interval's spatial nodes (vertex-major, face-minor).
+// equations at j = 1..d, the continuity equation X(k+1,0) = sum_r D_r X(k,r), the spatial
+// rows of that interval's spatial nodes (vertex-major, face-minor), and with soft speed limits
+// two rows per speed node and limited speed (x - e <= upper, x + e >= lower).
 // Every helper returns the first index of its block and checks its arguments in debug builds.
 #pragma once
 
 #include <cassert>
+#include <utility>
 #include <vector>
 
 #include "dockmpc/problem.hpp"
@@ -26,8 +29,9 @@ struct Node {
 class NlpLayout {
  public:
   NlpLayout(int intervals, int degree, int state_size, int control_size, int hull_vertices,
-            int region_faces, SpatialPlacement placement, bool soft_spatial = false)
+            int region_faces, SpatialPlacement placement, bool soft_spatial = false, std::vector<int> soft_speeds = {})
       : soft_spatial_(soft_spatial),
+        soft_speeds_(std::move(soft_speeds)),
         intervals_(intervals),
         degree_(degree),
         state_size_(state_size),
@@ -36,14 +40,14 @@ class NlpLayout {
         region_faces_(region_faces),
         spatial_nodes_per_interval_(placement == SpatialPlacement::kIntervalEnds ? 1 : degree + 1),
         variable_stride_((degree + 1) * state_size + control_size),
-        constraint_stride_((degree + 1) * state_size +
-                           spatial_nodes_per_interval_ * spatial_rows_per_node_) {}
+        constraint_stride_((degree + 1) * state_size + spatial_nodes_per_interval_ * spatial_rows_per_node_ +
+                           2 * speed_nodes_per_interval() * speed_count()) {}
 
   int intervals() const { return intervals_; }
   int degree() const { return degree_; }
   int state_size() const { return state_size_; }
   int control_size() const { return control_size_; }
-  int variable_count() const { return first_slack() + (soft_spatial_ ? slack_count() : 0); }
+  int variable_count() const { return first_speed_slack() + speed_slack_count(); }
   int constraint_count() const { return state_size_ + intervals_ * constraint_stride_; }
 
   // Variables.
@@ -66,6 +70,23 @@ class NlpLayout {
   int slack(int interval, int s) const {
     assert(soft_spatial_ && interval >= 0 && interval < intervals_ && s >= 0 && s < spatial_nodes_per_interval_);
     return first_slack() + interval * spatial_nodes_per_interval_ + s;
+  }
+
+  // Soft speed limits: the state indices of the limited speeds (u, v, r), each relaxed at every
+  // speed node, X(k,1..d) and X(k+1,0) (every state node after t = 0), by a slack e >= 0.
+  bool soft_speed() const { return !soft_speeds_.empty(); }
+  int speed_count() const { return static_cast<int>(soft_speeds_.size()); }
+  int speed_state(int speed) const { return soft_speeds_[speed]; }
+  int speed_nodes_per_interval() const { return degree_ + 1; }
+  int speed_slack_count() const { return intervals_ * speed_nodes_per_interval() * speed_count(); }
+  // Speed node s of interval k: its collocation points, then its end X(k+1,0).
+  Node speed_node(int interval, int s) const {
+    assert(s >= 0 && s <= degree_);
+    return s == degree_ ? Node{interval + 1, 0} : Node{interval, s + 1};
+  }
+  int speed_slack(int interval, int s, int speed) const {
+    assert(interval >= 0 && interval < intervals_ && s >= 0 && s <= degree_ && speed >= 0 && speed < speed_count());
+    return first_speed_slack() + (interval * speed_nodes_per_interval() + s) * speed_count() + speed;
   }
 
   // Constraints.
@@ -108,11 +129,19 @@ class NlpLayout {
     return interval_constraints(interval) + (degree_ + 1) * state_size_ + s * spatial_rows_per_node_ +
            vertex * region_faces_ + face;
   }
+  // Row `side` (0: x - e <= upper, 1: x + e >= lower) of speed `speed` at speed node s of interval k.
+  int speed_row(int interval, int s, int speed, int side) const {
+    assert(interval >= 0 && interval < intervals_ && s >= 0 && s <= degree_ && speed >= 0 && speed < speed_count());
+    return interval_constraints(interval) + (degree_ + 1) * state_size_ +
+           spatial_nodes_per_interval_ * spatial_rows_per_node_ + 2 * (s * speed_count() + speed) + side;
+  }
 
  private:
   int first_slack() const { return intervals_ * variable_stride_ + state_size_; }
+  int first_speed_slack() const { return first_slack() + (soft_spatial_ ? slack_count() : 0); }
 
   bool soft_spatial_;
+  std::vector<int> soft_speeds_;
   int intervals_, degree_, state_size_, control_size_;
   int spatial_rows_per_node_, region_faces_, spatial_nodes_per_interval_;
   int variable_stride_, constraint_stride_;

@@ -41,6 +41,11 @@ class ScaledNlp {
     if (layout.soft_spatial())
       for (int k = 0; k < layout.intervals(); ++k)
         for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) variable_scale_[layout.slack(k, s)] = scaling.position;
+    // A speed's slack in the units of its speed.
+    for (int k = 0; k < layout.intervals(); ++k)
+      for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+        for (int c = 0; c < layout.speed_count(); ++c)
+          variable_scale_[layout.speed_slack(k, s, c)] = state_scale(layout.speed_state(c));
     // Equality rows carry the units of the state they constrain; spatial rows are metres.
     constraint_scale_.assign(layout.constraint_count(), 1.0 / scaling.position);
     for (int i = 0; i < nx; ++i) constraint_scale_[layout.initial_condition() + i] = 1.0 / state_scale(i);
@@ -49,6 +54,10 @@ class ScaledNlp {
         for (int j = 1; j <= layout.degree(); ++j) constraint_scale_[layout.collocation(k, j) + i] = 1.0 / state_scale(i);
         constraint_scale_[layout.continuity(k) + i] = 1.0 / state_scale(i);
       }
+      for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+        for (int c = 0; c < layout.speed_count(); ++c)
+          for (int side = 0; side < 2; ++side)
+            constraint_scale_[layout.speed_row(k, s, c, side)] = 1.0 / state_scale(layout.speed_state(c));
     }
     const CostWeights& w = nlp_.cost().weights();
     objective_scale_ = scaling.objective > 0.0
