@@ -241,8 +241,10 @@ class DockingNlp {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
-        for (int v = 0; v < static_cast<int>(boundary.size()); ++v)
-          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, spatial_row(k, s, v, f, x));
+        for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
+          const double motion = vertex_motion_margin(k, s, v, x);
+          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, face_row(k, s, v, f, x) + motion);
+        }
         z[layout_.slack(k, s)] = worst;
       }
     }
@@ -307,8 +309,9 @@ class DockingNlp {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
+          const Scalar motion = vertex_motion_margin(k, s, v, x);
           for (int f = 0; f < face_capacity_; ++f) {
-            Scalar margin = spatial_row(k, s, v, f, x);
+            Scalar margin = face_row(k, s, v, f, x) + motion;
             if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
             g[layout_.spatial(k, s, v, f)] = margin;
           }
@@ -394,14 +397,15 @@ class DockingNlp {
           }
         }
       }
-      for (int s = 0; s < layout_.speed_nodes_per_interval() && layout_.soft_speed(); ++s)
-        for (int c = 0; c < layout_.speed_count(); ++c)
-          for (int side = 0; side < 2; ++side) {
-            const int row = layout_.speed_row(k, s, c, side);
-            sink(row, layout_.state(layout_.speed_node(k, s)) + layout_.speed_state(c), 1.0);
-            sink(row, layout_.speed_slack(k, s, c), side == 0 ? -1.0 : 1.0);
-          }
     }
+    for_each_speed_node([&](int k, int s, const Node node) {
+      for (int c = 0; c < layout_.speed_count(); ++c)
+        for (int side = 0; side < 2; ++side) {
+          const int row = layout_.speed_row(k, s, c, side);
+          sink(row, layout_.state(node) + layout_.speed_state(c), 1.0);
+          sink(row, layout_.speed_slack(k, s, c), side == 0 ? -1.0 : 1.0);
+        }
+    });
   }
 
   template <class Sink>
@@ -472,15 +476,18 @@ class DockingNlp {
     return widest;
   }
 
-  // Row (k, s, v, f)'s value at the state x of its node: the face's margin of the vertex, plus
-  // the motion margin that keeps the vertex inside between the nodes (Transcription::motion_margin).
+  // Row (k, s, v, f)'s value at the state x of its node is face_row + vertex_motion_margin: the
+  // face's margin of the vertex, and the motion margin that keeps the vertex inside between the
+  // nodes (Transcription::motion_margin; zero without it), the same for every face of a vertex.
   template <class Scalar>
-  Scalar spatial_row(int k, int s, int v, int f, const Scalar* x) const {
-    const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
-    Scalar row = spatial_margin(face_normal(k, s, f), face_offset(k, s, f), vertex, x[kNorth], x[kEast], x[kHeading]);
-    if (transcription_.motion_margin)
-      row += motion_margin(node_spacing(k, s), vertex, x[kSurge], x[kSway], x[kYawRate]);
-    return row;
+  Scalar face_row(int k, int s, int v, int f, const Scalar* x) const {
+    return spatial_margin(face_normal(k, s, f), face_offset(k, s, f), model_.safety_boundary()[v], x[kNorth], x[kEast],
+                          x[kHeading]);
+  }
+  template <class Scalar>
+  Scalar vertex_motion_margin(int k, int s, int v, const Scalar* x) const {
+    if (!transcription_.motion_margin) return Scalar(0.0);
+    return motion_margin(node_spacing(k, s), model_.safety_boundary()[v], x[kSurge], x[kSway], x[kYawRate]);
   }
 
   // The speed limits as bounds on state i (u, v or r): [-limit, limit], surge at least -astern.
