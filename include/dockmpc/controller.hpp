@@ -107,7 +107,7 @@ struct ControllerOptions {
   // Replaces the problem's transcription.spatial_slack_penalty; 0 makes the constraints hard.
   // 1e7: exact where the hard problem is feasible (measured on the reference calm campaign, with
   // the motion margin: 1e5 let S_b out in 2 of 200 runs, by up to 0.56 m, trading the slack's
-  // cost against the objective's 1e5; 1e7 in none, 18 % more solve time).
+  // cost against the objective's 1e5; 1e7 in none, its runs' summed wall time 18 % more).
   double spatial_slack_penalty = 1e7;
   // Replaces the problem's transcription.speed_slack_penalty; 0 (the default) keeps the speed
   // limits hard bounds (widened on the first interval to admit the measured state). > 0 makes
