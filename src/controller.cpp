@@ -61,6 +61,10 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(berth_pull_time_constant >= 0.0) || !std::isfinite(berth_pull_time_constant))
     return fail("closed_loop.berth_pull_time_constant_s: must be finite and >= 0, got " +
                 format_number(berth_pull_time_constant));
+  if (!(replan_slack >= 0.0) || !std::isfinite(replan_slack))
+    return fail("closed_loop.replan_slack_m: must be finite and >= 0, got " + format_number(replan_slack));
+  if (!(replan_wait >= 0.0) || !std::isfinite(replan_wait))
+    return fail("closed_loop.replan_wait_s: must be finite and >= 0, got " + format_number(replan_wait));
   if (!stall.IsValid(&region_error)) return fail("closed_loop.stall." + region_error);
   if (!regions.route.IsValid(&region_error)) return fail("regions.route." + region_error);
   return estimator.IsValid(error);
@@ -245,9 +249,26 @@ struct Controller::Implementation {
     }
     SolveResult result = solver.solve(state, guess);
     stall_recovery = false;
-    if (result.succeeded() && options.stall.enabled && !holding && stalled(time, state, result))
-      return recover_from_stall(state, std::move(result));
+    left_region_recovery = false;
+    if (!result.succeeded() || holding) return result;
+    if (options.stall.enabled && stalled(time, state, result)) {
+      stall_recovery = true;
+      return plan_from_other_guesses(state, std::move(result));
+    }
+    if (leaves_region(time, result)) {
+      left_region_recovery = true;
+      SolveResult best = plan_from_other_guesses(state, std::move(result));
+      // Nothing better: the slack is the vessel's (pushed out, or its momentum); not again soon.
+      if (best.spatial_slack_m > options.replan_slack) replan_after = time + options.replan_wait;
+      return best;
+    }
     return result;
+  }
+
+  // A plan that lets S_b out of its regions where it need not: the soft constraints' local
+  // minimum of a turn swept through a face (breakwater run 125).
+  bool leaves_region(double time, const SolveResult& result) const {
+    return options.replan_slack > 0.0 && result.spatial_slack_m > options.replan_slack && time >= replan_after;
   }
 
   // Progress is the route's (or the fall of the distance to the berth); a stall is no progress
@@ -268,9 +289,8 @@ struct Controller::Implementation {
     return (end - position).norm() <= std::min(options.stall.plan_reach, 0.5 * distance);
   }
 
-  // Cold solves from three other guesses; the lowest cost of those and the stalled plan wins.
-  SolveResult recover_from_stall(const Eigen::VectorXd& state, SolveResult best) {
-    stall_recovery = true;
+  // Cold solves from four other guesses; the lowest cost of those and `best` wins.
+  SolveResult plan_from_other_guesses(const Eigen::VectorXd& state, SolveResult best) {
     const Eigen::Vector3d start = state.head<3>();
     const Eigen::Vector2d berth = problem_dock_pose.head<2>();
     const double speed = regions.nominal_speed();
@@ -290,21 +310,26 @@ struct Controller::Implementation {
       const double back = std::clamp(0.5 * t, 0.0, 30.0);
       return {start(0) - back * std::cos(start(2)), start(1) - back * std::sin(start(2)), start(2)};
     };
-    // A turn on the spot towards the way in 60 s ahead, at 1 deg/s, at most half a turn.
+    // A turn on the spot towards the way in 60 s ahead, at 1 deg/s, the short way (at most half a
+    // turn) or the long way round (where the short way sweeps the bow through a face).
     const Eigen::Vector3d ahead = way_in(60.0);
     const double bearing = std::atan2(ahead(1) - start(1), ahead(0) - start(0));
-    const double turn = std::remainder(bearing - start(2), 2.0 * std::numbers::pi);
-    auto on_the_spot = [&](double t) -> Eigen::Vector3d {
-      const double turned = std::copysign(std::min(std::abs(turn), std::clamp(t, 0.0, 1e9) * std::numbers::pi / 180.0), turn);
-      return {start(0), start(1), start(2) + turned};
+    const double short_turn = std::remainder(bearing - start(2), 2.0 * std::numbers::pi);
+    const double long_turn = short_turn - std::copysign(2.0 * std::numbers::pi, short_turn);
+    auto on_the_spot = [&](double turn) {
+      return [turn, &start](double t) -> Eigen::Vector3d {
+        const double turned = std::copysign(std::min(std::abs(turn), std::clamp(t, 0.0, 1e9) * std::numbers::pi / 180.0), turn);
+        return {start(0), start(1), start(2) + turned};
+      };
     };
     for (const auto& path : {std::function<Eigen::Vector3d(double)>(way_in), std::function<Eigen::Vector3d(double)>(astern),
-                             std::function<Eigen::Vector3d(double)>(on_the_spot)}) {
+                             std::function<Eigen::Vector3d(double)>(on_the_spot(short_turn)),
+                             std::function<Eigen::Vector3d(double)>(on_the_spot(long_turn))}) {
       InitialGuess guess;
       guess.primal = solver.path_guess(state, path);
       configure(false, false, guess);
-      // A cold start's iterations, a warm step's time: a recovery step takes at most four solve
-      // budgets (the stalled solve and three others), once per stall.time, with the vessel at rest.
+      // A cold start's iterations, a warm step's time: a recovery step takes at most five solve
+      // budgets (the first solve and four others), once per stall.time or replan_wait.
       solver.set_limits(iteration_limit_override ? iteration_limit : options.cold_iterations, options.max_solve_time);
       SolveResult candidate = solver.solve(state, guess);
       if (candidate.succeeded() && candidate.objective < best.objective) {
@@ -378,6 +403,7 @@ struct Controller::Implementation {
     SolveResult result = solve_from(time, measured);
     record(result, output);
     output.stall_recovery = stall_recovery;
+    output.left_region_recovery = left_region_recovery;
     if (!result.succeeded()) {
       output = fail(ControllerStatus::kFallback, time, output, &measured);
       output.feedback_latency_s = seconds_since(start);
@@ -411,6 +437,9 @@ struct Controller::Implementation {
   // Stall detection: the progress measured at stall_since, the last time it grew by stall.progress.
   bool has_stall_reference = false, stall_recovery = false;
   double stall_advance = 0.0, stall_since = 0.0;
+  // This step's plan let S_b out and was planned again; replan_after: no new try before then.
+  bool left_region_recovery = false;
+  double replan_after = -1e300;
   bool holding = false;
   Command zero_command;
   SolveResult plan;
@@ -458,6 +487,7 @@ void Controller::reset() {
   implementation_->has_measurement_time = false;
   implementation_->consecutive_failures = 0;
   implementation_->has_stall_reference = false;
+  implementation_->replan_after = -1e300;
   implementation_->regions.reset();
 }
 
@@ -503,6 +533,7 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
   output.iterations = preparation.iterations;
   output.solve_time_s = preparation.solve_time_s;
   output.stall_recovery = preparation.stall_recovery;
+  output.left_region_recovery = preparation.left_region_recovery;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
   return output;
 }
@@ -592,6 +623,7 @@ ControllerOutput Controller::prepare() noexcept {
     SolveResult result = im.solve_from(next_time, predicted);
     Implementation::record(result, output);
     output.stall_recovery = im.stall_recovery;
+    output.left_region_recovery = im.left_region_recovery;
     output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!result.succeeded()) return output;
     im.prepared = std::move(result);

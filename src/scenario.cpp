@@ -348,6 +348,8 @@ Scenario read_scenario(const json& document, const std::string& folder) {
     co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);
     co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
     co.speed_slack_penalty = c.number("speed_slack_penalty", co.speed_slack_penalty);
+    co.replan_slack = c.number("replan_slack_m", co.replan_slack);
+    co.replan_wait = c.number("replan_wait_s", co.replan_wait);
     co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
     co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);
     co.warm_start = c.choice<WarmStart>("warm_start", "fixed_grid",

@@ -509,6 +509,7 @@ void DockingSolver::Implementation::fill_solution(const double* scaled, const do
   result.primal.resize(layout.variable_count());
   nlp.to_physical(scaled, result.primal.data());
   result.objective = nlp.nlp().objective(result.primal.data());
+  result.spatial_slack_m = nlp.nlp().largest_spatial_slack(result.primal.data());
   result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(lambda, layout.constraint_count());
   result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_lower, layout.variable_count());
   result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_upper, layout.variable_count());

@@ -65,6 +65,34 @@ TEST(NoCorridor, HeldInARegionAroundTheVesselUntilOneIsFound) {
   EXPECT_TRUE(summary.success);
 }
 
+// The breakwater water campaign's run 125: from the start (bow 7 m from the breakwater, heading
+// 123 deg, the way in north) the cold solve found the soft constraints' local minimum that turns
+// to port on the spot, its plan 10 m through the breakwater; flown, the hull went 2.26 m onto it.
+// A plan that lets S_b out by more than replan_slack is planned again from other guesses, the
+// lowest cost kept: measured over the first 60 s, S_b 2.50 m clear with it, 1 re-plan (at t = 0);
+// without it, S_b into the breakwater from t = 9 s.
+TEST(LeftRegion, ABowSweptThroughTheBreakwaterIsPlannedAgain) {
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/breakwater_water_run125.json");
+  s.simulation.time_limit = 60.0;
+  ASSERT_GT(s.controller.replan_slack, 0.0);
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("with re-planning: S_b %.3f m, hull %.3f m from land, %d re-plans\n", summary.min_boundary_distance_m,
+              summary.min_hull_distance_m, summary.left_region_recoveries);
+  ASSERT_FALSE(run.samples.empty());
+  EXPECT_TRUE(run.samples.front().left_region_recovery);
+  EXPECT_GE(summary.left_region_recoveries, 1);
+  EXPECT_LE(summary.left_region_recoveries, 10);  // measured: 1
+  EXPECT_GT(summary.min_boundary_distance_m, 1.0);  // measured: 2.50 (the start: 3.67)
+  EXPECT_EQ(summary.fallbacks, 0);
+
+  s.controller.replan_slack = 0.0;
+  const ClosedLoopSummary without = fly(s).summary;
+  std::printf("without: S_b %.3f m, hull %.3f m from land\n", without.min_boundary_distance_m, without.min_hull_distance_m);
+  EXPECT_EQ(without.left_region_recoveries, 0);
+  EXPECT_LT(without.min_boundary_distance_m, 0.0);  // measured: S_b on land from t = 9 s
+}
+
 // A scenario without a berth_weight: the controller's default berth pull brings the vessel onto
 // the berth (0.2 m, 0.5 deg) within 30 s of first meeting the criterion. Measured on Trondheim's
 // weights without the pull: docked at 316.7 s and still 0.564 m off 30 s later; with the default:

@@ -118,6 +118,13 @@ struct ControllerOptions {
   // 55 of 316 steps, 200 iterations each, against none with hard limits). Not the default until
   // that is solved (docs/benchmarks.md, "Safe at every instant").
   double speed_slack_penalty = 0.0;
+  // A solved plan that lets S_b out of its regions by more than replan_slack [m] while the
+  // constraints are soft (a local minimum: breakwater run 125 swung its bow 10 m through the
+  // breakwater rather than back away first) is planned again from the stall recovery's guesses and
+  // the lowest cost kept; 0 turns it off. When no guess does better, the next try waits
+  // replan_wait [s].
+  double replan_slack = 0.1;
+  double replan_wait = 30.0;
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
   // inside the region, since the plant moves between the spatial nodes too.
   double spatial_backoff = 0.25;
@@ -174,6 +181,9 @@ struct ControllerOutput {
   // This step's solve found a stall and re-planned from alternative guesses (StallOptions); its
   // solve time includes theirs.
   bool stall_recovery = false;
+  // This step's plan let S_b out of its regions by more than replan_slack and was planned again
+  // from the same alternative guesses; its solve time includes theirs.
+  bool left_region_recovery = false;
 };
 
 // The weights a Controller with these options plans with: the problem's, with the default berth

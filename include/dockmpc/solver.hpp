@@ -124,6 +124,7 @@ struct SolveResult {
   bool handed_over = false;       // the Riccati backend gave up and Ipopt solved from the same guess
   int iterations = 0;             // of the solver that produced the result (both, with a hand-over)
   double objective = 0.0;         // the cost of PROBLEM.md section 2, physical units
+  double spatial_slack_m = 0.0;   // the largest spatial slack [m]: how far the plan lets S_b out of its regions
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
   double barrier = 0.0;           // the barrier parameter mu at the end

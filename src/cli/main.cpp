@@ -267,6 +267,7 @@ int run_dock(const CommandLine& line) {
                           {"budget_misses", s.budget_misses},
                           {"faults", s.faults},
                           {"stalls", s.stalls},
+                          {"left_region_recoveries", s.left_region_recoveries},
                           {"disturbance_estimate",
                            run.samples.empty() ? nlohmann::json(nullptr)
                                                : nlohmann::json({run.samples.back().disturbance_estimate(0),
@@ -318,6 +319,9 @@ int run_dock(const CommandLine& line) {
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);
+    if (s.left_region_recoveries > 0)
+      std::printf("plans that left     %d (S_b out of its regions by more than %.2f m: re-planned from other guesses)\n",
+                  s.left_region_recoveries, scenario.controller.replan_slack);
     if (!run.samples.empty()) {
       const Eigen::Vector3d& b = run.samples.back().disturbance_estimate;
       std::printf("disturbance at end  %.1f kN north, %.1f kN east, %.2f MN m (estimated)\n", b(0) / 1e3, b(1) / 1e3,

@@ -250,6 +250,16 @@ class DockingNlp {
     }
   }
 
+  // The largest spatial slack of z [m]: how far the plan lets S_b out of its regions (beyond the
+  // back-off and the motion margin); 0 with hard spatial constraints.
+  double largest_spatial_slack(const double* z) const {
+    double largest = 0.0;
+    if (!layout_.soft_spatial()) return largest;
+    for (int k = 0; k < layout_.intervals(); ++k)
+      for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) largest = std::max(largest, z[layout_.slack(k, s)]);
+    return largest;
+  }
+
   // Equalities are [0, 0]; spatial rows are (-inf, -spatial_backoff].
   void constraint_bounds(double* lower, double* upper) const {
     std::fill(lower, lower + layout_.constraint_count(), 0.0);
