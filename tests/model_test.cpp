@@ -284,6 +284,51 @@ TEST(ModelDerivatives, MotionMarginMatchesAutodiffAndFiniteDifferences) {
   }
 }
 
+// The fault envelope's braking distance: gradient and Hessian in (psi, u, v) against autodiff of
+// the same templated function and central differences, at rest, moving away from the face, across
+// w = 0 (the rounded kink) and fast towards it.
+TEST(ModelDerivatives, BrakingDistanceMatchesAutodiffAndFiniteDifferences) {
+  const internal::BrakingEnvelope envelope{14.2, 0.15};
+  const Eigen::Vector2d normal = Eigen::Vector2d(0.6, -0.8);
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector3d(2.0, -1.5, 0.2),
+                                   Eigen::Vector3d(-1.0, 0.01, 0.003), Eigen::Vector3d(0.7, 1.2, -0.4),
+                                   Eigen::Vector3d(-2.6, -6.5, 0.0)}) {
+    const internal::BrakingDerivatives d = internal::braking_derivatives(envelope, normal, x(0), x(1), x(2));
+    const Eigen::VectorXd z = x;
+    const Eigen::MatrixXd ad = autodiff_jacobian(
+        [&](const ADVector& w) {
+          ADVector g(1);
+          g(0) = internal::braking_distance(envelope, normal, w(0), w(1), w(2));
+          return g;
+        },
+        z);
+    expect_matrix_near(d.gradient.transpose(), ad, 1e-12, 1e-12, "dB vs autodiff");
+    const Eigen::MatrixXd ad2 = autodiff_hessian(
+        [&](const AD2Vector& w) { return internal::braking_distance(envelope, normal, w(0), w(1), w(2)); }, z);
+    expect_matrix_near(d.hessian, ad2, 1e-10, 1e-11, "d2B vs autodiff");
+    const double step = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d up = x, down = x;
+      up(i) += step;
+      down(i) -= step;
+      const double fd = (internal::braking_distance(envelope, normal, up(0), up(1), up(2)) -
+                         internal::braking_distance(envelope, normal, down(0), down(1), down(2))) / (2 * step);
+      EXPECT_NEAR(d.gradient(i), fd, 1e-6 * (1.0 + std::abs(fd))) << "component " << i;
+      const Eigen::Vector3d fd_row = (internal::braking_derivatives(envelope, normal, up(0), up(1), up(2)).gradient -
+                                      internal::braking_derivatives(envelope, normal, down(0), down(1), down(2)).gradient) /
+                                     (2 * step);
+      for (int j = 0; j < 3; ++j) EXPECT_NEAR(d.hessian(i, j), fd_row(j), 1e-4 * (1.0 + std::abs(fd_row(j)))) << i << j;
+    }
+  }
+  // What it promises: never below the exact braking distance t_r max(w, 0) + max(w, 0)^2 / (2 a_b).
+  for (double w = -3.0; w <= 3.0; w += 0.01) {
+    const double exact = w > 0.0 ? envelope.reaction_time * w + w * w / (2.0 * envelope.deceleration) : 0.0;
+    const double smooth = internal::braking_distance(envelope, Eigen::Vector2d(1.0, 0.0), 0.0, w, 0.0);
+    EXPECT_GE(smooth, exact) << w;
+    EXPECT_LE(smooth - exact, 0.5 * envelope.reaction_time * internal::kBrakingSpeedFloor + 1e-3) << w;
+  }
+}
+
 TEST(VesselModel, RejectsBadParametersNamingTheField) {
   VesselParameters p = northern_clipper();
   p.thrusters[1].max_force = -1.0;

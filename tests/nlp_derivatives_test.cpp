@@ -103,6 +103,7 @@ struct Case {
   bool motion_margin = true;      // Transcription::motion_margin
   double first_interval = NAN;    // [s] the grid's first interval (a fixed-grid warm start's); NAN: T / N
   double speed_penalty = -1.0;    // >= 0: speed limits (3 m/s, 0.5 astern, 1 m/s sway, 3 deg/s), soft when > 0
+  bool braking = false;           // the fault envelope (Transcription::braking_deceleration 0.15, 14.2 s)
 };
 
 // Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
@@ -128,6 +129,10 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.weights.berth_radius = c.berth_radius;
   if (c.per_node_regions) problem.region_faces = 7;
   problem.transcription.motion_margin = c.motion_margin;
+  if (c.braking) {
+    problem.transcription.braking_deceleration = 0.15;
+    problem.transcription.braking_reaction_time = 14.2;
+  }
   if (c.speed_penalty >= 0.0) {
     problem.velocity_limit = Eigen::Vector3d(3.0, 1.0, 3.0 * kPi / 180.0);
     problem.astern_limit = 0.5;
@@ -239,7 +244,13 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"soft_speed_limits", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
                            Eigen::Vector3d::Zero(), -1, false, false, true, 0.37, 50.0},
                       Case{"soft_speed_limits_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
-                           Eigen::Vector3d::Zero(), -1, true, false, true, NAN, 50.0}),
+                           Eigen::Vector3d::Zero(), -1, true, false, true, NAN, 50.0},
+                      // The fault envelope's braking distance: with the motion margin, soft rows and
+                      // per-node regions with absent faces; and alone, hard, at the interval ends.
+                      Case{"braking_envelope", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, true, false, true, 0.37, -1.0, true},
+                      Case{"braking_envelope_alone_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, false, false, false, NAN, -1.0, true}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The pose term of each cost node is drawn to that node's own target: the objective's gradient

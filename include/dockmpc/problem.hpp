@@ -59,6 +59,12 @@ struct Transcription {
   // can leave the chord to the neighbouring nodes at the node's own body velocity and yaw rate
   // (docs/formulation.md, "Safe between the nodes"). Off: the rows hold at the nodes only.
   bool motion_margin = true;
+  // A speed envelope that survives a lost thruster: each spatial row is also tightened by the
+  // distance the vessel needs to stop its motion towards that face with what a single thruster
+  // failure leaves, braking_reaction_time [s] before braking at braking_deceleration [m/s^2]
+  // (docs/formulation.md, "A speed envelope that survives a lost thruster"). 0: no envelope.
+  double braking_deceleration = 0.0;
+  double braking_reaction_time = 0.0;
 };
 
 struct DockingProblem {

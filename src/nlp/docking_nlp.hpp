@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -46,12 +47,14 @@ inline double unwrap_near(double target, double heading) {
 
 class DockingNlp {
  public:
+  static constexpr int kMaxFaces = 64;  // rows per spatial node and S_b vertex, at most
   explicit DockingNlp(const DockingProblem& problem)
       : model_(problem.vessel),
         region_(ConvexRegion::from_vertices(problem.region, "region")),
         face_capacity_(checked_face_capacity(problem.region_faces, region_)),
         scheme_((validate(problem.transcription), problem.transcription.degree)),
         transcription_(problem.transcription),
+        envelope_{problem.transcription.braking_reaction_time, problem.transcription.braking_deceleration},
         cost_(model_, resolved_weights(problem.weights, problem.vessel)),
         dynamics_structure_(model_),
         layout_(problem.transcription.intervals, problem.transcription.degree, model_.state_size(),
@@ -241,9 +244,11 @@ class DockingNlp {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
+        std::array<double, kMaxFaces> braking;
+        node_braking(k, s, x, braking);
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
           const double motion = vertex_motion_margin(k, s, v, x);
-          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, face_row(k, s, v, f, x) + motion);
+          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, face_row(k, s, v, f, x) + motion + braking[f]);
         }
         z[layout_.slack(k, s)] = worst;
       }
@@ -318,10 +323,12 @@ class DockingNlp {
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
+        std::array<Scalar, kMaxFaces> braking;
+        node_braking(k, s, x, braking);
         for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
           const Scalar motion = vertex_motion_margin(k, s, v, x);
           for (int f = 0; f < face_capacity_; ++f) {
-            Scalar margin = face_row(k, s, v, f, x) + motion;
+            Scalar margin = face_row(k, s, v, f, x) + motion + braking[f];
             if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
             g[layout_.spatial(k, s, v, f)] = margin;
           }
@@ -390,6 +397,12 @@ class DockingNlp {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
         const double spacing = node_spacing(k, s);
+        // The braking distance's gradient in (psi, u, v), per face (the same for every vertex).
+        std::array<Eigen::Vector3d, kMaxFaces> braking;
+        for (int f = 0; f < face_capacity_; ++f)
+          braking[f] = envelope_.enabled() ? braking_derivatives(envelope_, face_normal(k, s, f), z[x + kHeading],
+                                                                 z[x + kSurge], z[x + kSway]).gradient
+                                           : Eigen::Vector3d::Zero();
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
           const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
           Eigen::Vector3d motion = Eigen::Vector3d::Zero();
@@ -400,9 +413,9 @@ class DockingNlp {
             const Eigen::Vector2d normal = face_normal(k, s, f);
             sink(row, x + kNorth, normal.x());
             sink(row, x + kEast, normal.y());
-            sink(row, x + kHeading, spatial_derivatives(normal, vertex, z[x + kHeading]).heading);
-            if (transcription_.motion_margin)
-              for (int i = 0; i < 3; ++i) sink(row, x + kSurge + i, motion(i));
+            sink(row, x + kHeading, spatial_derivatives(normal, vertex, z[x + kHeading]).heading + braking[f](0));
+            if (transcription_.motion_margin || envelope_.enabled())
+              for (int i = 0; i < 3; ++i) sink(row, x + kSurge + i, motion(i) + (i < 2 ? braking[f](1 + i) : 0.0));
             if (layout_.soft_spatial()) sink(row, layout_.slack(k, s), -1.0);
           }
         }
@@ -464,10 +477,13 @@ class DockingNlp {
     return node_offsets_((k * layout_.spatial_nodes_per_interval() + s) * face_capacity_ + face);
   }
   static int checked_face_capacity(int requested, const ConvexRegion& region) {
+    if (region.face_count() > kMaxFaces)
+      throw std::invalid_argument("region: at most " + std::to_string(kMaxFaces) + " faces, got " +
+                                  std::to_string(region.face_count()));
     if (requested == 0) return region.face_count();
-    if (requested < region.face_count() || requested > 64)
+    if (requested < region.face_count() || requested > kMaxFaces)
       throw std::invalid_argument("region_faces: must be 0 or in [" + std::to_string(region.face_count()) +
-                                  " (the region's faces), 64], got " + std::to_string(requested));
+                                  " (the region's faces), " + std::to_string(kMaxFaces) + "], got " + std::to_string(requested));
     return requested;
   }
   bool spatial_at_collocation_points() const { return layout_.spatial_nodes_per_interval() > 1; }
@@ -498,6 +514,14 @@ class DockingNlp {
   Scalar vertex_motion_margin(int k, int s, int v, const Scalar* x) const {
     if (!transcription_.motion_margin) return Scalar(0.0);
     return motion_margin(node_spacing(k, s), model_.safety_boundary()[v], x[kSurge], x[kSway], x[kYawRate]);
+  }
+  // The braking distance of the fault envelope towards each face of spatial node (k, s), zero
+  // without the envelope: it is added to every vertex's row of that face.
+  template <class Scalar>
+  void node_braking(int k, int s, const Scalar* x, std::array<Scalar, kMaxFaces>& braking) const {
+    for (int f = 0; f < face_capacity_; ++f)
+      braking[f] = envelope_.enabled() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
+                                       : Scalar(0.0);
   }
 
   // The speed limits as bounds on state i (u, v or r): [-limit, limit], surge at least -astern.
@@ -540,6 +564,7 @@ class DockingNlp {
     const double* x = z + layout_.state(layout_.spatial_node(k, s));
     const double spacing = transcription_.motion_margin ? node_spacing(k, s) : 0.0;
     double sum = 0.0;
+    std::array<double, kMaxFaces> face_sum{};  // the braking distance is the same in every vertex's row of a face
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
       double vertex_sum = 0.0;  // the motion margin is the same in every face's row of a vertex
@@ -547,12 +572,19 @@ class DockingNlp {
         const double multiplier = multipliers[layout_.spatial(k, s, v, f)];
         sum += multiplier * spatial_derivatives(face_normal(k, s, f), vertex, x[kHeading]).heading_second;
         vertex_sum += multiplier;
+        face_sum[f] += multiplier;
       }
       if (transcription_.motion_margin && vertex_sum != 0.0)
         hxx.block<3, 3>(kSurge, kSurge) +=
             vertex_sum * motion_margin_derivatives(spacing, vertex, x[kSurge], x[kSway], x[kYawRate]).hessian;
     }
     hxx(kHeading, kHeading) += sum;
+    if (!envelope_.enabled()) return;
+    static_assert(kSurge == kHeading + 1 && kSway == kHeading + 2);
+    for (int f = 0; f < face_capacity_; ++f)
+      if (face_sum[f] != 0.0)
+        hxx.block<3, 3>(kHeading, kHeading) +=
+            face_sum[f] * braking_derivatives(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway]).hessian;
   }
 
   // Which entries of a collocation node's Hessian blocks can be nonzero (lower triangle of the
@@ -565,16 +597,20 @@ class DockingNlp {
         const bool diagonal = r == c;
         const bool rotation = c == kHeading && (r == kSurge || r == kSway);
         const bool motion = transcription_.motion_margin && c >= kSurge && c <= kYawRate && r > c && r <= kYawRate;
+        const bool braking = envelope_.enabled() && c >= kHeading && r > c && r <= kSway;
         const bool position = c == kNorth && r == kEast && cost_.weights().berth_weight > 0.0;  // the berth pull
         const bool angles = r >= kFirstAngle && c >= kFirstAngle;
-        if (diagonal || rotation || position || angles || motion) state_hessian_.emplace_back(r, c);
+        if (diagonal || rotation || position || angles || motion || braking) state_hessian_.emplace_back(r, c);
       }
     }
-    // An interval end's state enters only its spatial rows: the heading, and the motion margin's (u, v, r).
-    interval_end_hessian_.emplace_back(kHeading, kHeading);
-    if (transcription_.motion_margin)
-      for (int c = kSurge; c <= kYawRate; ++c)
-        for (int r = c; r <= kYawRate; ++r) interval_end_hessian_.emplace_back(r, c);
+    // An interval end's state enters only its spatial rows: the heading, the motion margin's
+    // (u, v, r) and the braking distance's (psi, u, v).
+    for (int c = kHeading; c <= kYawRate; ++c)
+      for (int r = c; r <= kYawRate; ++r) {
+        const bool motion = transcription_.motion_margin && c >= kSurge;
+        const bool braking = envelope_.enabled() && r <= kSway;
+        if ((r == kHeading && c == kHeading) || motion || braking) interval_end_hessian_.emplace_back(r, c);
+      }
     for (int i = 0; i < model_.thruster_count(); ++i) {
       if (model_.angle_state(i) >= 0) control_state_hessian_.emplace_back(model_.force_control(i), model_.angle_state(i));
       control_hessian_.emplace_back(model_.force_control(i), model_.force_control(i));
@@ -589,6 +625,7 @@ class DockingNlp {
   Eigen::VectorXd node_offsets_;
   CollocationScheme scheme_;
   Transcription transcription_;
+  BrakingEnvelope envelope_;  // the fault envelope (Transcription::braking_deceleration; off at 0)
   StageCost cost_;
   DynamicsStructure dynamics_structure_;
   NlpLayout layout_;

@@ -7,7 +7,13 @@
 // circular arc of radius |w| / |r|, which leaves the chord between two nodes h apart by at most
 // its sagitta (|w| / |r|)(1 - cos(r h / 2)) <= |w| |r| h^2 / 8; so
 //   m(u, v, r) = h^2 / 8 sqrt(|w|^2 r^2 + eps^2),
-// smooth, never below that bound, eps [m/s^2] rounding the kink at r = 0.
+// smooth, never below that bound, eps [m/s^2] rounding the kink at r = 0;
+// and the braking distance B added to it where the transcription keeps a fault envelope
+// (docs/formulation.md, "A speed envelope that survives a lost thruster"): with the vessel's
+// speed towards the face w = a . R(psi) [u, v], the vessel left after any single thruster
+// failure needs t_r w + w^2 / (2 a_b) to stop that motion (reaction time t_r, deceleration a_b);
+// with q = (w + sqrt(w^2 + eps^2)) / 2, a smooth max(w, 0) never below it,
+//   B(psi, u, v) = t_r q + q^2 / (2 a_b).
 #pragma once
 
 #include <Eigen/Core>
@@ -73,6 +79,55 @@ inline MotionMarginDerivatives motion_margin_derivatives(double spacing, const E
   const double scale = spacing * spacing / 8.0, root = std::sqrt(q + kMotionMarginFloor * kMotionMarginFloor);
   // m = scale sqrt(q + eps^2): dm = scale dq / (2 root), d2m = scale (d2q / (2 root) - dq dq' / (4 root^3)).
   return {scale * dq / (2.0 * root), scale * (d2q / (2.0 * root) - dq * dq.transpose() / (4.0 * root * root * root))};
+}
+
+// eps of the braking distance [m/s]: at rest B = t_r eps / 2 (14 cm with t_r = 14 s); its
+// curvature at w = 0 is t_r / (2 eps) + 1 / (4 a_b).
+inline constexpr double kBrakingSpeedFloor = 0.02;
+
+struct BrakingEnvelope {
+  double reaction_time = 0.0;  // t_r [s]
+  double deceleration = 0.0;   // a_b [m/s^2]; 0: no envelope
+  bool enabled() const { return deceleration > 0.0; }
+};
+
+template <class Scalar>
+Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Scalar& heading,
+                        const Scalar& surge, const Scalar& sway) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const Scalar c = cos(heading), s = sin(heading);
+  const Scalar towards = normal.x() * (c * surge - s * sway) + normal.y() * (s * surge + c * sway);
+  const Scalar q = 0.5 * (towards + sqrt(towards * towards + kBrakingSpeedFloor * kBrakingSpeedFloor));
+  return envelope.reaction_time * q + q * q / (2.0 * envelope.deceleration);
+}
+
+// The braking distance's gradient and Hessian in (psi, u, v).
+struct BrakingDerivatives {
+  Eigen::Vector3d gradient;
+  Eigen::Matrix3d hessian;
+};
+
+inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
+                                              double heading, double surge, double sway) {
+  const double c = std::cos(heading), s = std::sin(heading);
+  // w = a . R(psi) nu: its gradient in (psi, u, v); d2w/dpsi2 = -w, d2w/dpsi du = dw/dv,
+  // d2w/dpsi dv = -dw/du, the rest zero.
+  const double du = normal.x() * c + normal.y() * s, dv = -normal.x() * s + normal.y() * c;
+  const double w = du * surge + dv * sway;
+  const Eigen::Vector3d dw(normal.x() * (-s * surge - c * sway) + normal.y() * (c * surge - s * sway), du, dv);
+  Eigen::Matrix3d d2w;
+  d2w << -w, dv, -du,  //
+      dv, 0.0, 0.0,     //
+      -du, 0.0, 0.0;
+  const double root = std::sqrt(w * w + kBrakingSpeedFloor * kBrakingSpeedFloor);
+  const double q = 0.5 * (w + root), dq = 0.5 * (1.0 + w / root);
+  const double d2q = 0.5 * kBrakingSpeedFloor * kBrakingSpeedFloor / (root * root * root);
+  const double a = envelope.deceleration, slope = envelope.reaction_time + q / a;
+  // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
+  const double first = slope * dq, second = dq * dq / a + slope * d2q;
+  return {first * dw, second * dw * dw.transpose() + first * d2w};
 }
 
 }  // namespace dockmpc::internal
