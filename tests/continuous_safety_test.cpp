@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -77,6 +78,90 @@ TEST(MotionMargin, ReferenceRun85KeepsSbInsideAtEveryPlantSubStep) {
               run.summary.min_boundary_distance_m);
   EXPECT_TRUE(run.summary.success);
   EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);
+}
+
+// The fault envelope (Transcription::braking_deceleration): the reference plan keeps, at every
+// node, each face farther from S_b than the distance the vessel needs to stop its motion towards
+// that face with what a single failure leaves (14.2 s to turn an azimuth round, then 0.15 m/s^2),
+// the exact t_r w + w^2 / (2 a_b) for w > 0. Without it the plan runs at up to 6.9 m/s towards
+// a face with 358 m less room than that. Measured: the least room 0.004 m with the envelope
+// (the rounding at rest), -358 m without.
+double least_braking_room(const SolveResult& plan, const DockingProblem& problem, double reaction, double deceleration) {
+  const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
+  const std::vector<Eigen::Vector2d> boundary = VesselModel(problem.vessel).safety_boundary();
+  double least = std::numeric_limits<double>::infinity();
+  for (int i = 1; i < plan.trajectory.states.rows(); ++i) {
+    const Eigen::VectorXd x = plan.trajectory.states.row(i).transpose();
+    const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
+    const Eigen::Vector2d velocity(c * x(kSurge) - s * x(kSway), s * x(kSurge) + c * x(kSway));
+    for (int f = 0; f < region.face_count(); ++f) {
+      const Eigen::Vector2d normal = region.normals().row(f).transpose();
+      double distance = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector2d& p : placed(boundary, x.head<3>())) distance = std::min(distance, region.offsets()(f) - normal.dot(p));
+      const double towards = std::max(0.0, normal.dot(velocity));
+      least = std::min(least, distance - (reaction * towards + towards * towards / (2.0 * deceleration)));
+    }
+  }
+  return least;
+}
+
+TEST(BrakingEnvelope, ThePlanCanStopTowardsEveryFaceWithWhatAFaultLeaves) {
+  Scenario s = testing::reference_scenario();
+  const double reaction = 14.2, deceleration = 0.15;
+  DockingSolver without(s.problem, s.solver);
+  const SolveResult free_plan = without.solve(s.initial_state);
+  ASSERT_TRUE(free_plan.succeeded()) << free_plan.status;
+  s.problem.transcription.braking_deceleration = deceleration;
+  s.problem.transcription.braking_reaction_time = reaction;
+  DockingSolver with(s.problem, s.solver);
+  const SolveResult plan = with.solve(s.initial_state);
+  ASSERT_TRUE(plan.succeeded()) << plan.status;
+  const double room = least_braking_room(plan, s.problem, reaction, deceleration);
+  const double free_room = least_braking_room(free_plan, s.problem, reaction, deceleration);
+  std::printf("least room to stop: %.3f m with the envelope, %.3f m without; cost %.0f vs %.0f\n", room, free_room,
+              plan.objective, free_plan.objective);
+  EXPECT_GE(room, 0.0);
+  EXPECT_LT(free_room, -3.0);
+}
+
+// With the envelope the reference NLP has (at least) two local optima, 0.9 % apart in cost: the
+// backends, each from the trivial guess, end in different ones. Each is a KKT point of the other
+// backend: started from one backend's solution and multipliers, the other stays there (measured:
+// 6.8e-8 and 6.8e-7 relative in cost, Ipopt's path 0.057 m from the Riccati one's).
+TEST(BrakingEnvelope, EachBackendsOptimumIsAKktPointOfTheOther) {
+  Scenario s = testing::reference_scenario();
+  s.problem.transcription.braking_deceleration = 0.15;
+  s.problem.transcription.braking_reaction_time = 14.2;
+  SolverOptions riccati_options = s.solver, ipopt_options = s.solver;
+  riccati_options.backend = SolverBackend::kRiccati;
+  ipopt_options.backend = SolverBackend::kIpopt;
+  DockingSolver riccati(s.problem, riccati_options), ipopt(s.problem, ipopt_options);
+  const SolveResult from_riccati = riccati.solve(s.initial_state), from_ipopt = ipopt.solve(s.initial_state);
+  ASSERT_TRUE(from_riccati.succeeded() && from_ipopt.succeeded()) << from_riccati.status << " " << from_ipopt.status;
+  auto warm = [](const SolveResult& r) {
+    InitialGuess guess;
+    guess.primal = r.primal;
+    guess.constraint_multipliers = r.constraint_multipliers;
+    guess.lower_bound_multipliers = r.lower_bound_multipliers;
+    guess.upper_bound_multipliers = r.upper_bound_multipliers;
+    guess.barrier = 1e-6;
+    return guess;
+  };
+  const SolveResult ipopt_there = ipopt.solve(s.initial_state, warm(from_riccati));
+  const SolveResult riccati_there = riccati.solve(s.initial_state, warm(from_ipopt));
+  ASSERT_TRUE(ipopt_there.succeeded() && riccati_there.succeeded());
+  const double a = std::abs(ipopt_there.objective - from_riccati.objective) / from_riccati.objective;
+  const double b = std::abs(riccati_there.objective - from_ipopt.objective) / from_ipopt.objective;
+  std::printf("Riccati %.2f, Ipopt %.2f; Ipopt from Riccati's %.2e, Riccati from Ipopt's %.2e relative\n",
+              from_riccati.objective, from_ipopt.objective, a, b);
+  EXPECT_LT(a, 1e-6);
+  EXPECT_LT(b, 1e-5);
+  const double moved = (ipopt_there.trajectory.states.leftCols<2>() - from_riccati.trajectory.states.leftCols<2>())
+                           .rowwise().norm().maxCoeff();
+  const double apart = (from_ipopt.trajectory.states.leftCols<2>() - from_riccati.trajectory.states.leftCols<2>())
+                           .rowwise().norm().maxCoeff();
+  std::printf("paths: Ipopt from Riccati's moved %.4f m; the two optima %.2f m apart\n", moved, apart);
+  EXPECT_LT(moved, 0.5);  // measured: 0.057 m, against 9.2 m between the two optima
 }
 
 }  // namespace
