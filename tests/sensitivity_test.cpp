@@ -490,5 +490,20 @@ TEST(Sensitivity, SoftSpeedLimitsGainMatchesFiniteDifferencesAndBackendsAgree) {
   EXPECT_LT(later, 1.0 + 1e-6);
 }
 
+// The fault envelope's braking distance in every spatial row (Transcription::braking_deceleration),
+// from the reference approach 60 s in (where the envelope binds: the vessel is fast towards the
+// quay): the Riccati recursion's gain against UMFPACK's on the same KKT matrix (measured 1.4e-14).
+// Against re-solves the gain does not hold (measured 0.33 relative, the plan derivative 1.0): the
+// envelope's optimum lies in a flat valley (tests/continuous_safety_test.cpp: two optima 0.9 %
+// apart, the backends' paths 0.06 m apart at 7e-8 in cost), where the KKT matrix is nearly
+// singular; open (docs/benchmarks.md), and why the envelope is not on by default.
+TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpack) {
+  Scenario scenario = testing::reference_scenario();
+  scenario.problem.transcription.braking_deceleration = 0.15;
+  scenario.problem.transcription.braking_reaction_time = 14.2;
+  const Eigen::VectorXd state = state_after_60s(scenario);
+  EXPECT_LT(riccati_against_umfpack(scenario, state, {}, "braking envelope"), 1.4e-13);
+}
+
 }  // namespace
 }  // namespace dockmpc
