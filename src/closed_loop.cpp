@@ -128,6 +128,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     if (output.stall_recovery) ++summary.stalls;
     sample.left_region_recovery = output.left_region_recovery;
     if (output.left_region_recovery) ++summary.left_region_recoveries;
+    sample.reach_recovery = output.reach_recovery;
+    if (output.reach_recovery) ++summary.reach_recoveries;
     sample.disturbance_estimate = output.disturbance_estimate;
     sample.disturbance_true = plant.disturbance_force();
     if (output.sensitivity_corrected) ++summary.sensitivity_corrected;

@@ -353,18 +353,34 @@ struct Controller::Implementation {
 
   // After a failure: whether the plan still reaches the berth by the end of its horizon; after
   // hold_after_plans plans in a row that do not, hold where the vessel is (from the next solve).
-  void check_reach(const Eigen::VectorXd& state) {
+  void check_reach(double time, const Eigen::VectorXd& state) {
     const bool failure = std::any_of(thruster_status.begin(), thruster_status.end(),
                                      [](ThrusterStatus t) { return t != ThrusterStatus::kWorking; });
     if (!failure || holding) return;
-    const Eigen::VectorXd end = plan.trajectory.states.bottomRows<1>().transpose();
-    const Eigen::Vector3d& dock = problem_dock_pose;
-    const bool reaches = std::hypot(end(kNorth) - dock(0), end(kEast) - dock(1)) <= options.hold_distance &&
-                         std::abs(std::remainder(end(kHeading) - dock(2), 2.0 * std::numbers::pi)) <= options.hold_heading;
-    unreachable_plans = reaches ? 0 : unreachable_plans + 1;
+    unreachable_plans = reaches_berth(plan) ? 0 : unreachable_plans + 1;
     if (unreachable_plans < options.hold_after_plans) return;
+    // Before holding, the berth is tried from the other guesses (at most once per replan_wait):
+    // a plan stuck in a local minimum, not the thrust that is left, may be what does not reach
+    // (reference fault run 16 with the fault envelope: a plan at rest in a corner since t = 0).
+    if (time >= reach_retry_after) {
+      reach_retry_after = time + options.replan_wait;
+      SolveResult best = plan_from_other_guesses(state, plan);
+      reach_recovery = true;
+      if (reaches_berth(best)) {
+        plan = std::move(best);
+        unreachable_plans = 0;
+        return;
+      }
+    }
     holding = true;
     solver.set_dock_pose(state.head<3>());
+  }
+
+  bool reaches_berth(const SolveResult& result) const {
+    const Eigen::VectorXd end = result.trajectory.states.bottomRows<1>().transpose();
+    const Eigen::Vector3d& dock = problem_dock_pose;
+    return std::hypot(end(kNorth) - dock(0), end(kEast) - dock(1)) <= options.hold_distance &&
+           std::abs(std::remainder(end(kHeading) - dock(2), 2.0 * std::numbers::pi)) <= options.hold_heading;
   }
 
   // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.
@@ -404,6 +420,7 @@ struct Controller::Implementation {
     record(result, output);
     output.stall_recovery = stall_recovery;
     output.left_region_recovery = left_region_recovery;
+    reach_recovery = false;
     if (!result.succeeded()) {
       output = fail(ControllerStatus::kFallback, time, output, &measured);
       output.feedback_latency_s = seconds_since(start);
@@ -414,7 +431,8 @@ struct Controller::Implementation {
     has_plan = true;
     plan_time = time;
     consecutive_failures = 0;
-    check_reach(measured);
+    check_reach(time, measured);
+    output.reach_recovery = reach_recovery;
     law.apply(solver, plan, 0.0, nullptr, nullptr, output.command);
     output.plan_start_time = time;
     output.feedback_latency_s = seconds_since(start);
@@ -440,6 +458,10 @@ struct Controller::Implementation {
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false;
   double replan_after = -1e300;
+  // Before a hold: this step tried the other guesses for a plan to the berth; no new try before
+  // reach_retry_after.
+  bool reach_recovery = false;
+  double reach_retry_after = -1e300;
   bool holding = false;
   Command zero_command;
   SolveResult plan;
@@ -488,6 +510,7 @@ void Controller::reset() {
   implementation_->consecutive_failures = 0;
   implementation_->has_stall_reference = false;
   implementation_->replan_after = -1e300;
+  implementation_->reach_retry_after = -1e300;
   implementation_->regions.reset();
 }
 

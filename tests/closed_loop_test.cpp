@@ -419,6 +419,28 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   EXPECT_LT(std::hypot(end(3), end(4)), 0.05);
 }
 
+// The reference fault campaign's run 16 with the fault envelope: the plans came to rest in a
+// corner of the region from the start (a local minimum, not the thrust), so after azimuth 2 was
+// lost none reached the berth and the controller held the vessel 202 m from it. Before holding,
+// the other guesses are now tried: one reaches, and the run docks (measured: 1 try, docked at
+// 130.3 s, S_b 0.33 m inside). With both azimuths lost the tries find nothing and the vessel is
+// still held (ThrusterFailures.BerthOutOfReachHoldsTheVesselInsideTheRegion).
+TEST(ThrusterFailures, PlansStuckInACornerAreTriedFromOtherGuessesBeforeHolding) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run16_envelope.json");
+  ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
+  ASSERT_EQ(s.simulation.faults.size(), 1u);
+  const ClosedLoopRun run =
+      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d at %.1f s, %d tries before holding, held %d, S_b %.3f m inside\n", summary.docked,
+              summary.time_to_dock_s, summary.reach_recoveries, summary.held, summary.min_boundary_distance_m);
+  EXPECT_GE(summary.reach_recoveries, 1);
+  EXPECT_LE(summary.reach_recoveries, 5);  // measured: 1
+  EXPECT_FALSE(summary.held);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 

@@ -137,8 +137,9 @@ struct ControllerOptions {
   // by default: measured, it did not make the closed loop better on the whole (docs/benchmarks.md).
   bool sensitivity_fallback = false;
   // After a thruster failure: when this many successive plans in a row end farther than
-  // hold_distance from the berth (or hold_heading off its heading), the berth is out of reach with
-  // the remaining thrust within the horizon, and the controller holds the vessel where it is.
+  // hold_distance from the berth (or hold_heading off its heading), and a plan from the stall
+  // recovery's guesses does not either, the berth is out of reach with the remaining thrust
+  // within the horizon, and the controller holds the vessel where it is.
   int hold_after_plans = 3;
   double hold_distance = 5.0;      // [m]
   double hold_heading = 0.1745;    // [rad] 10 deg
@@ -184,6 +185,9 @@ struct ControllerOutput {
   // This step's plan let S_b out of its regions by more than replan_slack and was planned again
   // from the same alternative guesses; its solve time includes theirs.
   bool left_region_recovery = false;
+  // After a thruster failure, this step's plans did not reach the berth hold_after_plans times in
+  // a row, and the other guesses were tried before holding (at most once per replan_wait).
+  bool reach_recovery = false;
 };
 
 // The weights a Controller with these options plans with: the problem's, with the default berth

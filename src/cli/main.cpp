@@ -268,6 +268,7 @@ int run_dock(const CommandLine& line) {
                           {"faults", s.faults},
                           {"stalls", s.stalls},
                           {"left_region_recoveries", s.left_region_recoveries},
+                          {"reach_recoveries", s.reach_recoveries},
                           {"disturbance_estimate",
                            run.samples.empty() ? nlohmann::json(nullptr)
                                                : nlohmann::json({run.samples.back().disturbance_estimate(0),
@@ -319,6 +320,9 @@ int run_dock(const CommandLine& line) {
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);
+    if (s.reach_recoveries > 0)
+      std::printf("before holding      %d (plans that did not reach the berth after a fault: re-planned from other guesses)\n",
+                  s.reach_recoveries);
     if (s.left_region_recoveries > 0)
       std::printf("plans that left     %d (S_b out of its regions by more than %.2f m: re-planned from other guesses)\n",
                   s.left_region_recoveries, scenario.controller.replan_slack);
