@@ -43,18 +43,20 @@ if(DOCKMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
+# The scripts' exit codes decide (set -euo pipefail; each ends by saying what passed): a pass
+# expression would ignore a failure after the phrase was printed.
 add_test(NAME InstalledPackage.ConsumerProjectBuildsAndRuns
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES PASS_REGULAR_EXPRESSION "consumer ok" TIMEOUT 600 LABELS package)
+set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES TIMEOUT 600 LABELS package)
 
 add_test(NAME Cli.SensitivityPrintsTheGainAndNamesBadInput
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sensitivity_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES PASS_REGULAR_EXPRESSION "cli ok" TIMEOUT 300 LABELS cli)
+set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES TIMEOUT 300 LABELS cli)
 
 add_test(NAME Cli.CampaignShardsResumesAndReplays
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES PASS_REGULAR_EXPRESSION "campaign ok" TIMEOUT 600 LABELS cli)
+set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES TIMEOUT 600 LABELS cli)
 
 add_test(NAME Cli.BadInputIsRefusedBeforeAnyWork
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES PASS_REGULAR_EXPRESSION "cli bad input ok" TIMEOUT 300 LABELS cli)
+set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES TIMEOUT 300 LABELS cli)

@@ -12,7 +12,9 @@ trap 'rm -rf "$work"' EXIT
 refuses() {
   local message=$1
   shift
-  if "$cli" "$@" > "$work/out" 2> "$work/err"; then echo "accepted: $*"; exit 1; fi
+  local status=0
+  "$cli" "$@" > "$work/out" 2> "$work/err" || status=$?
+  [ "$status" -eq 2 ] || { echo "for $*: expected exit code 2, got $status"; exit 1; }
   grep -qF -- "$message" "$work/err" || { echo "for $*: expected '$message', got:"; cat "$work/err"; exit 1; }
   if grep -q "^t  *0.0 s" "$work/err"; then echo "flew the docking before refusing: $*"; exit 1; fi
 }

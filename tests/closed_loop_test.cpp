@@ -117,12 +117,12 @@ TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
   Eigen::VectorXd bad = s.initial_state;
   bad(kHeading) = std::nan("");
   ControllerOutput output;
-  EXPECT_NO_THROW(output = controller.step(0.0, bad));
+  output = controller.step(0.0, bad);
   EXPECT_EQ(output.status, ControllerStatus::kInvalidMeasurement);
   ASSERT_EQ(output.command.forces.size(), 3);
   EXPECT_EQ(output.command.forces.norm(), 0.0);  // no plan yet: the safe stop
   EXPECT_EQ(output.command.azimuth_rates.norm(), 0.0);
-  EXPECT_NO_THROW(output = controller.step(0.0, Eigen::VectorXd::Zero(2)));
+  output = controller.step(0.0, Eigen::VectorXd::Zero(2));
   EXPECT_EQ(output.status, ControllerStatus::kInvalidMeasurement);
 
   // With a plan, a bad measurement keeps flying the plan.

@@ -2,6 +2,8 @@
 // step() returns a status and a command within every thruster limit, and never throws.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <cmath>
 #include <limits>
 
@@ -12,6 +14,11 @@
 
 namespace dockmpc {
 namespace {
+
+// A controller never throws into its caller's loop: step and feedback are noexcept, so the tests
+// below check statuses and commands, not exceptions.
+static_assert(noexcept(std::declval<Controller&>().step(0.0, std::declval<const Eigen::VectorXd&>())));
+static_assert(noexcept(std::declval<Controller&>().feedback(0.0, std::declval<const Eigen::VectorXd&>())));
 
 // Every force within its thruster's limits, every rate within its azimuth's, all finite.
 void expect_within_limits(const Scenario& s, const Command& command, const std::string& context) {
@@ -63,7 +70,7 @@ TEST(HostileInput, NonFiniteValueInAnyComponentIsRejectedWithASafeCommand) {
       Eigen::VectorXd measurement = f.plant.state();
       measurement(i) = value;
       ControllerOutput output;
-      ASSERT_NO_THROW(output = f.controller.step(f.time, measurement));
+      output = f.controller.step(f.time, measurement);
       const std::string context = "component " + std::to_string(i) + " = " + std::to_string(value);
       EXPECT_EQ(output.status, ControllerStatus::kInvalidMeasurement) << context;
       expect_within_limits(f.s, output.command, context);
@@ -113,10 +120,12 @@ TEST(HostileInput, StateFarOutsideTheRegionGetsAStatusAndALimitedCommand) {
   Eigen::VectorXd far = f.plant.state();
   far(kNorth) += 5000.0;  // 5 km beyond the region's northern face
   ControllerOutput output;
-  ASSERT_NO_THROW(output = f.controller.step(f.time, far));
+  output = f.controller.step(f.time, far);
   expect_within_limits(f.s, output.command, "5 km outside");
-  // Soft spatial constraints: a plan back towards the region, or the fallback; never an exception.
-  EXPECT_TRUE(solved(output.status) || output.status == ControllerStatus::kFallback) << to_string(output.status);
+  // 5 km of slack at every node is no plan the solver accepts within its budget (measured: the
+  // fallback): the previous plan's command, within the limits, and the status that says so.
+  std::printf("5 km outside: %s\n", to_string(output.status));
+  EXPECT_EQ(output.status, ControllerStatus::kFallback) << to_string(output.status);
 }
 
 TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
@@ -127,7 +136,7 @@ TEST(HostileInput, HeadingOfAMillionRadiansPlansAsItsWrappedHeading) {
   Eigen::VectorXd x = s.initial_state;
   x(kHeading) = 1e6;
   ControllerOutput a;
-  ASSERT_NO_THROW(a = wound.step(0.0, x));
+  a = wound.step(0.0, x);
   x(kHeading) = std::remainder(1e6, 2.0 * std::numbers::pi);
   const ControllerOutput b = wrapped.step(0.0, x);
   ASSERT_TRUE(solved(a.status)) << to_string(a.status);
@@ -205,7 +214,7 @@ TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
   const int failures = s.controller.max_consecutive_failures;
   for (int step = 1; step <= failures + 3; ++step) {
     plant.advance(output.command, 1.0);
-    ASSERT_NO_THROW(output = controller.step(step, plant.state()));
+    output = controller.step(step, plant.state());
     EXPECT_FALSE(output.solver_status.empty());
     expect_within_limits(s, output.command, "step " + std::to_string(step));
     if (step <= failures) {
@@ -232,7 +241,7 @@ TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
   Controller dammed(s.problem, s.solver, testing::generous_budget(s.controller));
   ControllerOutput output;
   // No corridor through the dam: the vessel is held in a region grown around its own S_b.
-  ASSERT_NO_THROW(output = dammed.step(0.0, s.initial_state));
+  output = dammed.step(0.0, s.initial_state);
   EXPECT_TRUE(solved(output.status)) << to_string(output.status);
   EXPECT_EQ(dammed.corridor(), nullptr);
   EXPECT_NE(dammed.corridor_error().find("no corridor: no path"), std::string::npos) << dammed.corridor_error();
@@ -243,7 +252,7 @@ TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
   on_the_quay(kNorth) = 100.0;  // on the pier
   on_the_quay(kEast) = 0.0;
   Controller stranded(s.problem, s.solver, testing::generous_budget(s.controller));
-  ASSERT_NO_THROW(output = stranded.step(0.0, on_the_quay));
+  output = stranded.step(0.0, on_the_quay);
   EXPECT_EQ(output.status, ControllerStatus::kSafeStop);
   EXPECT_EQ(output.command.forces.norm(), 0.0);
   EXPECT_EQ(stranded.current_region(), nullptr);
@@ -251,7 +260,7 @@ TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
   Scenario t = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
   use_regions(t, RegionSource::kSensed);
   Controller sensing(t.problem, t.solver, testing::generous_budget(t.controller));
-  ASSERT_NO_THROW(output = sensing.step(0.0, t.initial_state));
+  output = sensing.step(0.0, t.initial_state);
   EXPECT_EQ(output.status, ControllerStatus::kSafeStop) << "no scan yet";
   EXPECT_EQ(sensing.current_region(), nullptr);
   PlantSimulator plant(t.problem.vessel, {});
@@ -259,7 +268,7 @@ TEST(HostileInput, NoRegionFromTheLandGivesTheSafeStop) {
   RangeScan scan;
   plant.scan(t.problem.land, t.simulation.sensor, scan);
   sensing.set_range_scan(scan);
-  ASSERT_NO_THROW(output = sensing.step(1.0, t.initial_state));
+  output = sensing.step(1.0, t.initial_state);
   EXPECT_TRUE(solved(output.status)) << to_string(output.status);
   ASSERT_NE(sensing.current_region(), nullptr);
   EXPECT_FALSE(touches_land(t.problem.land, sensing.current_region()->vertices()));

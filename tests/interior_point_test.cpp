@@ -111,7 +111,10 @@ INSTANTIATE_TEST_SUITE_P(
 
 // A guess far from anything sensible (tens of metres of noise on every position, 1 m/s and 1 rad on the rest): the Riccati backend either
 // converges or hands over to Ipopt, and the result says which.
-TEST(InteriorPoint, BadGuessConvergesOrHandsOver) {
+// From a guess scrambled by up to 50 in the poses, the Riccati backend gives up and hands the
+// same guess to Ipopt, which solves it (measured: handed over, 1066 iterations in all). The
+// hand-over is the path this test exists for, so it asserts that it ran.
+TEST(InteriorPoint, BadGuessIsHandedOverToIpoptAndSolved) {
   const Scenario s = testing::reference_scenario();
   SolverOptions options = with_backend(s.solver, SolverBackend::kRiccati);
   // Room for Ipopt after a hand-over: from this guess it needed 565 iterations, and (with the
@@ -123,7 +126,9 @@ TEST(InteriorPoint, BadGuessConvergesOrHandsOver) {
   for (int i = 0; i < bad.primal.size(); ++i) bad.primal(i) += (i % 8 < 2 ? 50.0 : 1.0) * std::sin(7.0 * i);
   const SolveResult result = solver.solve(s.initial_state, bad);
   EXPECT_TRUE(result.succeeded()) << result.status;
-  EXPECT_EQ(result.backend, result.handed_over ? SolverBackend::kIpopt : SolverBackend::kRiccati);
+  EXPECT_TRUE(result.handed_over);
+  EXPECT_EQ(result.backend, SolverBackend::kIpopt);
+  EXPECT_LT(result.iterations, 3000);
   std::printf("bad guess: %s after %d iterations, %s\n", result.status.c_str(), result.iterations,
               result.handed_over ? "handed over to Ipopt" : "by the Riccati backend");
 }
