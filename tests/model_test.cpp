@@ -246,6 +246,38 @@ TEST(ModelDerivatives, SpatialConstraintMatchesAutodiff) {
   }
 }
 
+// A scalar function of three variables, templated on the scalar (`value(a, b, c)`), and its
+// hand-written gradient and Hessian (`derivatives(a, b, c)` with .gradient and .hessian), against
+// autodiff of the same function and central differences at `x`.
+template <class Value, class Derivatives>
+void expect_derivatives_match(const Value& value, const Derivatives& derivatives, const Eigen::Vector3d& x,
+                              double gradient_tolerance, double hessian_tolerance, const std::string& what) {
+  const auto d = derivatives(x(0), x(1), x(2));
+  const Eigen::VectorXd z = x;
+  const Eigen::MatrixXd ad = autodiff_jacobian(
+      [&](const ADVector& w) {
+        ADVector g(1);
+        g(0) = value(w(0), w(1), w(2));
+        return g;
+      },
+      z);
+  expect_matrix_near(d.gradient.transpose(), ad, gradient_tolerance, 1e-12, what + " gradient vs autodiff");
+  const Eigen::MatrixXd ad2 = autodiff_hessian([&](const AD2Vector& w) { return value(w(0), w(1), w(2)); }, z);
+  expect_matrix_near(d.hessian, ad2, hessian_tolerance, 1e-11, what + " Hessian vs autodiff");
+  const double step = 1e-6;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector3d up = x, down = x;
+    up(i) += step;
+    down(i) -= step;
+    const double fd = (value(up(0), up(1), up(2)) - value(down(0), down(1), down(2))) / (2 * step);
+    EXPECT_NEAR(d.gradient(i), fd, 1e-6 * (1.0 + std::abs(fd))) << what << " component " << i;
+    const Eigen::Vector3d fd_row =
+        (derivatives(up(0), up(1), up(2)).gradient - derivatives(down(0), down(1), down(2)).gradient) / (2 * step);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(d.hessian(i, j), fd_row(j), 1e-4 * (1.0 + std::abs(fd_row(j)))) << what << " " << i << j;
+  }
+}
+
 // The motion margin's gradient and Hessian in (u, v, r), against autodiff of the same templated
 // function and central differences, at rest, at r = 0 (the rounded kink), and spinning.
 TEST(ModelDerivatives, MotionMarginMatchesAutodiffAndFiniteDifferences) {
@@ -253,35 +285,11 @@ TEST(ModelDerivatives, MotionMarginMatchesAutodiffAndFiniteDifferences) {
   const double spacing = 3.87;
   for (const Eigen::Vector3d& nu : {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(2.5, -0.3, 0.0),
                                     Eigen::Vector3d(1.0, 0.2, 1e-4), Eigen::Vector3d(-0.4, 0.6, -0.12),
-                                    Eigen::Vector3d(6.0, 0.0, 0.05)}) {
-    const internal::MotionMarginDerivatives d =
-        internal::motion_margin_derivatives(spacing, vertex, nu(0), nu(1), nu(2));
-    const Eigen::VectorXd z = nu;
-    const Eigen::MatrixXd ad = autodiff_jacobian(
-        [&](const ADVector& w) {
-          ADVector g(1);
-          g(0) = internal::motion_margin(spacing, vertex, w(0), w(1), w(2));
-          return g;
-        },
-        z);
-    expect_matrix_near(d.gradient.transpose(), ad, 1e-13, 1e-12, "dm vs autodiff");
-    const Eigen::MatrixXd ad2 = autodiff_hessian(
-        [&](const AD2Vector& w) { return internal::motion_margin(spacing, vertex, w(0), w(1), w(2)); }, z);
-    expect_matrix_near(d.hessian, ad2, 1e-11, 1e-11, "d2m vs autodiff");
-    const double step = 1e-6;
-    for (int i = 0; i < 3; ++i) {
-      Eigen::Vector3d up = nu, down = nu;
-      up(i) += step;
-      down(i) -= step;
-      const double fd = (internal::motion_margin(spacing, vertex, up(0), up(1), up(2)) -
-                         internal::motion_margin(spacing, vertex, down(0), down(1), down(2))) / (2 * step);
-      EXPECT_NEAR(d.gradient(i), fd, 1e-6 * (1.0 + std::abs(fd))) << "component " << i;
-      const Eigen::Vector3d fd_row = (internal::motion_margin_derivatives(spacing, vertex, up(0), up(1), up(2)).gradient -
-                                      internal::motion_margin_derivatives(spacing, vertex, down(0), down(1), down(2)).gradient) /
-                                     (2 * step);
-      for (int j = 0; j < 3; ++j) EXPECT_NEAR(d.hessian(i, j), fd_row(j), 1e-4 * (1.0 + std::abs(fd_row(j)))) << i << j;
-    }
-  }
+                                    Eigen::Vector3d(6.0, 0.0, 0.05)})
+    expect_derivatives_match(
+        [&](const auto& u, const auto& v, const auto& r) { return internal::motion_margin(spacing, vertex, u, v, r); },
+        [&](double u, double v, double r) { return internal::motion_margin_derivatives(spacing, vertex, u, v, r); }, nu,
+        1e-13, 1e-11, "motion margin");
 }
 
 // The fault envelope's braking distance: gradient and Hessian in (psi, u, v) against autodiff of
@@ -292,34 +300,11 @@ TEST(ModelDerivatives, BrakingDistanceMatchesAutodiffAndFiniteDifferences) {
   const Eigen::Vector2d normal = Eigen::Vector2d(0.6, -0.8);
   for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector3d(2.0, -1.5, 0.2),
                                    Eigen::Vector3d(-1.0, 0.01, 0.003), Eigen::Vector3d(0.7, 1.2, -0.4),
-                                   Eigen::Vector3d(-2.6, -6.5, 0.0)}) {
-    const internal::BrakingDerivatives d = internal::braking_derivatives(envelope, normal, x(0), x(1), x(2));
-    const Eigen::VectorXd z = x;
-    const Eigen::MatrixXd ad = autodiff_jacobian(
-        [&](const ADVector& w) {
-          ADVector g(1);
-          g(0) = internal::braking_distance(envelope, normal, w(0), w(1), w(2));
-          return g;
-        },
-        z);
-    expect_matrix_near(d.gradient.transpose(), ad, 1e-12, 1e-12, "dB vs autodiff");
-    const Eigen::MatrixXd ad2 = autodiff_hessian(
-        [&](const AD2Vector& w) { return internal::braking_distance(envelope, normal, w(0), w(1), w(2)); }, z);
-    expect_matrix_near(d.hessian, ad2, 1e-10, 1e-11, "d2B vs autodiff");
-    const double step = 1e-6;
-    for (int i = 0; i < 3; ++i) {
-      Eigen::Vector3d up = x, down = x;
-      up(i) += step;
-      down(i) -= step;
-      const double fd = (internal::braking_distance(envelope, normal, up(0), up(1), up(2)) -
-                         internal::braking_distance(envelope, normal, down(0), down(1), down(2))) / (2 * step);
-      EXPECT_NEAR(d.gradient(i), fd, 1e-6 * (1.0 + std::abs(fd))) << "component " << i;
-      const Eigen::Vector3d fd_row = (internal::braking_derivatives(envelope, normal, up(0), up(1), up(2)).gradient -
-                                      internal::braking_derivatives(envelope, normal, down(0), down(1), down(2)).gradient) /
-                                     (2 * step);
-      for (int j = 0; j < 3; ++j) EXPECT_NEAR(d.hessian(i, j), fd_row(j), 1e-4 * (1.0 + std::abs(fd_row(j)))) << i << j;
-    }
-  }
+                                   Eigen::Vector3d(-2.6, -6.5, 0.0)})
+    expect_derivatives_match(
+        [&](const auto& psi, const auto& u, const auto& v) { return internal::braking_distance(envelope, normal, psi, u, v); },
+        [&](double psi, double u, double v) { return internal::braking_derivatives(envelope, normal, psi, u, v); }, x,
+        1e-12, 1e-10, "braking distance");
   // What it promises: never below the exact braking distance t_r max(w, 0) + max(w, 0)^2 / (2 a_b).
   for (double w = -3.0; w <= 3.0; w += 0.01) {
     const double exact = w > 0.0 ? envelope.reaction_time * w + w * w / (2.0 * envelope.deceleration) : 0.0;

@@ -22,7 +22,7 @@
 #include <memory>
 #include <string>
 
-#include "dockmpc/simulator.hpp"
+#include "dockmpc/command.hpp"
 #include "dockmpc/vessel.hpp"
 
 namespace dockmpc {

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "dockmpc/command.hpp"
 #include "dockmpc/range_sensor.hpp"
 #include "dockmpc/vessel.hpp"
 
@@ -29,12 +30,6 @@ struct Disturbances {
   // Standard deviations of the measurement noise per state component; empty = no noise.
   Eigen::VectorXd measurement_noise;
   unsigned seed = 1;
-};
-
-// What the controller sends: one force per thruster [N], one rate per azimuth [rad/s].
-struct Command {
-  Eigen::VectorXd forces;
-  Eigen::VectorXd azimuth_rates;
 };
 
 class PlantSimulator {

@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "dockmpc/solver.hpp"
+#include "dockmpc/scaling.hpp"
 #include "nlp/docking_nlp.hpp"
 #include "nlp/sparse_sinks.hpp"
 

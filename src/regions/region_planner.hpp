@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "dockmpc/controller.hpp"
+#include "dockmpc/region_options.hpp"
 #include "dockmpc/corridor.hpp"
 #include "dockmpc/range_sensor.hpp"
 #include "dockmpc/solver.hpp"
