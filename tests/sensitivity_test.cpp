@@ -493,16 +493,36 @@ TEST(Sensitivity, SoftSpeedLimitsGainMatchesFiniteDifferencesAndBackendsAgree) {
 // The fault envelope's braking distance in every spatial row (Transcription::braking_deceleration),
 // from the reference approach 60 s in (where the envelope binds: the vessel is fast towards the
 // quay): the Riccati recursion's gain against UMFPACK's on the same KKT matrix (measured 1.4e-14).
-// Against re-solves the gain does not hold (measured 0.33 relative, the plan derivative 1.0): the
-// envelope's optimum lies in a flat valley (tests/continuous_safety_test.cpp: two optima 0.9 %
-// apart, the backends' paths 0.06 m apart at 7e-8 in cost), where the KKT matrix is nearly
-// singular; open (docs/benchmarks.md), and why the envelope is not on by default.
-TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpack) {
+// Against re-solves the gain does not hold, because there is no derivative to hold to: the plan's
+// first control has a kink at that state. One-sided differences in the north position differ by
+// 3.1 times the gain's size, the same for steps of 1 cm and 10 cm (an active set that changes
+// exactly there); which row changes is not yet identified (docs/benchmarks.md).
+TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpackAtAKinkedSolution) {
   Scenario scenario = testing::reference_scenario();
   scenario.problem.transcription.braking_deceleration = 0.15;
   scenario.problem.transcription.braking_reaction_time = 14.2;
   const Eigen::VectorXd state = state_after_60s(scenario);
   EXPECT_LT(riccati_against_umfpack(scenario, state, {}, "braking envelope"), 1.4e-13);
+
+  DockingSolver solver(scenario.problem, tight(scenario.solver));
+  const SolveResult nominal = solver.solve(state);
+  ASSERT_EQ(nominal.status, "Solve_Succeeded");
+  Sensitivity sensitivity;
+  ASSERT_TRUE(solver.sensitivity(nominal, sensitivity));
+  warm_start_near(solver);
+  const Eigen::VectorXd first = nominal.trajectory.controls.row(0).transpose();
+  for (const double step : {0.01, 0.1}) {
+    Eigen::VectorXd plus = state, minus = state;
+    plus(kNorth) += step;
+    minus(kNorth) -= step;
+    const SolveResult up = solver.solve(plus, guess_from(nominal)), down = solver.solve(minus, guess_from(nominal));
+    ASSERT_TRUE(up.succeeded() && down.succeeded());
+    const Eigen::VectorXd ahead = (up.trajectory.controls.row(0).transpose() - first) / step;
+    const Eigen::VectorXd behind = (first - down.trajectory.controls.row(0).transpose()) / step;
+    const double kink = (ahead - behind).norm() / sensitivity.gain.col(kNorth).norm();
+    std::cout << "braking envelope: one-sided differences " << kink << " gains apart (step " << step << " m)\n";
+    EXPECT_GT(kink, 1.0);  // measured: 3.06 and 3.07
+  }
 }
 
 }  // namespace
