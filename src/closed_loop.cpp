@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/region.hpp"
 #include "regions/geometry.hpp"
 #include "regions/region_planner.hpp"
@@ -13,7 +14,7 @@ namespace dockmpc {
 namespace {
 
 double heading_error(double heading, double target) {
-  return std::remainder(heading - target, 2.0 * std::numbers::pi);
+  return wrap_heading(heading - target);
 }
 
 // Smallest distance from a vertex of `boundary` (S_b or S_v, body frame) to the region's boundary (negative outside).

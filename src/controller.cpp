@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "command_limits.hpp"
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 #include "prediction.hpp"
 #include "regions/region_planner.hpp"
@@ -147,7 +148,7 @@ class CommandLaw {
     if (correct) {
       solver.state_at(plan, elapsed, reference_);
       StateVector<double> deviation = *measured - reference_;
-      deviation(kHeading) = std::remainder(deviation(kHeading), 2.0 * std::numbers::pi);
+      deviation(kHeading) = wrap_heading(deviation(kHeading));
       control_ += *gain * deviation;
     }
     command.forces.resize(model_.thruster_count());
@@ -298,7 +299,7 @@ struct Controller::Implementation {
     const double branch = regions.route() ? regions.route_branch(start(2)) : 0.0;
     const Eigen::Vector2d towards = berth - start.head<2>();
     const double length = towards.norm();
-    const double heading = start(2) + std::remainder(problem_dock_pose(2) - start(2), 2.0 * std::numbers::pi);
+    const double heading = start(2) + wrap_heading(problem_dock_pose(2) - start(2));
     auto way_in = [&](double t) -> Eigen::Vector3d {
       if (regions.route()) return regions.route_pose(branch, std::max(t, 0.0));
       const double w = length > 0.0 ? std::clamp(speed * t, 0.0, length) / length : 1.0;
@@ -314,7 +315,7 @@ struct Controller::Implementation {
     // turn) or the long way round (where the short way sweeps the bow through a face).
     const Eigen::Vector3d ahead = way_in(60.0);
     const double bearing = std::atan2(ahead(1) - start(1), ahead(0) - start(0));
-    const double short_turn = std::remainder(bearing - start(2), 2.0 * std::numbers::pi);
+    const double short_turn = wrap_heading(bearing - start(2));
     const double long_turn = short_turn - std::copysign(2.0 * std::numbers::pi, short_turn);
     auto on_the_spot = [&](double turn) {
       return [turn, &start](double t) -> Eigen::Vector3d {
@@ -380,7 +381,7 @@ struct Controller::Implementation {
     const Eigen::VectorXd end = result.trajectory.states.bottomRows<1>().transpose();
     const Eigen::Vector3d& dock = problem_dock_pose;
     return std::hypot(end(kNorth) - dock(0), end(kEast) - dock(1)) <= options.hold_distance &&
-           std::abs(std::remainder(end(kHeading) - dock(2), 2.0 * std::numbers::pi)) <= options.hold_heading;
+           std::abs(wrap_heading(end(kHeading) - dock(2))) <= options.hold_heading;
   }
 
   // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.

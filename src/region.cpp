@@ -4,12 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 
 namespace dockmpc {
 namespace {
-
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 std::string vertex_text(const Eigen::Vector2d& v) {
   return "(" + format_number(v.x()) + ", " + format_number(v.y()) + ")";
@@ -68,7 +67,7 @@ ConvexRegion ConvexRegion::from_vertices(std::vector<Eigen::Vector2d> vertices, 
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d& a = region.vertices_[i];
     const Eigen::Vector2d edge = region.vertices_[(i + 1) % n] - a;
-    const Eigen::Vector2d normal = Eigen::Vector2d(edge.y(), -edge.x()).normalized();
+    const Eigen::Vector2d normal = outward_normal(edge);
     region.normals_.row(i) = normal.transpose();
     region.offsets_(i) = normal.dot(a);
   }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/region.hpp"
 
 namespace dockmpc {
@@ -43,8 +44,7 @@ class NoSafeRegion : public std::runtime_error {
 ConvexRegion safe_region(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& seed,
                          const Eigen::Vector2d& towards, const SafeRegionOptions& options = {});
 
-// The safety boundary (body-frame vertices) placed at pose [x, y, psi] in NED.
-std::vector<Eigen::Vector2d> placed(const std::vector<Eigen::Vector2d>& body_vertices, const Eigen::Vector3d& pose);
+// placed(): dockmpc/geometry.hpp.
 
 // True when the polygon (any simple one, NED) shares a point with a piece of land; exact
 // segment-crossing and point-in-polygon tests.

@@ -7,6 +7,7 @@
 #include <tuple>
 #include <vector>
 
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 #include "command_limits.hpp"
 #include "nlp/dynamics_derivatives.hpp"
@@ -146,7 +147,7 @@ struct DisturbanceEstimator::Implementation {
   // The Kalman correction with H = [I 0], in Joseph form (keeps P symmetric positive definite).
   void correct(const Eigen::VectorXd& measurement) {
     FilterVector innovation = measurement - filter_state.head(nx);
-    innovation(kHeading) = std::remainder(innovation(kHeading), 2.0 * std::numbers::pi);
+    innovation(kHeading) = wrap_heading(innovation(kHeading));
     MeasurementMatrix innovation_covariance = filter_covariance.topLeftCorner(nx, nx);
     innovation_covariance.diagonal() += measurement_noise;
     const Eigen::LLT<MeasurementMatrix> factor(innovation_covariance);

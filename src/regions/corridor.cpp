@@ -6,6 +6,7 @@
 #include <numbers>
 #include <queue>
 
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 #include "regions/geometry.hpp"
 #include "regions/safe_region.hpp"
@@ -56,7 +57,7 @@ double half_width(const Polygon& convex) {
   const int n = static_cast<int>(convex.size());
   for (int e = 0; e < n; ++e) {
     const Point edge = convex[(e + 1) % n] - convex[e];
-    const Point normal = Point(edge.y(), -edge.x()).normalized();
+    const Point normal = outward_normal(edge);
     double widest = 0.0;
     for (const Point& p : convex) widest = std::max(widest, std::abs(normal.dot(p - convex[e])));
     smallest = std::min(smallest, widest);

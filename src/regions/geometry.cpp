@@ -1,4 +1,5 @@
 #include "regions/geometry.hpp"
+#include "dockmpc/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -212,7 +213,7 @@ Polygon intersection(const Polygon& first, const Polygon& second) {
   const int n = static_cast<int>(second.size());
   for (int i = 0; i < n && !out.empty(); ++i) {
     const Point edge = second[(i + 1) % n] - second[i];
-    const Point normal = Point(edge.y(), -edge.x()).normalized();
+    const Point normal = outward_normal(edge);
     out = clip(out, {normal, normal.dot(second[i])});
   }
   out = simplified(out);

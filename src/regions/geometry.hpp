@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "dockmpc/geometry.hpp"
+
 namespace dockmpc::internal {
 
 using Point = Eigen::Vector2d;
@@ -20,7 +22,7 @@ struct HalfPlane {
   double offset;
 };
 
-inline double cross(const Point& a, const Point& b) { return a.x() * b.y() - a.y() * b.x(); }
+using dockmpc::cross;  // dockmpc/geometry.hpp
 
 // The closest points of two segments and their distance (0 when they cross or touch).
 struct ClosestPoints {

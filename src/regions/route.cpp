@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 #include "regions/geometry.hpp"
 #include "regions/safe_region.hpp"
@@ -14,8 +15,6 @@ namespace {
 
 using internal::Point;
 using internal::Segment;
-
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // The arc rounding the corner at `corner` between unit directions `in` and `out`, tangent to
 // both legs at `t` from the corner, sampled at most `spacing` apart (its ends included).
@@ -118,9 +117,9 @@ Route::Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, con
     const Point d = points_[i + 1] - points_[i];
     arc_[i + 1] = arc_[i] + d.norm();
     const double raw = std::atan2(d.y(), d.x());
-    heading_[i] = i == 0 ? raw : heading_[i - 1] + std::remainder(raw - heading_[i - 1], kTwoPi);
+    heading_[i] = i == 0 ? raw : heading_[i - 1] + wrap_heading(raw - heading_[i - 1]);
   }
-  berth_heading_ = heading_.back() + std::remainder(berth_heading - heading_.back(), kTwoPi);
+  berth_heading_ = heading_.back() + wrap_heading(berth_heading - heading_.back());
 }
 
 int Route::sample_before(double arc) const {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "dockmpc/geometry.hpp"
 #include "error.hpp"
 
 namespace dockmpc {
@@ -115,7 +116,7 @@ Polygon separating_region(const std::vector<Segment>& obstacles, const Polygon& 
     bool inside = true;
     for (int e = 0; e < 4 && inside; ++e) {
       const Point edge = region[(e + 1) % 4] - region[e];
-      const Point normal = Point(edge.y(), -edge.x()).normalized();
+      const Point normal = outward_normal(edge);
       // Obstacles just outside the box still count: the region must keep its clearance from them.
       inside = clip(s, {normal, normal.dot(region[e]) + options.clearance});
     }
@@ -165,7 +166,7 @@ Polygon with_at_most(Polygon region, const Polygon& seed, int max_faces) {
       const Point& prev = region[(i + n - 1) % n];
       const Point& next = region[(i + 1) % n];
       const Point chord = next - prev;
-      const Point normal = Point(chord.y(), -chord.x()).normalized();
+      const Point normal = outward_normal(chord);
       bool keeps_seed = true;
       for (const Point& p : seed) keeps_seed = keeps_seed && normal.dot(p - prev) <= 0.0;
       const double cut = std::abs(cross(region[i] - prev, next - prev));
