@@ -57,6 +57,10 @@ add_test(NAME Cli.CampaignShardsResumesAndReplays
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES TIMEOUT 600 LABELS cli)
 
+add_test(NAME Cli.EveryPathWritesWhatItSays
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_paths_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(Cli.EveryPathWritesWhatItSays PROPERTIES TIMEOUT 300 LABELS cli)
+
 add_test(NAME Cli.BadInputIsRefusedBeforeAnyWork
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES TIMEOUT 300 LABELS cli)
