@@ -14,6 +14,7 @@ endfunction()
 
 dockmpc_test(collocation_test fast)
 dockmpc_test(model_test fast)
+dockmpc_test(statistics_test fast)
 dockmpc_test(region_test fast)
 dockmpc_test(land_region_test fast)
 dockmpc_test(route_test fast)
