@@ -56,10 +56,12 @@ void validate(const Transcription& t) {
   if (!std::isfinite(t.spatial_slack_penalty) || t.spatial_slack_penalty < 0.0)
     throw_field_error("transcription.spatial_slack_penalty",
                       "must be finite and >= 0, got " + format_number(t.spatial_slack_penalty));
-  if (!std::isfinite(t.braking_deceleration) || t.braking_deceleration < 0.0)
-    throw_field_error("transcription.braking_deceleration", "must be finite and >= 0, got " + format_number(t.braking_deceleration));
-  if (!std::isfinite(t.braking_reaction_time) || t.braking_reaction_time < 0.0)
-    throw_field_error("transcription.braking_reaction_time_s", "must be finite and >= 0, got " + format_number(t.braking_reaction_time));
+  // 0 turns the envelope off; a deceleration below 1 mm/s^2 would ask for kilometres to stop.
+  if (!(t.braking_deceleration == 0.0 || (t.braking_deceleration >= 1e-3 && t.braking_deceleration <= 10.0)))
+    throw_field_error("transcription.braking_deceleration",
+                      "must be 0 (no envelope) or in [0.001, 10] m/s^2, got " + format_number(t.braking_deceleration));
+  if (!(t.braking_reaction_time >= 0.0 && t.braking_reaction_time <= 600.0))
+    throw_field_error("transcription.braking_reaction_time_s", "must be in [0, 600] s, got " + format_number(t.braking_reaction_time));
   if (!std::isfinite(t.spatial_backoff) || t.spatial_backoff < 0.0)
     throw_field_error("transcription.spatial_backoff_m", "must be finite and >= 0, got " + format_number(t.spatial_backoff));
   if (t.degree < 1 || t.degree > 9)

@@ -32,6 +32,8 @@ sed 's/"x": 350/"x": 1e999/' "$reference" > "$work/big.json"
 refuses "$work/big.json: start.pose.x: number overflow parsing '1e999'" dock "$work/big.json"
 sed 's/"intervals": 30/"intervals": 4294967326/' "$reference" > "$work/wide.json"
 refuses "$work/wide.json: transcription.intervals: must be an integer within" solve "$work/wide.json"
+sed 's/"intervals": 30/"intervals": 30, "braking_deceleration": 1e-9/' "$reference" > "$work/slow_brake.json"
+refuses "$work/slow_brake.json: transcription.braking_deceleration: must be 0 (no envelope) or in [0.001, 10] m/s^2, got 1e-09" solve "$work/slow_brake.json"
 refuses "unknown option --lgo for dock" dock "$reference" --lgo x.csv
 refuses "--shard's I needs an integer from 0 to 1, got \"2\"" campaign spec.json --out d --shard 2/2
 refuses "report needs a campaign folder" report
