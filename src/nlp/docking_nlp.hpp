@@ -239,17 +239,11 @@ class DockingNlp {
       }
     });
     if (!layout_.soft_spatial()) return;
-    const auto& boundary = model_.safety_boundary();
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
-        std::array<double, kMaxFaces> braking;
-        node_braking(k, s, x, braking);
-        for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
-          const double motion = vertex_motion_margin(k, s, v, x);
-          for (int f = 0; f < face_capacity_; ++f) worst = std::max(worst, face_row(k, s, v, f, x) + motion + braking[f]);
-        }
+        for_each_row_value(k, s, x, [&](int, int, double row) { worst = std::max(worst, row); });
         z[layout_.slack(k, s)] = worst;
       }
     }
@@ -319,20 +313,13 @@ class DockingNlp {
         g[layout_.continuity(k) + i] = gap;
       }
     }
-    const auto& boundary = model_.safety_boundary();
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
-        std::array<Scalar, kMaxFaces> braking;
-        node_braking(k, s, x, braking);
-        for (int v = 0; v < static_cast<int>(boundary.size()); ++v) {
-          const Scalar motion = vertex_motion_margin(k, s, v, x);
-          for (int f = 0; f < face_capacity_; ++f) {
-            Scalar margin = face_row(k, s, v, f, x) + motion + braking[f];
-            if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
-            g[layout_.spatial(k, s, v, f)] = margin;
-          }
-        }
+        for_each_row_value(k, s, x, [&](int v, int f, Scalar margin) {
+          if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
+          g[layout_.spatial(k, s, v, f)] = margin;
+        });
       }
     }
     for_each_speed_node([&](int k, int s, const Node node) {
@@ -515,13 +502,19 @@ class DockingNlp {
     if (!transcription_.motion_margin) return Scalar(0.0);
     return motion_margin(node_spacing(k, s), model_.safety_boundary()[v], x[kSurge], x[kSway], x[kYawRate]);
   }
-  // The braking distance of the fault envelope towards each face of spatial node (k, s), zero
-  // without the envelope: it is added to every vertex's row of that face.
-  template <class Scalar>
-  void node_braking(int k, int s, const Scalar* x, std::array<Scalar, kMaxFaces>& braking) const {
+  // Visits every row (v, f) of spatial node (k, s) with its value at the node's state x (before
+  // the slack): face_row + vertex_motion_margin + the fault envelope's braking distance towards
+  // face f (zero without the envelope; the same in every vertex's row of a face).
+  template <class Scalar, class Visit>
+  void for_each_row_value(int k, int s, const Scalar* x, Visit&& visit) const {
+    std::array<Scalar, kMaxFaces> braking;
     for (int f = 0; f < face_capacity_; ++f)
       braking[f] = envelope_.enabled() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
                                        : Scalar(0.0);
+    for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+      const Scalar motion = vertex_motion_margin(k, s, v, x);
+      for (int f = 0; f < face_capacity_; ++f) visit(v, f, face_row(k, s, v, f, x) + motion + braking[f]);
+    }
   }
 
   // The speed limits as bounds on state i (u, v or r): [-limit, limit], surge at least -astern.
