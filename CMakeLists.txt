@@ -35,13 +35,21 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(PROJ REQUIRED CONFIG)
 include(cmake/dockmpcUmfpack.cmake)
 
+# The model alone, header-only: the vessel model BasicVesselModel<Scalar> with T(alpha) and its
+# analytic derivatives, and the collocation scheme (include/dockmpc/model). Needs Eigen only,
+# so another optimiser can embed it without Ipopt, UMFPACK or PROJ.
+add_library(dockmpc_model INTERFACE)
+add_library(dockmpc::model ALIAS dockmpc_model)
+target_include_directories(dockmpc_model
+  INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(dockmpc_model INTERFACE Eigen3::Eigen)
+target_compile_features(dockmpc_model INTERFACE cxx_std_20)
+
 add_library(dockmpc
   src/closed_loop.cpp
-  src/collocation.cpp
   src/controller.cpp
   src/problem.cpp
   src/region.cpp
-  src/vessel.cpp
   src/scenario.cpp
   src/simulator.cpp
   src/solver.cpp
@@ -64,7 +72,7 @@ add_library(dockmpc::dockmpc ALIAS dockmpc)
 target_include_directories(dockmpc
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dockmpc PUBLIC Eigen3::Eigen PRIVATE PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json PROJ::proj)
+target_link_libraries(dockmpc PUBLIC dockmpc_model PRIVATE PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json PROJ::proj)
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -102,15 +110,19 @@ elseif(DOCKMPC_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Installation and the CMake package: find_package(dockmpc CONFIG REQUIRED) gives dockmpc::dockmpc.
+# Installation and the CMake package: find_package(dockmpc CONFIG REQUIRED) gives dockmpc::dockmpc
+# and the header-only dockmpc::model.
 include(CMakePackageConfigHelpers)
 set_target_properties(dockmpc PROPERTIES EXPORT_NAME dockmpc)
+set_target_properties(dockmpc_model PROPERTIES EXPORT_NAME model)
+install(TARGETS dockmpc_model EXPORT dockmpcModelTargets)
 install(TARGETS dockmpc EXPORT dockmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dockmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/dockmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(PROGRAMS scripts/plot_docking.py scripts/plot_campaign.py DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc)
 install(FILES data/reference.json data/trondheim.json data/lundevagen.json data/pier.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dockmpc/data)
+install(EXPORT dockmpcModelTargets NAMESPACE dockmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
 install(EXPORT dockmpcTargets NAMESPACE dockmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)
 configure_package_config_file(cmake/dockmpcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dockmpcConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dockmpc)

@@ -8,7 +8,7 @@
 
 #include "command_limits.hpp"
 #include "dockmpc/geometry.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "prediction.hpp"
 #include "regions/region_planner.hpp"
 
@@ -204,27 +204,13 @@ struct Controller::Implementation {
     return options.sensitivity_fallback || options.feedback == FeedbackScheme::kAdvancedStep;
   }
 
-  // The budget of a warm or a cold solve, and the starting-point options of the backend.
-  void configure(bool warm, bool with_duals, InitialGuess& guess) {
+  // The budget of a warm or a cold solve, and where its start lies (a warm start's barrier; the
+  // backend translates it, DockingSolver::solve).
+  void configure(bool warm, InitialGuess& guess) {
     const int iterations = iteration_limit_override ? iteration_limit
                                                     : (warm ? options.max_iterations : options.cold_iterations);
     solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
-    const double barrier = warm ? options.warm_start_barrier : 0.1;
-    if (solver.backend() == SolverBackend::kRiccati) {
-      guess.barrier = warm ? barrier : 0.0;
-      return;
-    }
-    solver.set_ipopt_option("mu_init", barrier);
-    solver.set_ipopt_option("warm_start_bound_push", warm ? barrier : 1e-3);
-    solver.set_ipopt_option("warm_start_slack_bound_push", warm ? barrier : 1e-3);
-    solver.set_ipopt_option("warm_start_mult_bound_push", warm ? barrier : 1e-3);
-    if (warm && !with_duals) {
-      solver.set_ipopt_option("bound_push", barrier);
-      solver.set_ipopt_option("bound_frac", barrier);
-    } else {
-      solver.set_ipopt_option("bound_push", 1e-2);
-      solver.set_ipopt_option("bound_frac", 1e-2);
-    }
+    guess.barrier = warm ? options.warm_start_barrier : 0.0;
   }
 
   // Solves from `state` at `time`, warm-started from the current plan as the options say.
@@ -240,12 +226,12 @@ struct Controller::Implementation {
     } else {
       guess.primal = solver.trivial_guess(state);
     }
-    configure(warm, with_duals, guess);
+    configure(warm, guess);
     regions.assign(state, guess.first_interval_s, !holding, solver);
     if (injected_failure) {
       SolveResult failed;
-      failed.status = "Injected_Failure";
-      failed.outcome = SolveStatus::kFailed;
+      failed.detail = "Injected_Failure";
+      failed.status = SolveStatus::kFailed;
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
@@ -328,7 +314,7 @@ struct Controller::Implementation {
                              std::function<Eigen::Vector3d(double)>(on_the_spot(long_turn))}) {
       InitialGuess guess;
       guess.primal = solver.path_guess(state, path);
-      configure(false, false, guess);
+      configure(false, guess);
       // A cold start's iterations, a warm step's time: a recovery step takes at most five solve
       // budgets (the first solve and four others), once per stall.time or replan_wait.
       solver.set_limits(iteration_limit_override ? iteration_limit : options.cold_iterations, options.max_solve_time);
@@ -344,12 +330,12 @@ struct Controller::Implementation {
   }
 
   static void record(const SolveResult& result, ControllerOutput& output) {
-    output.solver_status = result.status;
+    output.solver_status = result.detail;
     output.iterations = result.iterations;
     output.solve_time_s = result.solve_time_s;
   }
   static ControllerStatus solved_status(const SolveResult& result) {
-    return result.outcome == SolveStatus::kSolved ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
+    return result.status == SolveStatus::kSolved ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
   }
 
   // After a failure: whether the plan still reaches the berth by the end of its horizon; after

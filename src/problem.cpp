@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 
 namespace dockmpc {
 

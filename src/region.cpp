@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "dockmpc/geometry.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 
 namespace dockmpc {
 namespace {

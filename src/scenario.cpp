@@ -13,7 +13,7 @@
 #include "dockmpc/chart.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/simulator.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "io/json_reader.hpp"
 
 namespace dockmpc {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "command_limits.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "rk4.hpp"
 
 namespace dockmpc {

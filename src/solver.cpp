@@ -11,7 +11,7 @@
 #include <tuple>
 #include <stdexcept>
 
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "ipm/interior_point.hpp"
 #include "ipopt/ipopt_adapter.hpp"
 #include "nlp/scaled_nlp.hpp"
@@ -123,6 +123,39 @@ bool SolverOptions::IsValid(std::string* error) const {
   return true;
 }
 
+// The Ipopt options that place a starting point, with the values a cold start uses: Ipopt's
+// defaults, or what the user gave (SolverOptions::ipopt_numeric_options, set_ipopt_option).
+// A guess with a barrier overrides them for its solve only (IpoptStart::apply).
+struct IpoptStart {
+  std::map<std::string, double> cold = {{"mu_init", 0.1},
+                                         {"bound_push", 1e-2},
+                                         {"bound_frac", 1e-2},
+                                         {"warm_start_bound_push", 1e-3},
+                                         {"warm_start_slack_bound_push", 1e-3},
+                                         {"warm_start_mult_bound_push", 1e-3}};
+
+  // Keeps a user's value of one of these options as the cold start's.
+  void remember(const std::string& name, double value) {
+    if (auto it = cold.find(name); it != cold.end()) it->second = value;
+  }
+
+  // A guess's barrier (InitialGuess::barrier) in Ipopt's terms: mu_init, and the pushes of the
+  // start inside its bounds (warm_start_*_bound_push with multipliers, bound_push and bound_frac
+  // without them); no barrier, the cold start's values.
+  void apply(Ipopt::OptionsList& options, double barrier, bool with_duals) const {
+    for (const auto& [name, value] : cold) options.SetNumericValue(name, value);
+    if (!(barrier > 0.0)) return;
+    options.SetNumericValue("mu_init", barrier);
+    options.SetNumericValue("warm_start_bound_push", barrier);
+    options.SetNumericValue("warm_start_slack_bound_push", barrier);
+    options.SetNumericValue("warm_start_mult_bound_push", barrier);
+    if (!with_duals) {
+      options.SetNumericValue("bound_push", barrier);
+      options.SetNumericValue("bound_frac", barrier);
+    }
+  }
+};
+
 struct DockingSolver::Implementation {
   Implementation(const DockingProblem& problem, const SolverOptions& options)
       : nlp(problem, options.scaling),
@@ -155,7 +188,10 @@ struct DockingSolver::Implementation {
     o.SetIntegerValue("mumps_pivot_order", 0);
     for (const auto& [name, value] : options.ipopt_string_options) o.SetStringValue(name, value);
     for (const auto& [name, value] : options.ipopt_integer_options) o.SetIntegerValue(name, value);
-    for (const auto& [name, value] : options.ipopt_numeric_options) o.SetNumericValue(name, value);
+    for (const auto& [name, value] : options.ipopt_numeric_options) {
+      o.SetNumericValue(name, value);
+      ipopt_start.remember(name, value);
+    }
     if (application->Initialize() != Ipopt::Solve_Succeeded)
       throw std::invalid_argument("solver.ipopt_options: Ipopt rejected the options");
   }
@@ -168,10 +204,13 @@ struct DockingSolver::Implementation {
   SolverBackend backend;
   RiccatiOptions riccati;
   internal::InteriorPointOptions ipm_options;
+  IpoptStart ipopt_start;
   std::vector<double> scaled_primal;
   Eigen::VectorXd state_direction;
 
-  SolveResult solve_with_ipopt(const InitialGuess& guess);
+  // `hand_over`: Ipopt solves after the Riccati backend gave up from this guess, and starts as
+  // a cold start would (the guess's barrier is where the Riccati backend failed).
+  SolveResult solve_with_ipopt(const InitialGuess& guess, bool hand_over = false);
   SolveResult solve_with_riccati(const InitialGuess& guess);
   bool has_duals(const InitialGuess& guess) const {
     const internal::NlpLayout& layout = nlp.nlp().layout();
@@ -378,6 +417,7 @@ void DockingSolver::set_ipopt_option(const std::string& name, int value) {
 }
 void DockingSolver::set_ipopt_option(const std::string& name, double value) {
   implementation_->application->Options()->SetNumericValue(name, value);
+  implementation_->ipopt_start.remember(name, value);
 }
 
 SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const InitialGuess& guess) {
@@ -386,13 +426,13 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
   SolveResult result;
   result.backend = im.backend;
   if (initial_state.size() != layout.state_size() || !initial_state.allFinite()) {
-    result.status = "Invalid_Initial_State";
-    result.outcome = SolveStatus::kInvalidInput;
+    result.detail = "Invalid_Initial_State";
+    result.status = SolveStatus::kInvalidInput;
     return result;
   }
   if (guess.primal.size() != layout.variable_count() || !guess.primal.allFinite()) {
-    result.status = "Invalid_Initial_Guess";
-    result.outcome = SolveStatus::kInvalidInput;
+    result.detail = "Invalid_Initial_Guess";
+    result.status = SolveStatus::kInvalidInput;
     return result;
   }
   // The dock heading on the branch the guess ends on: the trivial guess turns the short way, and
@@ -404,20 +444,20 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
   // within [delta, T/N + delta)).
   const double horizon = im.nlp.nlp().layout().intervals() * im.nlp.nlp().interval_length();
   if (!(guess.first_interval_s >= 0.0) || guess.first_interval_s > horizon) {
-    result.status = "Invalid_Initial_Guess";
-    result.outcome = SolveStatus::kInvalidInput;
+    result.detail = "Invalid_Initial_Guess";
+    result.status = SolveStatus::kInvalidInput;
     return result;
   }
   im.nlp.nlp().set_first_interval(grid_of(im.nlp.nlp(), guess.first_interval_s).first);
   if (im.backend == SolverBackend::kIpopt) return im.solve_with_ipopt(guess);
   result = im.solve_with_riccati(guess);
-  if (result.outcome == SolveStatus::kNoProgress || result.outcome == SolveStatus::kFailed) {
+  if (result.status == SolveStatus::kNoProgress || result.status == SolveStatus::kFailed) {
     if (!im.riccati.hand_over_to_ipopt) return result;
     // Hand-over: Ipopt solves from the same guess, within what is left of the time budget.
     const double left = im.ipm_options.max_cpu_time - result.solve_time_s;
     if (left <= 0.0) return result;
     im.application->Options()->SetNumericValue("max_cpu_time", left);
-    SolveResult ipopt = im.solve_with_ipopt(guess);
+    SolveResult ipopt = im.solve_with_ipopt(guess, /*hand_over=*/true);
     im.application->Options()->SetNumericValue("max_cpu_time", im.ipm_options.max_cpu_time);
     ipopt.handed_over = true;
     ipopt.first_interval_s = result.first_interval_s;
@@ -455,14 +495,14 @@ SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   result.callback_time_s = ipm.evaluation_time_s();
   result.barrier = ipm.barrier();
-  std::tie(result.outcome, result.status) = outcome_of(status);
+  std::tie(result.status, result.detail) = outcome_of(status);
   result.iterations = ipm.iterations();
   fill_solution(ipm.primal().data(), ipm.constraint_multipliers().data(), ipm.lower_multipliers().data(),
                 ipm.upper_multipliers().data(), result);
   return result;
 }
 
-SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& guess) {
+SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& guess, bool hand_over) {
   const internal::NlpLayout& layout = nlp.nlp().layout();
   SolveResult result;
   result.backend = SolverBackend::kIpopt;
@@ -479,6 +519,7 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
                                            guess.upper_bound_multipliers.data() + layout.variable_count());
   }
   application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
+  ipopt_start.apply(*application->Options(), hand_over ? 0.0 : guess.barrier, with_duals);
   ipopt.reset_statistics();
 
   const auto start = std::chrono::steady_clock::now();
@@ -491,8 +532,8 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
   result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.callback_time_s = ipopt.callback_seconds();
   result.barrier = ipopt.final_barrier();
-  result.status = status_name(status);
-  result.outcome = outcome_of(status);
+  result.detail = status_name(status);
+  result.status = outcome_of(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = application->Statistics(); Ipopt::IsValid(statistics))
     result.iterations = statistics->IterationCount();
   if (ipopt.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;

@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "collocation.hpp"
+#include "dockmpc/model/collocation.hpp"
 #include "nlp/layout.hpp"
 #include "nlp/time_grid.hpp"
 

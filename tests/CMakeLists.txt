@@ -13,6 +13,11 @@ function(dockmpc_test name label)
 endfunction()
 
 dockmpc_test(collocation_test fast)
+# The header-only model on its own: linked against dockmpc::model and nothing of the library.
+add_executable(model_parameters_test model_parameters_test.cpp)
+target_link_libraries(model_parameters_test PRIVATE dockmpc::model GTest::gtest_main)
+target_include_directories(model_parameters_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(model_parameters_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
 dockmpc_test(model_test fast)
 dockmpc_test(statistics_test fast)
 dockmpc_test(region_test fast)

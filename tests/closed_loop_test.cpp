@@ -172,9 +172,9 @@ TEST(SoftSpatialConstraints, ZeroOnTheReferenceCaseAndRecoverFromOutside) {
   // The starboard side of the hull (9.9 m off the centre line with the margin) 2 m beyond y = -250.
   Eigen::VectorXd outside = s.initial_state;
   outside(kEast) = -250.0 + 9.9 - 2.0;
-  EXPECT_NE(hard_solver.solve(outside).status, "Solve_Succeeded");
+  EXPECT_NE(hard_solver.solve(outside).status, SolveStatus::kSolved);
   const SolveResult recovered = soft_solver.solve(outside);
-  ASSERT_TRUE(recovered.succeeded()) << recovered.status;
+  ASSERT_TRUE(recovered.succeeded()) << recovered.detail;
   const Eigen::VectorXd slack = recovered.primal.tail(slacks);
   EXPECT_GT(slack(0), 1.0);               // the first collocation point cannot be inside yet
   EXPECT_LT(slack.tail(slacks - 8).maxCoeff(), 1e-6);  // back inside within the first intervals
@@ -202,7 +202,7 @@ TEST(Heading, WarmStartKeepsTheBranchItsGuessEndsOn) {
   Eigen::VectorXd x0 = s.initial_state;
   x0(kHeading) = 0.01;  // nearer +pi (3.13 rad away) than -pi (3.15)
   const SolveResult cold = solver.solve(x0);
-  ASSERT_TRUE(cold.succeeded()) << cold.status;
+  ASSERT_TRUE(cold.succeeded()) << cold.detail;
   const int last = static_cast<int>(cold.trajectory.states.rows()) - 1;
   EXPECT_NEAR(cold.trajectory.states(last, kHeading), kPi, 0.05);
   // The same plan turned the other way round: every node's heading less one turn but the first,
@@ -215,7 +215,7 @@ TEST(Heading, WarmStartKeepsTheBranchItsGuessEndsOn) {
     for (int j = 0; j <= (k == layout.intervals() ? 0 : layout.degree()); ++j)
       if (k > 0 || j > 0) other_way.primal(layout.state(k, j) + kHeading) -= 2 * kPi;
   const SolveResult warm = solver.solve(x0, other_way);
-  ASSERT_TRUE(warm.succeeded()) << warm.status;
+  ASSERT_TRUE(warm.succeeded()) << warm.detail;
   EXPECT_NEAR(warm.trajectory.states(last, kHeading), -kPi, 0.05) << "the warm start must keep turning its way";
 }
 

@@ -1,4 +1,4 @@
-#include "collocation.hpp"
+#include "dockmpc/model/collocation.hpp"
 
 #include <gtest/gtest.h>
 

@@ -31,7 +31,7 @@ Clearance plan_clearance(bool motion_margin) {
   problem.transcription.motion_margin = motion_margin;
   DockingSolver solver(problem, s.solver);
   const SolveResult plan = solver.solve(s.initial_state);
-  EXPECT_TRUE(plan.succeeded()) << plan.status;
+  EXPECT_TRUE(plan.succeeded()) << plan.detail;
   const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
   const std::vector<Eigen::Vector2d> boundary = VesselModel(problem.vessel).safety_boundary();
   auto inside = [&](const Eigen::VectorXd& x) {
@@ -110,12 +110,12 @@ TEST(BrakingEnvelope, ThePlanCanStopTowardsEveryFaceWithWhatAFaultLeaves) {
   const double reaction = 14.2, deceleration = 0.15;
   DockingSolver without(s.problem, s.solver);
   const SolveResult free_plan = without.solve(s.initial_state);
-  ASSERT_TRUE(free_plan.succeeded()) << free_plan.status;
+  ASSERT_TRUE(free_plan.succeeded()) << free_plan.detail;
   s.problem.transcription.braking_deceleration = deceleration;
   s.problem.transcription.braking_reaction_time = reaction;
   DockingSolver with(s.problem, s.solver);
   const SolveResult plan = with.solve(s.initial_state);
-  ASSERT_TRUE(plan.succeeded()) << plan.status;
+  ASSERT_TRUE(plan.succeeded()) << plan.detail;
   const double room = least_braking_room(plan, s.problem, reaction, deceleration);
   const double free_room = least_braking_room(free_plan, s.problem, reaction, deceleration);
   std::printf("least room to stop: %.3f m with the envelope, %.3f m without; cost %.0f vs %.0f\n", room, free_room,
@@ -137,7 +137,7 @@ TEST(BrakingEnvelope, EachBackendsOptimumIsAKktPointOfTheOther) {
   ipopt_options.backend = SolverBackend::kIpopt;
   DockingSolver riccati(s.problem, riccati_options), ipopt(s.problem, ipopt_options);
   const SolveResult from_riccati = riccati.solve(s.initial_state), from_ipopt = ipopt.solve(s.initial_state);
-  ASSERT_TRUE(from_riccati.succeeded() && from_ipopt.succeeded()) << from_riccati.status << " " << from_ipopt.status;
+  ASSERT_TRUE(from_riccati.succeeded() && from_ipopt.succeeded()) << from_riccati.detail << " " << from_ipopt.detail;
   auto warm = [](const SolveResult& r) {
     InitialGuess guess;
     guess.primal = r.primal;

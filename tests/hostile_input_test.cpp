@@ -186,7 +186,7 @@ TEST(HostileInput, MeasuredSpeedBeyondItsLimitStillPlans) {
     // (where the bounds admit the initial state's values).
     DockingSolver solver(s.problem, s.solver);
     const SolveResult plan = solver.solve(x);
-    ASSERT_TRUE(plan.succeeded()) << name << ": " << plan.status;
+    ASSERT_TRUE(plan.succeeded()) << name << ": " << plan.detail;
     const double first_interval =
         plan.first_interval_s > 0.0 ? plan.first_interval_s : s.problem.transcription.horizon / s.problem.transcription.intervals;
     int checked = 0;

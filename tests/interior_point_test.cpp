@@ -31,13 +31,13 @@ TEST(InteriorPoint, StaysAtIpoptsKktPoint) {
   ipopt_options.ipopt_string_options["honor_original_bounds"] = "no";
   DockingSolver ipopt(s.problem, ipopt_options);
   const SolveResult reference = ipopt.solve(s.initial_state);
-  ASSERT_EQ(reference.status, "Solve_Succeeded");
+  ASSERT_EQ(reference.status, SolveStatus::kSolved);
   ASSERT_GT(reference.barrier, 0.0);
   DockingSolver riccati(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
   InitialGuess start = guess_from(reference);
   start.barrier = reference.barrier;
   const SolveResult stayed = riccati.solve(s.initial_state, start);
-  ASSERT_EQ(stayed.status, "Solve_Succeeded");
+  ASSERT_EQ(stayed.status, SolveStatus::kSolved);
   EXPECT_FALSE(stayed.handed_over);
   EXPECT_LE(stayed.iterations, 2);
   EXPECT_NEAR(stayed.objective, reference.objective, 1e-9 * std::abs(reference.objective));
@@ -72,8 +72,8 @@ TEST_P(SameOptimum, FromTheTrivialGuess) {
   DockingSolver riccati(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
   const SolveResult a = ipopt.solve(s.initial_state);
   const SolveResult b = riccati.solve(s.initial_state);
-  ASSERT_TRUE(a.succeeded()) << a.status;
-  ASSERT_TRUE(b.succeeded()) << b.status;
+  ASSERT_TRUE(a.succeeded()) << a.detail;
+  ASSERT_TRUE(b.succeeded()) << b.detail;
   EXPECT_FALSE(b.handed_over);
   const double difference = std::abs(a.objective - b.objective) / std::abs(a.objective);
   std::printf("%s: ipopt %.8e (%d it, %.3f s), riccati %.8e (%d it, %.3f s), relative difference %.1e\n", c.name,
@@ -88,7 +88,7 @@ TEST_P(SameOptimum, FromTheTrivialGuess) {
     solver.set_ipopt_option("warm_start_slack_bound_push", 1e-9);
     solver.set_ipopt_option("warm_start_mult_bound_push", 1e-9);
     const SolveResult again = solver.solve(s.initial_state, start);
-    EXPECT_TRUE(again.succeeded()) << again.status;
+    EXPECT_TRUE(again.succeeded()) << again.detail;
     EXPECT_LE(again.iterations, 15);
     EXPECT_NEAR(again.objective, point.objective, 1e-6 * std::abs(point.objective));
   };
@@ -125,11 +125,11 @@ TEST(InteriorPoint, BadGuessIsHandedOverToIpoptAndSolved) {
   bad.primal = solver.trivial_guess(s.initial_state);
   for (int i = 0; i < bad.primal.size(); ++i) bad.primal(i) += (i % 8 < 2 ? 50.0 : 1.0) * std::sin(7.0 * i);
   const SolveResult result = solver.solve(s.initial_state, bad);
-  EXPECT_TRUE(result.succeeded()) << result.status;
+  EXPECT_TRUE(result.succeeded()) << result.detail;
   EXPECT_TRUE(result.handed_over);
   EXPECT_EQ(result.backend, SolverBackend::kIpopt);
   EXPECT_LT(result.iterations, 3000);
-  std::printf("bad guess: %s after %d iterations, %s\n", result.status.c_str(), result.iterations,
+  std::printf("bad guess: %s after %d iterations, %s\n", result.detail.c_str(), result.iterations,
               result.handed_over ? "handed over to Ipopt" : "by the Riccati backend");
 }
 

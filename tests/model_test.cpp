@@ -8,7 +8,7 @@
 #include "derivative_check.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/vessel.hpp"
-#include "nlp/dynamics_derivatives.hpp"
+#include "dockmpc/model/dynamics_derivatives.hpp"
 #include "nlp/spatial.hpp"
 #include "nlp/stage_cost.hpp"
 
@@ -16,10 +16,6 @@ namespace dockmpc {
 namespace {
 
 using namespace dockmpc::testing;
-using internal::ControlByState;
-using internal::ControlMatrix;
-using internal::StateByControl;
-using internal::StateMatrix;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -124,7 +120,7 @@ TEST(ModelDerivatives, DynamicsJacobianMatchesAutodiffAndFiniteDifferences) {
   for (const auto& [x, u] : check_points(model)) {
     StateMatrix dfdx;
     StateByControl dfdu;
-    internal::dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
+    dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
     Eigen::VectorXd xu(13);
     xu << x, u;
     const Eigen::MatrixXd ad = autodiff_jacobian(
@@ -147,7 +143,7 @@ TEST(ModelDerivatives, DynamicsHessianMatchesAutodiff) {
   for (const auto& [x, u] : check_points(model)) {
     StateMatrix hxx = StateMatrix::Zero(8, 8);
     ControlByState hux = ControlByState::Zero(5, 8);
-    internal::add_dynamics_hessian(model, x, u, bias, lambda, 1.0, hxx, hux);
+    add_dynamics_hessian(model, x, u, bias, lambda, 1.0, hxx, hux);
     Eigen::VectorXd xu(13);
     xu << x, u;
     const Eigen::MatrixXd ad = autodiff_hessian(
@@ -168,7 +164,7 @@ TEST(ModelDerivatives, DynamicsHessianMatchesAutodiff) {
         [&](const Eigen::VectorXd& z) {
           StateMatrix a;
           StateByControl b;
-          internal::dynamics_jacobian(model, z.head(8), z.tail(5), bias, a, b);
+          dynamics_jacobian(model, z.head(8), z.tail(5), bias, a, b);
           Eigen::VectorXd gradient(13);
           gradient << Eigen::MatrixXd(a).transpose() * lambda, Eigen::MatrixXd(b).transpose() * lambda;
           return gradient;

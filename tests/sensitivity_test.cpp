@@ -59,7 +59,7 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
   DockingSolver solver(scenario.problem, tight(scenario.solver));
   if (setup) setup(solver);
   const SolveResult nominal = solver.solve(state);
-  EXPECT_EQ(nominal.status, "Solve_Succeeded");
+  EXPECT_EQ(nominal.status, SolveStatus::kSolved);
   Sensitivity sensitivity;
   EXPECT_TRUE(solver.sensitivity(nominal, sensitivity));
   const int nx = solver.state_size(), nu = solver.control_size(), n = solver.size().variables;
@@ -81,8 +81,8 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
     minus(j) -= step;
     const SolveResult up = solver.solve(plus, guess_from(nominal));
     const SolveResult down = solver.solve(minus, guess_from(nominal));
-    EXPECT_EQ(up.status, "Solve_Succeeded") << "state " << j;
-    EXPECT_EQ(down.status, "Solve_Succeeded") << "state " << j;
+    EXPECT_EQ(up.status, SolveStatus::kSolved) << "state " << j;
+    EXPECT_EQ(down.status, SolveStatus::kSolved) << "state " << j;
     // The trajectory's first row holds U(0).
     finite_difference.col(j) = (up.trajectory.controls.row(0) - down.trajectory.controls.row(0)).transpose() / (2 * step);
     primal_difference.col(j) = (up.primal - down.primal) / (2 * step);
@@ -104,7 +104,7 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
 Eigen::VectorXd state_after_60s(const Scenario& scenario) {
   DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
   const SolveResult run = solver.solve(scenario.initial_state);
-  EXPECT_EQ(run.status, "Solve_Succeeded");
+  EXPECT_EQ(run.status, SolveStatus::kSolved);
   EXPECT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
   return run.trajectory.states.row(6 * 4).transpose();
 }
@@ -120,7 +120,7 @@ double riccati_against_umfpack(const Scenario& scenario, const Eigen::VectorXd& 
   DockingSolver riccati(scenario.problem, riccati_options);
   if (setup) setup(ipopt), setup(riccati);
   const SolveResult a = ipopt.solve(state);
-  EXPECT_EQ(a.status, "Solve_Succeeded");
+  EXPECT_EQ(a.status, SolveStatus::kSolved);
   Sensitivity umfpack, recursion;
   EXPECT_TRUE(ipopt.sensitivity(a, umfpack));
   EXPECT_TRUE(riccati.sensitivity(a, recursion));
@@ -181,7 +181,7 @@ TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviation
   const Eigen::VectorXd state = state_after_60s(scenario);
   DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
   const SolveResult nominal = solver.solve(state);
-  ASSERT_EQ(nominal.status, "Solve_Succeeded");
+  ASSERT_EQ(nominal.status, SolveStatus::kSolved);
   Sensitivity sensitivity;
   ASSERT_TRUE(solver.sensitivity(nominal, sensitivity));
 
@@ -209,7 +209,7 @@ TEST(Sensitivity, CorrectionPredictsMostOfTheResolvedChangeForOneSampleDeviation
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const Eigen::VectorXd deviation = size.cwiseProduct(testing::random_multipliers(8, seed));
     const SolveResult moved = solver.solve(state + deviation, guess_from(nominal));
-    ASSERT_EQ(moved.status, "Solve_Succeeded");
+    ASSERT_EQ(moved.status, SolveStatus::kSolved);
     const Eigen::VectorXd exact = moved.trajectory.controls.row(0).transpose();
     const Eigen::VectorXd corrected = (u0 + sensitivity.gain * deviation).cwiseMax(lower).cwiseMin(upper);
     const double bare = (exact - u0).cwiseQuotient(scale).norm();
@@ -318,8 +318,8 @@ TEST(Sensitivity, RiccatiGainEqualsUmfpackGain) {
   DockingSolver riccati(scenario.problem, riccati_options);
   const SolveResult from_ipopt = ipopt.solve(state);
   const SolveResult from_riccati = riccati.solve(state);
-  ASSERT_EQ(from_ipopt.status, "Solve_Succeeded");
-  ASSERT_EQ(from_riccati.status, "Solve_Succeeded");
+  ASSERT_EQ(from_ipopt.status, SolveStatus::kSolved);
+  ASSERT_EQ(from_riccati.status, SolveStatus::kSolved);
   ASSERT_EQ(from_riccati.backend, SolverBackend::kRiccati);
   const internal::ScaledNlp scaled(scenario.problem, scenario.solver.scaling);
   const int n = ipopt.size().variables, nx = ipopt.state_size();
@@ -358,7 +358,7 @@ CorridorLikeCase corridor_like_case() {
   c.state = state_after_60s(c.scenario);
   DockingSolver solver(c.scenario.problem, tight(c.scenario.solver));
   c.one_region = solver.solve(c.state);
-  EXPECT_EQ(c.one_region.status, "Solve_Succeeded");
+  EXPECT_EQ(c.one_region.status, SolveStatus::kSolved);
   Eigen::VectorXd at(solver.state_size());
   solver.state_at(c.one_region, 100.0, at);
   const ConvexRegion given = ConvexRegion::from_vertices(c.scenario.problem.region);
@@ -398,8 +398,8 @@ TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
   InitialGuess from_one_region;
   from_one_region.primal = c.one_region.primal;
   const SolveResult a = ipopt.solve(c.state, from_one_region), b = riccati.solve(c.state, from_one_region);
-  ASSERT_EQ(a.status, "Solve_Succeeded");
-  ASSERT_EQ(b.status, "Solve_Succeeded");
+  ASSERT_EQ(a.status, SolveStatus::kSolved);
+  ASSERT_EQ(b.status, SolveStatus::kSolved);
   ASSERT_EQ(b.backend, SolverBackend::kRiccati);
   // The cut binds: the plan costs more than with the given region everywhere.
   EXPECT_GT(a.objective, c.one_region.objective * (1.0 + 1e-4));
@@ -506,7 +506,7 @@ TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpackAtAKinkedSolution) 
 
   DockingSolver solver(scenario.problem, tight(scenario.solver));
   const SolveResult nominal = solver.solve(state);
-  ASSERT_EQ(nominal.status, "Solve_Succeeded");
+  ASSERT_EQ(nominal.status, SolveStatus::kSolved);
   Sensitivity sensitivity;
   ASSERT_TRUE(solver.sensitivity(nominal, sensitivity));
   warm_start_near(solver);

@@ -40,7 +40,8 @@ TEST(ReferenceSolve, SucceedsFromTrivialGuessAndSatisfiesEverythingIndependently
   const Scenario scenario = testing::reference_scenario();
   DockingSolver solver(scenario.problem, scenario.solver);
   const SolveResult result = solver.solve(scenario.initial_state);
-  ASSERT_EQ(result.status, "Solve_Succeeded");
+  ASSERT_EQ(result.status, SolveStatus::kSolved) << result.detail;
+  EXPECT_EQ(result.detail, "Solve_Succeeded");
   EXPECT_GT(result.iterations, 0);
   EXPECT_GT(result.objective, 0.0);
   EXPECT_TRUE(std::isfinite(result.objective));
@@ -132,8 +133,36 @@ TEST(ReferenceSolve, RejectsBadInitialStateWithStatus) {
   DockingSolver solver(scenario.problem, scenario.solver);
   Eigen::VectorXd bad = scenario.initial_state;
   bad(3) = std::nan("");
-  EXPECT_EQ(solver.solve(bad).status, "Invalid_Initial_State");
-  EXPECT_EQ(solver.solve(Eigen::VectorXd::Zero(3)).status, "Invalid_Initial_State");
+  for (const Eigen::VectorXd& state : {bad, Eigen::VectorXd(Eigen::VectorXd::Zero(3))}) {
+    const SolveResult result = solver.solve(state);
+    EXPECT_EQ(result.status, SolveStatus::kInvalidInput);
+    EXPECT_EQ(result.detail, "Invalid_Initial_State");
+  }
+}
+
+// The start in Ipopt's terms (InitialGuess::barrier): with no iteration allowed, the barrier
+// Ipopt ends at is the one it started from (in the monotone update: the adaptive one picks its
+// own at the start, and mu_init is Ipopt's for the monotone mode only). A cold start keeps the user's mu_init, a warm one
+// starts at its barrier for that solve only, and set_ipopt_option changes the cold start's.
+TEST(IpoptBackend, StartsWhereTheGuessSaysAndColdWhereTheUserSays) {
+  Scenario scenario = testing::reference_scenario();
+  scenario.solver.backend = SolverBackend::kIpopt;
+  scenario.solver.ipopt_numeric_options["mu_init"] = 0.05;
+  scenario.solver.ipopt_string_options["mu_strategy"] = "monotone";
+  DockingSolver solver(scenario.problem, scenario.solver);
+  solver.set_limits(0, 60.0);
+  InitialGuess cold;
+  cold.primal = solver.trivial_guess(scenario.initial_state);
+  EXPECT_EQ(solver.solve(scenario.initial_state, cold).barrier, 0.05);
+  InitialGuess warm = cold;
+  warm.barrier = 1e-4;
+  const SolveResult from_warm = solver.solve(scenario.initial_state, warm);
+  EXPECT_EQ(from_warm.status, SolveStatus::kMaximumIterations) << from_warm.detail;
+  EXPECT_EQ(from_warm.barrier, 1e-4);
+  EXPECT_EQ(solver.solve(scenario.initial_state, cold).barrier, 0.05);
+  solver.set_ipopt_option("mu_init", 0.02);
+  EXPECT_EQ(solver.solve(scenario.initial_state, cold).barrier, 0.02);
+  EXPECT_EQ(solver.solve(scenario.initial_state, warm).barrier, 1e-4);
 }
 
 }  // namespace

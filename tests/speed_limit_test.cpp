@@ -46,7 +46,7 @@ Planned plan_from_beyond_the_limits(double speed_penalty, SolverBackend backend)
     }
   }
   std::printf("speed penalty %g, %s: %s in %d iterations, objective %.6e, excess after 15 s %.2e\n", speed_penalty,
-              backend == SolverBackend::kRiccati ? "riccati" : "ipopt", planned.result.status.c_str(), planned.result.iterations,
+              backend == SolverBackend::kRiccati ? "riccati" : "ipopt", planned.result.detail.c_str(), planned.result.iterations,
               planned.result.objective, planned.excess_after_15_s);
   return planned;
 }
@@ -58,12 +58,12 @@ Planned plan_from_beyond_the_limits(double speed_penalty, SolverBackend backend)
 TEST(SoftSpeedLimits, AStartBeyondEveryLimitStillPlans) {
   const double kPenalty = 1e8;  // exact here (1e6 is not: see below)
   const Planned hard = plan_from_beyond_the_limits(0.0, SolverBackend::kRiccati);
-  EXPECT_FALSE(hard.result.succeeded()) << "the defect the soft limits remove is gone: " << hard.result.status;
+  EXPECT_FALSE(hard.result.succeeded()) << "the defect the soft limits remove is gone: " << hard.result.detail;
   const Planned riccati = plan_from_beyond_the_limits(kPenalty, SolverBackend::kRiccati);
-  ASSERT_TRUE(riccati.result.succeeded()) << riccati.result.status;
+  ASSERT_TRUE(riccati.result.succeeded()) << riccati.result.detail;
   EXPECT_LE(riccati.excess_after_15_s, 1e-6);
   const Planned ipopt = plan_from_beyond_the_limits(kPenalty, SolverBackend::kIpopt);
-  ASSERT_TRUE(ipopt.result.succeeded()) << ipopt.result.status;
+  ASSERT_TRUE(ipopt.result.succeeded()) << ipopt.result.detail;
   EXPECT_LE(ipopt.excess_after_15_s, 1e-6);
   // Measured 2.3e-5 apart with the spatial penalty of 1e5, 2.0e-4 with 1e7 (nearby local optima);
   // the bound is the order of the spatial slacks' share in the cost.

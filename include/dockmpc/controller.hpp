@@ -109,8 +109,8 @@ struct ControllerOptions {
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
   // inside the region, since the plant moves between the spatial nodes too.
   double spatial_backoff = 0.25;
-  // The starting barrier parameter and bound pushes of warm-started solves (Ipopt's mu_init
-  // and warm-start pushes; the Riccati backend's mu and pushes).
+  // The starting barrier parameter and bound pushes of warm-started solves, for either backend
+  // (InitialGuess::barrier); cold solves start as the solver's options say.
   double warm_start_barrier = 1e-6;
   FeedbackScheme feedback = FeedbackScheme::kSolveAtMeasurement;
   // The fallback command is corrected by the last plan's sensitivity gain (and clipped); false

@@ -84,8 +84,12 @@ struct InitialGuess {
   Eigen::VectorXd constraint_multipliers;
   Eigen::VectorXd lower_bound_multipliers;
   Eigen::VectorXd upper_bound_multipliers;
-  // The Riccati backend's starting barrier parameter and bound push (the distance the start is
-  // moved inside its bounds, and the smallest bound multiplier); 0 keeps the cold defaults.
+  // Where the start lies, for either backend: > 0, a warm start at this barrier parameter, the
+  // start moved this far inside its bounds and no bound multiplier smaller (the Riccati
+  // backend's mu and pushes; Ipopt's mu_init and warm_start_*_bound_push, and without
+  // multipliers bound_push and bound_frac); 0, a cold start (the Riccati backend's
+  // RiccatiOptions::barrier_init; Ipopt's values of those options: its defaults or the user's).
+  // An Ipopt hand-over starts cold whatever the guess says.
   double barrier = 0.0;
   // The length of the first collocation interval [s]; 0 is the uniform T / N. A receding horizon
   // on a fixed grid shortens it by each sample (shifted_guess with fixed_grid).
@@ -107,8 +111,11 @@ enum class SolveStatus {
 const char* to_string(SolveStatus status);
 
 struct SolveResult {
-  std::string status = "Not_Solved";  // the name of how it ended, Ipopt's where it means the same
-  SolveStatus outcome = SolveStatus::kNotSolved;
+  SolveStatus status = SolveStatus::kNotSolved;  // how it ended
+  // The backend's own word for it: Ipopt's return status, or the Riccati backend's reason in
+  // Ipopt's terms ("Restoration_Needed" where status says kNoProgress), or what the caller was
+  // refused ("Invalid_Initial_State"). For messages and logs; decisions use status.
+  std::string detail = "Not_Solved";
   SolverBackend backend = SolverBackend::kRiccati;  // the solver that produced this result
   bool handed_over = false;       // the Riccati backend gave up and Ipopt solved from the same guess
   int iterations = 0;             // of the solver that produced the result (both, with a hand-over)
@@ -124,7 +131,7 @@ struct SolveResult {
   Eigen::VectorXd upper_bound_multipliers;
   Trajectory trajectory;
 
-  bool succeeded() const { return outcome == SolveStatus::kSolved || outcome == SolveStatus::kSolvedAcceptably; }
+  bool succeeded() const { return status == SolveStatus::kSolved || status == SolveStatus::kSolvedAcceptably; }
 };
 
 // How the first control of a solution changes with the initial state, from the KKT system at
@@ -224,7 +231,9 @@ class DockingSolver {
   // Iteration and time limits of the following solves, for either backend.
   void set_limits(int max_iterations, double max_cpu_time);
 
-  // Changes Ipopt options between solves (the Ipopt backend, and Ipopt after a hand-over).
+  // Changes Ipopt options between solves (the Ipopt backend, and Ipopt after a hand-over). A
+  // start's options (mu_init, bound_push, bound_frac, warm_start_*_bound_push) set here are the
+  // cold start's; a guess with a barrier overrides them for its solve (InitialGuess::barrier).
   void set_ipopt_option(const std::string& name, const std::string& value);
   void set_ipopt_option(const std::string& name, int value);
   void set_ipopt_option(const std::string& name, double value);

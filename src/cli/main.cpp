@@ -56,6 +56,11 @@ std::string trajectory_csv(const dockmpc::VesselModel& model, const dockmpc::Tra
   return csv;
 }
 
+// The backend's own word for how a solve ended, in brackets, where it says more than the status.
+std::string detail_text(const dockmpc::SolveResult& result) {
+  return result.detail == dockmpc::to_string(result.status) ? std::string() : " (" + result.detail + ")";
+}
+
 int run_solve(const CommandLine& line) {
   const std::string& trajectory_path = line.trajectory;
   const bool as_json = line.json;
@@ -70,7 +75,8 @@ int run_solve(const CommandLine& line) {
   }
   if (as_json) {
     nlohmann::json out = {{"scenario", scenario.name},
-                          {"status", result.status},
+                          {"status", dockmpc::to_string(result.status)},
+                          {"detail", result.detail},
                           {"iterations", result.iterations},
                           {"objective", result.objective},
                           {"solve_time_s", result.solve_time_s},
@@ -82,7 +88,7 @@ int run_solve(const CommandLine& line) {
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("scenario     %s\n", scenario.name.c_str());
-    std::printf("status       %s\n", result.status.c_str());
+    std::printf("status       %s%s\n", dockmpc::to_string(result.status), detail_text(result).c_str());
     std::printf("iterations   %d\n", result.iterations);
     std::printf("objective    %.9g\n", result.objective);
     std::printf("solve time   %.4f s (%.4f s in dockmpc callbacks, %.4f s in Ipopt)\n", result.solve_time_s,
@@ -390,8 +396,9 @@ int run_sensitivity(const CommandLine& line) {
       gain.push_back(values);
     }
     nlohmann::json out = {{"scenario", scenario.name},
-                          {"status", ok ? std::string("ok") : "failed: " + result.status},
-                          {"solver_status", result.status},
+                          {"status", ok ? std::string("ok") : "failed: " + result.detail},
+                          {"solver_status", dockmpc::to_string(result.status)},
+                          {"solver_detail", result.detail},
                           {"K", ok ? gain : nlohmann::json(nullptr)},
                           {"rows", controls},
                           {"columns", states},
@@ -407,7 +414,8 @@ int run_sensitivity(const CommandLine& line) {
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("scenario            %s\n", scenario.name.c_str());
-    std::printf("solve               %s, %d iterations\n", result.status.c_str(), result.iterations);
+    std::printf("solve               %s%s, %d iterations\n", dockmpc::to_string(result.status), detail_text(result).c_str(),
+                result.iterations);
     if (!ok) {
       std::printf("sensitivity         not available (%s)\n", result.succeeded() ? "KKT factorisation failed" : "no solution");
       return 1;

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "dockmpc/geometry.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "command_limits.hpp"
-#include "nlp/dynamics_derivatives.hpp"
+#include "dockmpc/model/dynamics_derivatives.hpp"
 #include "prediction.hpp"
 
 namespace dockmpc {
@@ -114,31 +114,28 @@ struct DisturbanceEstimator::Implementation {
   }
 
   // x and P over `duration` under u: RK4 for the mean, F = I + h A for the covariance, with
-  // A the analytic Jacobian of [f(x, u, b); 0] (internal::dynamics_jacobian and M^-1 R(psi)'); the
+  // A the analytic Jacobian of [f(x, u, b); 0] (dynamics_jacobian and disturbance_jacobian); the
 // mean by the advanced step's predict_state, one sub-step at a time.
   void predict(double duration, const ControlVector<double>& u) {
     const int steps = internal::substep_count(duration, 0.1);
     const double h = duration / steps;
-    internal::StateMatrix dfdx;
-    internal::StateByControl dfdu;
+    StateMatrix dfdx;
+    StateByControl dfdu;
     FilterMatrix transition(nz, nz);
     for (int step = 0; step < steps; ++step) {
       const StateVector<double> x = filter_state.head(nx);
       const Eigen::Vector3d bias = filter_state.tail<3>();
-      internal::dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
+      dynamics_jacobian(model, x, u, bias, dfdx, dfdu);
       transition.setIdentity(nz, nz);
       transition.topLeftCorner(nx, nx) += h * dfdx;
-      const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
-      Eigen::Matrix3d rotation_transpose;
-      rotation_transpose << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
-      transition.block(kSurge, nx, 3, 3) = h * model.inverse_mass() * rotation_transpose;
+      transition.block(kSurge, nx, 3, 3) = disturbance_jacobian(model, x(kHeading), h);
       filter_state.head(nx) = internal::predict_state(model, x, u, h, bias, h);
       filter_covariance = transition * filter_covariance * transition.transpose();
       filter_covariance.diagonal() += h * process_noise;
       // The model's own uncertainty: its thrust and damping accelerations are known only to a
       // fraction, so the larger they are the less an innovation says about b.
       const Eigen::Vector3d thrust = model.inverse_mass() * model.thrust(x, u);
-      const Eigen::Vector3d damping = model.inverse_mass() * model.parameters().damping * x.segment<3>(kSurge);
+      const Eigen::Vector3d damping = model.inverse_mass() * model.damping() * x.segment<3>(kSurge);
       const Eigen::Vector3d uncertain = options.model_uncertainty * (thrust.cwiseAbs() + damping.cwiseAbs());
       filter_covariance.diagonal().segment<3>(kSurge) += h * uncertain.cwiseAbs2();
     }

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "dockmpc/chart.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 
 namespace dockmpc {
 

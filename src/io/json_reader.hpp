@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 
 namespace dockmpc::internal {
 

@@ -23,11 +23,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "collocation.hpp"
+#include "dockmpc/model/collocation.hpp"
 #include "dockmpc/problem.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/vessel.hpp"
-#include "nlp/dynamics_derivatives.hpp"
+#include "dockmpc/model/dynamics_derivatives.hpp"
 #include "nlp/layout.hpp"
 #include "nlp/spatial.hpp"
 #include "nlp/stage_cost.hpp"

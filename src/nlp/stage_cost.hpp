@@ -14,8 +14,8 @@
 
 #include "dockmpc/problem.hpp"
 #include "dockmpc/vessel.hpp"
-#include "nlp/dynamics_derivatives.hpp"
-#include "nlp/local_blocks.hpp"
+#include "dockmpc/model/dynamics_derivatives.hpp"
+#include "dockmpc/model/local_blocks.hpp"
 
 namespace dockmpc::internal {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "regions/safe_region.hpp"
 
 namespace dockmpc {

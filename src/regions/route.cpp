@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "dockmpc/geometry.hpp"
-#include "error.hpp"
+#include "dockmpc/model/field_error.hpp"
 #include "regions/geometry.hpp"
 #include "regions/safe_region.hpp"
 

@@ -23,7 +23,7 @@ void BM_SensitivityReferenceAt60s(benchmark::State& state) {
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult run = solver.solve(scenario.initial_state);
   const dockmpc::SolveResult result = solver.solve(run.trajectory.states.row(24).transpose());
-  if (!result.succeeded()) state.SkipWithError(result.status.c_str());
+  if (!result.succeeded()) state.SkipWithError(result.detail.c_str());
   dockmpc::Sensitivity sensitivity;
   solver.sensitivity(result, sensitivity);  // the symbolic analysis happens once, here
   double factor = 0.0, solve = 0.0;

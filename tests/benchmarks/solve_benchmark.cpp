@@ -27,7 +27,7 @@ void BM_ColdSolveReference(benchmark::State& state) {
   double callbacks = 0.0, total = 0.0;
   for (auto _ : state) {
     const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
-    if (!result.succeeded()) state.SkipWithError(result.status.c_str());
+    if (!result.succeeded()) state.SkipWithError(result.detail.c_str());
     iterations = result.iterations;
     handed_over = result.handed_over;
     callbacks += result.callback_time_s;
@@ -58,7 +58,7 @@ void BM_WarmStepReference(benchmark::State& state) {
   scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult plan = solver.solve(scenario.initial_state);
-  if (!plan.succeeded()) state.SkipWithError(plan.status.c_str());
+  if (!plan.succeeded()) state.SkipWithError(plan.detail.c_str());
   Eigen::VectorXd next(solver.state_size());
   solver.state_at(plan, 1.0, next);
   dockmpc::InitialGuess guess = solver.shifted_guess(plan, 1.0, next, true, true);
@@ -70,7 +70,7 @@ void BM_WarmStepReference(benchmark::State& state) {
   int iterations = 0;
   for (auto _ : state) {
     const dockmpc::SolveResult step = solver.solve(next, guess);
-    if (!step.succeeded()) state.SkipWithError(step.status.c_str());
+    if (!step.succeeded()) state.SkipWithError(step.detail.c_str());
     iterations = step.iterations;
     benchmark::DoNotOptimize(step.objective);
   }

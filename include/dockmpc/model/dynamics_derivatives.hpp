@@ -7,12 +7,15 @@
 //   R' b = [c b_N + s b_E, -s b_N + c b_E, b_M],  d(R' b)/dpsi = [-s b_N + c b_E, -c b_N - s b_E, 0],
 //   d2(R' b)/dpsi2 = -[c b_N + s b_E, -s b_N + c b_E, 0]
 // The second-order term is the contraction lambda . f for one multiplier vector lambda.
+// These are the library's own analytic derivatives, for the double model; the tests check them
+// against an automatic-differentiation instantiation of VesselModel::state_derivative and
+// against finite differences. Header-only (dockmpc::model).
 #pragma once
 
-#include "dockmpc/vessel.hpp"
-#include "nlp/local_blocks.hpp"
+#include "dockmpc/model/local_blocks.hpp"
+#include "dockmpc/model/vessel_model.hpp"
 
-namespace dockmpc::internal {
+namespace dockmpc {
 
 // Derivative of thruster column T_i with respect to its angle.
 inline Eigen::Vector3d thrust_column_slope(const Thruster& t, double angle) {
@@ -55,6 +58,16 @@ struct DisturbanceForce {
   }
 };
 
+// The derivative of the accelerations nu_dot with respect to the disturbance b, times `scale`:
+// scale M^-1 R(psi)' (the rest of f does not depend on b). The scale (the estimator's sub-step)
+// enters the product as (scale M^-1) R', the order the estimator's rounding was measured with.
+inline Eigen::Matrix3d disturbance_jacobian(const VesselModel& model, double heading, double scale = 1.0) {
+  const double c = std::cos(heading), s = std::sin(heading);
+  Eigen::Matrix3d rotation_transpose;
+  rotation_transpose << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
+  return scale * model.inverse_mass() * rotation_transpose;
+}
+
 // df/dx and df/du at (x, u) under the disturbance b.
 template <class DerivedX, class DerivedU>
 void dynamics_jacobian(const VesselModel& model, const Eigen::MatrixBase<DerivedX>& x,
@@ -72,7 +85,7 @@ void dynamics_jacobian(const VesselModel& model, const Eigen::MatrixBase<Derived
   dfdx(kEast, kSway) = c;
   dfdx(kHeading, kYawRate) = 1.0;
   const Eigen::Matrix3d& inverse_mass = model.inverse_mass();
-  dfdx.block<3, 3>(kSurge, kSurge) = -inverse_mass * model.parameters().damping;
+  dfdx.block<3, 3>(kSurge, kSurge) = -inverse_mass * model.damping();
   dfdx.block<3, 1>(kSurge, kHeading) = inverse_mass * DisturbanceForce(bias, x(kHeading)).slope;
   for (int i = 0; i < model.thruster_count(); ++i) {
     const double angle = model.thruster_angle(x, i);
@@ -112,4 +125,4 @@ void add_dynamics_hessian(const VesselModel& model, const Eigen::MatrixBase<Deri
   }
 }
 
-}  // namespace dockmpc::internal
+}  // namespace dockmpc

@@ -1,13 +1,14 @@
-// Small dense blocks of one collocation node, with fixed maximum sizes (no heap).
+// Small dense blocks of one collocation node (derivatives with respect to its state and
+// control), with fixed maximum sizes (no heap).
 #pragma once
 
 #include <Eigen/Core>
 #include <utility>
 #include <vector>
 
-#include "dockmpc/vessel.hpp"
+#include "dockmpc/model/vessel_model.hpp"
 
-namespace dockmpc::internal {
+namespace dockmpc {
 
 using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxStates>;
 using StateByControl =
@@ -20,4 +21,4 @@ using ControlMatrix =
 // Local (row, column) pairs of a block that can be nonzero, fixed by the model's structure.
 using LocalPattern = std::vector<std::pair<int, int>>;
 
-}  // namespace dockmpc::internal
+}  // namespace dockmpc
