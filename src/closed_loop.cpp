@@ -20,12 +20,8 @@ double heading_error(double heading, double target) {
 // Smallest distance from a vertex of `boundary` (S_b or S_v, body frame) to the region's boundary (negative outside).
 double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
                          const Eigen::VectorXd& state) {
-  const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
   double smallest = 1e300;
-  for (const Eigen::Vector2d& v : boundary) {
-    const Eigen::Vector2d p(state(kNorth) + c * v.x() - s * v.y(), state(kEast) + s * v.x() + c * v.y());
-    smallest = std::min(smallest, -region.margin(p));
-  }
+  for (const Eigen::Vector2d& v : boundary) smallest = std::min(smallest, -region.margin(placed(v, state.head<3>())));
   return smallest;
 }
 

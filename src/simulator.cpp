@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "command_limits.hpp"
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/model/field_error.hpp"
 #include "rk4.hpp"
 
@@ -58,13 +59,13 @@ void PlantSimulator::reset(const Eigen::VectorXd& state, double time) {
 Eigen::VectorXd PlantSimulator::derivative(const Eigen::VectorXd& x, const Eigen::VectorXd& forces,
                                            const Eigen::VectorXd& rates, double time) const {
   Eigen::VectorXd x_dot(x.size());
-  const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
-  x_dot(kNorth) = c * x(kSurge) - s * x(kSway);
-  x_dot(kEast) = s * x(kSurge) + c * x(kSway);
+  const Eigen::Vector2d velocity = to_ned(x(kHeading), x.segment<2>(kSurge));
+  x_dot(kNorth) = velocity.x();
+  x_dot(kEast) = velocity.y();
   x_dot(kHeading) = x(kYawRate);
   const Eigen::Vector3d current_body = current_in_body(x(kHeading), time);
-  const Eigen::Vector3d wind_body(c * disturbances_.wind_force.x() + s * disturbances_.wind_force.y(),
-                                  -s * disturbances_.wind_force.x() + c * disturbances_.wind_force.y(), 0.0);
+  const Eigen::Vector2d wind = to_body(x(kHeading), disturbances_.wind_force);
+  const Eigen::Vector3d wind_body(wind.x(), wind.y(), 0.0);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(model_.control_size());
   u.head(model_.thruster_count()) = forces;
   const Eigen::Vector3d tau = model_.thrust(x, u);
@@ -112,17 +113,16 @@ void PlantSimulator::advance(const Command& command, double duration,
 
 Eigen::Vector3d PlantSimulator::current_in_body(double heading, double time) const {
   // The current in NED, turned slowly, then seen in the body frame.
-  const double c = std::cos(heading), s = std::sin(heading);
   const Eigen::Vector2d current = Eigen::Rotation2Dd(disturbances_.current_turn_rate * time) * disturbances_.current;
-  return {c * current.x() + s * current.y(), -s * current.x() + c * current.y(), 0.0};
+  const Eigen::Vector2d body = to_body(heading, current);
+  return {body.x(), body.y(), 0.0};
 }
 
 Eigen::Vector3d PlantSimulator::disturbance_force() const {
-  const double c = std::cos(state_(kHeading)), s = std::sin(state_(kHeading));
   // The damping of the water's motion past the hull.
   const Eigen::Vector3d body = plant_damping_ * current_in_body(state_(kHeading), time_);
-  return {c * body.x() - s * body.y() + disturbances_.wind_force.x(), s * body.x() + c * body.y() + disturbances_.wind_force.y(),
-          body.z()};
+  const Eigen::Vector2d ned = to_ned(state_(kHeading), body.head<2>());
+  return {ned.x() + disturbances_.wind_force.x(), ned.y() + disturbances_.wind_force.y(), body.z()};
 }
 
 Eigen::VectorXd PlantSimulator::measure() {

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <stdexcept>
 
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/model/field_error.hpp"
 #include "ipm/interior_point.hpp"
 #include "ipopt/ipopt_adapter.hpp"
@@ -364,13 +365,13 @@ Eigen::VectorXd DockingSolver::path_guess(const Eigen::VectorXd& initial_state,
       const Eigen::Vector3d pose = pose_at(t);
       const Eigen::Vector3d rate = (pose_at(t + kHalfStep) - pose_at(t - kHalfStep)) / (2.0 * kHalfStep);
       if (!pose.allFinite() || !rate.allFinite()) continue;
-      const double c = std::cos(pose(2)), s = std::sin(pose(2));
+      const Eigen::Vector2d body_velocity = to_body(pose(2), rate.head<2>());
       double* x = guess.data() + layout.state(k, j);
       x[kNorth] = pose(0);
       x[kEast] = pose(1);
       x[kHeading] = pose(2);
-      x[kSurge] = c * rate(0) + s * rate(1);
-      x[kSway] = -s * rate(0) + c * rate(1);
+      x[kSurge] = body_velocity.x();
+      x[kSway] = body_velocity.y();
       x[kYawRate] = rate(2);
     }
   nlp.initialise_slacks(guess.data());

@@ -20,6 +20,25 @@ inline double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return
 // The unit normal pointing out of a counter-clockwise polygon across its edge `edge` (b - a).
 inline Eigen::Vector2d outward_normal(const Eigen::Vector2d& edge) { return Eigen::Vector2d(edge.y(), -edge.x()).normalized(); }
 
+// R(psi) v: a body-frame vector (x forward, y starboard) seen in NED.
+inline Eigen::Vector2d to_ned(double heading, const Eigen::Vector2d& body) {
+  const double c = std::cos(heading), s = std::sin(heading);
+  return {c * body.x() - s * body.y(), s * body.x() + c * body.y()};
+}
+
+// R(psi)' v: an NED vector seen in the body frame.
+inline Eigen::Vector2d to_body(double heading, const Eigen::Vector2d& ned) {
+  const double c = std::cos(heading), s = std::sin(heading);
+  return {c * ned.x() + s * ned.y(), -s * ned.x() + c * ned.y()};
+}
+
+// A body-frame point placed at pose [x, y, psi] in NED.
+inline Eigen::Vector2d placed(const Eigen::Vector2d& body_point, const Eigen::Vector3d& pose) {
+  const double c = std::cos(pose(2)), s = std::sin(pose(2));
+  // Summed from the position outwards: the rounding the regions and clearances were measured with.
+  return {pose(0) + c * body_point.x() - s * body_point.y(), pose(1) + s * body_point.x() + c * body_point.y()};
+}
+
 // Body-frame vertices (a hull, the safety boundary) placed at pose [x, y, psi] in NED.
 std::vector<Eigen::Vector2d> placed(const std::vector<Eigen::Vector2d>& body_vertices, const Eigen::Vector3d& pose);
 

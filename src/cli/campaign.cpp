@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "cli/output_files.hpp"
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/land.hpp"
 #include "dockmpc/region.hpp"
 #include "dockmpc/vessel.hpp"
@@ -228,7 +229,6 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
   }
   // Rejection: uniform over where the whole safety boundary fits with the clearance.
   Stream position_stream(spec.seed, index, Quantity::kStartPosition);
-  const double c = std::cos(heading), s = std::sin(heading);
   Eigen::Vector2d start;
   bool found = false;
   constexpr int kAttempts = 100000;
@@ -241,7 +241,7 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
       continue;
     }
     found = std::all_of(model.safety_boundary().begin(), model.safety_boundary().end(), [&](const Eigen::Vector2d& v) {
-      return region.margin(start + Eigen::Vector2d(c * v.x() - s * v.y(), s * v.x() + c * v.y())) <= -spec.clearance_m;
+      return region.margin(placed(v, {start.x(), start.y(), heading})) <= -spec.clearance_m;
     });
   }
   if (!found)

@@ -236,11 +236,9 @@ bool SafeRegionOptions::IsValid(std::string* error) const {
 }
 
 std::vector<Eigen::Vector2d> placed(const std::vector<Eigen::Vector2d>& body, const Eigen::Vector3d& pose) {
-  const double c = std::cos(pose(2)), s = std::sin(pose(2));
   std::vector<Eigen::Vector2d> out;
   out.reserve(body.size());
-  for (const Eigen::Vector2d& v : body)
-    out.emplace_back(pose(0) + c * v.x() - s * v.y(), pose(1) + s * v.x() + c * v.y());
+  for (const Eigen::Vector2d& v : body) out.push_back(placed(v, pose));
   return out;
 }
 
