@@ -149,18 +149,20 @@ TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
   const double size = c.finite_difference.norm();
   const double difference = (c.kkt - c.finite_difference).norm();
   std::cout << "gain: relative difference (Frobenius, normalised): " << difference / size << "\n";
+  const double entry_difference = (c.kkt - c.finite_difference).cwiseAbs().maxCoeff() / c.finite_difference.cwiseAbs().maxCoeff();
+  std::cout << "gain: largest entry's difference, of the largest entry: " << entry_difference << "\n";
   EXPECT_GT(size, 1e-2);  // the gain is not trivially zero here
-  // Measured: 5e-6 (2.2e-4 with steps of 1e-3 of the scales, whose truncation error dominates
-  // then). A one-per-cent bound leaves room for other machines' rounding.
-  EXPECT_LT(difference, 0.01 * size);
-  EXPECT_LT((c.kkt - c.finite_difference).cwiseAbs().maxCoeff(), 0.01 * c.finite_difference.cwiseAbs().maxCoeff());
+  // Measured: 7.0e-6 (2.2e-4 with steps of 1e-3 of the scales, whose truncation error dominates
+  // then); entrywise 1.2e-5 of the largest entry.
+  EXPECT_LT(difference, 1e-4 * size);
+  EXPECT_LT(entry_difference, 1e-4);
 
-  // The whole plan's derivative, every state node and control. Measured: 7.5e-4 (1.1e-2 with
+  // The whole plan's derivative, every state node and control. Measured: 2.2e-4 (1.1e-2 with
   // steps of 1e-3 of the scales: the plan depends on x0 less linearly than U(0) does).
   const double primal_size = c.primal_finite_difference.norm();
   const double primal_difference = (c.primal_kkt - c.primal_finite_difference).norm();
   std::cout << "d(primal)/dx0: relative difference (Frobenius, normalised): " << primal_difference / primal_size << "\n";
-  EXPECT_LT(primal_difference, 0.01 * primal_size);
+  EXPECT_LT(primal_difference, 2e-3 * primal_size);
 }
 
 // From the reference start every first control is at a limit (no thrust from the azimuths,
@@ -168,8 +170,12 @@ TEST(Sensitivity, GainMatchesResolvedFiniteDifferencesMidManoeuvre) {
 TEST(Sensitivity, GainVanishesWhereTheFirstControlIsSaturated) {
   const Scenario scenario = testing::reference_scenario();
   const GainComparison c = compare_gains(scenario, scenario.initial_state);
-  EXPECT_LT(c.finite_difference.cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_LT(c.kkt.cwiseAbs().maxCoeff(), 1e-3);
+  std::cout << "saturated: largest gain entry " << c.kkt.cwiseAbs().maxCoeff() << ", by re-solves "
+            << c.finite_difference.cwiseAbs().maxCoeff() << "\n";
+  // Measured: the re-solves' first control does not move at all (0), the barrier gain's largest
+  // entry 1.1e-7 (the barrier's mu/s on the active bounds).
+  EXPECT_LT(c.finite_difference.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(c.kkt.cwiseAbs().maxCoeff(), 1e-6);
 }
 
 // What the gain is for: the change of the optimal first control over deviations of the size a
@@ -335,7 +341,8 @@ TEST(Sensitivity, RiccatiGainEqualsUmfpackGain) {
     const Eigen::MatrixXd gain_a = a.middleRows(scaled.nlp().layout().control(0), ipopt.control_size());
     const Eigen::MatrixXd gain_b = b.middleRows(scaled.nlp().layout().control(0), ipopt.control_size());
     EXPECT_GT(gain_a.norm(), 1e-2);
-    EXPECT_LT((gain_a - gain_b).norm(), 1e-6 * gain_a.norm()) << "gain, from " << to_string(solution->backend);
+    // Measured: gains 6.0e-12 and 8.3e-12 apart, the plans' derivatives 6.7e-8 and 1.0e-8.
+    EXPECT_LT((gain_a - gain_b).norm(), 1e-10 * gain_a.norm()) << "gain, from " << to_string(solution->backend);
     EXPECT_LT((a - b).norm(), 1e-6 * a.norm()) << "d(primal)/dx0, from " << to_string(solution->backend);
     std::cout << "from " << to_string(solution->backend) << ": gain difference " << (gain_a - gain_b).norm() / gain_a.norm()
               << ", plan derivative difference " << (a - b).norm() / a.norm() << "\n";
@@ -383,9 +390,12 @@ TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
   auto setup = [&](DockingSolver& solver) { assign_cut_region(solver, c.cut); };
   const GainComparison gains = compare_gains(c.scenario, c.state, setup);
   const double size = gains.finite_difference.norm();
+  std::cout << "per-node regions: gain vs re-solves " << (gains.kkt - gains.finite_difference).norm() / size
+            << ", plan derivative " << (gains.primal_kkt - gains.primal_finite_difference).norm() / gains.primal_finite_difference.norm() << "\n";
   EXPECT_GT(size, 1e-2);
-  EXPECT_LT((gains.kkt - gains.finite_difference).norm(), 0.01 * size);
-  EXPECT_LT((gains.primal_kkt - gains.primal_finite_difference).norm(), 0.01 * gains.primal_finite_difference.norm());
+  // Measured: 4.3e-6 and 6.4e-5.
+  EXPECT_LT((gains.kkt - gains.finite_difference).norm(), 5e-5 * size);
+  EXPECT_LT((gains.primal_kkt - gains.primal_finite_difference).norm(), 1e-3 * gains.primal_finite_difference.norm());
 
   DockingSolver ipopt(c.scenario.problem, tight(c.scenario.solver));
   SolverOptions riccati_options = c.scenario.solver;
@@ -418,7 +428,8 @@ TEST(Sensitivity, PerNodeRegionsGainMatchesFiniteDifferencesAndBackendsAgree) {
   Sensitivity umfpack, recursion;
   ASSERT_TRUE(ipopt.sensitivity(a, umfpack));
   ASSERT_TRUE(riccati.sensitivity(a, recursion));
-  EXPECT_LT((umfpack.gain - recursion.gain).norm(), 1e-6 * umfpack.gain.norm());
+  EXPECT_LT((umfpack.gain - recursion.gain).norm(), 2e-11 * umfpack.gain.norm());  // measured 1.6e-12
+  std::cout << "per-node regions: Riccati vs UMFPACK gain " << (umfpack.gain - recursion.gain).norm() / umfpack.gain.norm() << "\n";
   std::cout << "per-node regions: objective " << a.objective << " (one region: " << c.one_region.objective
             << "), backends " << std::abs(a.objective - b.objective) / std::abs(a.objective) << " apart, paths "
             << worst_position << " m and " << worst_heading << " rad\n";
