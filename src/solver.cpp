@@ -209,8 +209,10 @@ struct DockingSolver::Implementation {
   std::vector<double> scaled_primal;
   Eigen::VectorXd state_direction;
 
-  // `hand_over`: Ipopt solves after the Riccati backend gave up from this guess, and starts as
-  // a cold start would (the guess's barrier is where the Riccati backend failed).
+  // `hand_over`: Ipopt solves after the Riccati backend gave up from this guess, with its start
+  // options as the user gave them or not set at all (the guess's barrier is where the Riccati
+  // backend failed). Not set is not the same as set to the documented default: measured,
+  // setting them so changed a hand-over's iterates (breakwater_water run 0 at 300 s).
   SolveResult solve_with_ipopt(const InitialGuess& guess, bool hand_over = false);
   SolveResult solve_with_riccati(const InitialGuess& guess);
   bool has_duals(const InitialGuess& guess) const {
@@ -520,7 +522,7 @@ SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& 
                                            guess.upper_bound_multipliers.data() + layout.variable_count());
   }
   application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
-  ipopt_start.apply(*application->Options(), hand_over ? 0.0 : guess.barrier, with_duals);
+  if (!hand_over) ipopt_start.apply(*application->Options(), guess.barrier, with_duals);
   ipopt.reset_statistics();
 
   const auto start = std::chrono::steady_clock::now();

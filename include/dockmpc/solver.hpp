@@ -89,7 +89,7 @@ struct InitialGuess {
   // backend's mu and pushes; Ipopt's mu_init and warm_start_*_bound_push, and without
   // multipliers bound_push and bound_frac); 0, a cold start (the Riccati backend's
   // RiccatiOptions::barrier_init; Ipopt's values of those options: its defaults or the user's).
-  // An Ipopt hand-over starts cold whatever the guess says.
+  // An Ipopt hand-over leaves Ipopt's start options as the user gave them, whatever the guess says.
   double barrier = 0.0;
   // The length of the first collocation interval [s]; 0 is the uniform T / N. A receding horizon
   // on a fixed grid shortens it by each sample (shifted_guess with fixed_grid).
