@@ -384,8 +384,7 @@ struct Controller::Implementation {
   // failures in a row. (Not the plan's gain at that time, dU(t)/dx0 (dX(t)/dx0)^-1: where a
   // state bound holds the plan, dX(t)/dx0 is near-singular and that gain explodes; measured,
   // it drove the Trondheim approach past its speed limit into a run of failed solves.)
-  ControllerOutput fail(ControllerStatus status, double time, ControllerOutput output,
-                        const Eigen::VectorXd* measured = nullptr) {
+  void fail(ControllerStatus status, double time, ControllerOutput& output, const Eigen::VectorXd* measured = nullptr) {
     ++consecutive_failures;
     const bool give_up = !has_plan || consecutive_failures > options.max_consecutive_failures;
     output.status = give_up && status == ControllerStatus::kFallback ? ControllerStatus::kSafeStop : status;
@@ -397,21 +396,19 @@ struct Controller::Implementation {
           law.apply(solver, plan, time - plan_time, correct ? &plan_gain.gain : nullptr, measured, output.command);
     }
     output.plan_start_time = plan_time;
-    return output;
   }
 
-  ControllerOutput solve_at_measurement(double time, const Eigen::VectorXd& measured,
-                                        std::chrono::steady_clock::time_point start) {
-    ControllerOutput output;
+  void solve_at_measurement(double time, const Eigen::VectorXd& measured, std::chrono::steady_clock::time_point start,
+                            ControllerOutput& output) {
     SolveResult result = solve_from(time, measured);
     record(result, output);
     output.stall_recovery = stall_recovery;
     output.left_region_recovery = left_region_recovery;
     reach_recovery = false;
     if (!result.succeeded()) {
-      output = fail(ControllerStatus::kFallback, time, output, &measured);
+      fail(ControllerStatus::kFallback, time, output, &measured);
       output.feedback_latency_s = seconds_since(start);
-      return output;
+      return;
     }
     output.status = solved_status(result);
     plan = std::move(result);
@@ -425,7 +422,6 @@ struct Controller::Implementation {
     output.feedback_latency_s = seconds_since(start);
     // After the command: the gain is needed only if a later solve fails.
     plan_gain_valid = compute_gain(plan, plan_gain, output);
-    return output;
   }
 
   ControllerOptions options;
@@ -466,8 +462,9 @@ struct Controller::Implementation {
     plan_gain_valid = false;
     awaiting_preparation = false;
   }
-  // feedback() without sending: the command for a measurement (Controller::feedback records it).
-  ControllerOutput respond(double time, const Eigen::VectorXd& measurement) noexcept;
+  // feedback() without sending: the command for a measurement, written into `output` (its
+  // storage kept; Controller::feedback records the command).
+  void respond(double time, const Eigen::VectorXd& measurement, ControllerOutput& output) noexcept;
 
   // What prepare() predicts from: the last (estimated) state, its time, and the command sent.
   Eigen::VectorXd last_measurement;
@@ -535,9 +532,15 @@ void Controller::set_iteration_limit(int iterations) {
 }
 
 ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_state) noexcept {
-  ControllerOutput output = feedback(time, measured_state);
+  ControllerOutput output;
+  step(time, measured_state, output);
+  return output;
+}
+
+void Controller::step(double time, const Eigen::VectorXd& measured_state, ControllerOutput& output) noexcept {
+  feedback(time, measured_state, output);
   if (implementation_->options.feedback != FeedbackScheme::kAdvancedStep || !implementation_->awaiting_preparation)
-    return output;
+    return;
   const ControllerOutput preparation = prepare();
   output.solver_status = preparation.solver_status;
   output.iterations = preparation.iterations;
@@ -545,13 +548,26 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
   output.stall_recovery = preparation.stall_recovery;
   output.left_region_recovery = preparation.left_region_recovery;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
-  return output;
 }
 
-ControllerOutput Controller::Implementation::respond(double time, const Eigen::VectorXd& measurement) noexcept {
+// Every field of `output` as a fresh ControllerOutput has it, the command's and the status
+// name's storage kept (zeros of the right sizes, empty).
+void reset_keeping_storage(ControllerOutput& output) {
+  Command command = std::move(output.command);
+  std::string solver_status = std::move(output.solver_status);
+  output = ControllerOutput();
+  output.command = std::move(command);
+  output.command.forces.setZero();
+  output.command.azimuth_rates.setZero();
+  output.solver_status = std::move(solver_status);
+  output.solver_status.clear();
+}
+
+void Controller::Implementation::respond(double time, const Eigen::VectorXd& measurement,
+                                         ControllerOutput& output) noexcept {
   Implementation& im = *this;
   const auto start = std::chrono::steady_clock::now();
-  ControllerOutput output;
+  reset_keeping_storage(output);
   try {
     im.awaiting_preparation = false;
     if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time))
@@ -568,7 +584,7 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
     if (!advanced || !im.has_plan) {
       // Solving at the measurement: always without the advanced step, and to get under way with it.
-      output = im.solve_at_measurement(time, measured_state, start);
+      im.solve_at_measurement(time, measured_state, start, output);
     } else if (im.has_prepared && std::abs(time - im.prepared_time) <= 0.25 * im.options.sample_period) {
       // The prepared plan becomes the plan; the measurement only corrects its first control.
       std::swap(im.plan, im.prepared);
@@ -585,7 +601,7 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
       output.feedback_latency_s = seconds_since(start);
     } else {
       // No plan prepared for this measurement (its preparation failed, or the sample came late).
-      output = im.fail(ControllerStatus::kFallback, time, output, &measured_state);
+      im.fail(ControllerStatus::kFallback, time, output, &measured_state);
       output.feedback_latency_s = seconds_since(start);
     }
     if (advanced) {
@@ -597,21 +613,25 @@ ControllerOutput Controller::Implementation::respond(double time, const Eigen::V
     output.holding = im.holding;
     if (im.options.regions.source == RegionSource::kCorridor && im.regions.corridor()) output.region_stage = im.regions.stage();
     if (im.regions.route()) output.route_progress_m = im.regions.route_progress();
-    return output;
   } catch (...) {
     // Nothing escapes into the caller's loop: any failure becomes a fallback.
     try {
-      return im.fail(ControllerStatus::kFallback, time, output);
+      im.fail(ControllerStatus::kFallback, time, output);
     } catch (...) {
-      return output;
+      output.status = ControllerStatus::kSafeStop;
     }
   }
 }
 
-ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measurement) noexcept {
+void Controller::feedback(double time, const Eigen::VectorXd& measurement, ControllerOutput& output) noexcept {
   Implementation& im = *implementation_;
-  ControllerOutput output = im.respond(time, measurement);
+  im.respond(time, measurement, output);
   im.sent_command = output.command;
+}
+
+ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measurement) noexcept {
+  ControllerOutput output;
+  feedback(time, measurement, output);
   return output;
 }
 

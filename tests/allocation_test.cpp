@@ -7,6 +7,7 @@
 #include <cstddef>
 
 #include "dockmpc/controller.hpp"
+#include "dockmpc/simulator.hpp"
 #include "dockmpc/solver.hpp"
 #include "nlp_fixtures.hpp"
 
@@ -76,6 +77,42 @@ TEST(Allocation, ThrusterFailureReconfiguresWithoutAllocating) {
   EXPECT_EQ(allocations - before, 0);
   EXPECT_FALSE(controller.set_thruster_status(2, ThrusterStatus::kStuck)) << "the tunnel thruster cannot be stuck";
   EXPECT_FALSE(controller.set_thruster_status(7, ThrusterStatus::kLost));
+}
+
+// The real-time loop's lifetimes: with the advanced step, feedback() (the measurement to the
+// command: the prepared plan, the gain's correction, the estimator) into a ControllerOutput the
+// loop keeps allocates nothing once warm; a whole step, whose preparation solves, allocates its
+// SolveResult and the preparation's output.
+TEST(Allocation, AdvancedStepFeedbackAllocatesNothingOnceWarm) {
+  const Scenario s = testing::reference_scenario();
+  ControllerOptions options = testing::generous_budget(s.controller);
+  options.feedback = FeedbackScheme::kAdvancedStep;
+  Controller controller(s.problem, s.solver, options);
+  PlantSimulator plant(s.problem.vessel, s.simulation.disturbances);
+  plant.reset(s.initial_state);
+  ControllerOutput output;
+  for (int sample = 0; sample < 5; ++sample) {  // warm-up: every buffer used once
+    controller.step(plant.time(), plant.measure(), output);
+    plant.advance(output.command, options.sample_period);
+  }
+  long feedback_allocations = 0, prepare_allocations = 0;
+  for (int sample = 0; sample < 5; ++sample) {
+    const Eigen::VectorXd measured = plant.measure();
+    long before = allocations;
+    controller.feedback(plant.time(), measured, output);
+    feedback_allocations += allocations - before;
+    ASSERT_EQ(output.status, ControllerStatus::kSolved) << "sample " << sample;
+    before = allocations;
+    const ControllerOutput preparation = controller.prepare();
+    prepare_allocations += allocations - before;
+    ASSERT_EQ(preparation.status, ControllerStatus::kSolved);
+    plant.advance(output.command, options.sample_period);
+  }
+  std::printf("advanced step, 5 samples: feedback %ld allocations, prepare %ld\n", feedback_allocations,
+              prepare_allocations);
+  EXPECT_EQ(feedback_allocations, 0);
+  // Measured: 12 per preparation, of which its SolveResult is 8 (RiccatiSolvesAllocateOnlyTheirResult).
+  EXPECT_LE(prepare_allocations, 5 * 12);
 }
 
 }  // namespace

@@ -184,6 +184,10 @@ class Controller {
   Controller& operator=(const Controller&) = delete;
 
   ControllerOutput step(double time, const Eigen::VectorXd& measured_state) noexcept;
+  // The same, written into the caller's `output`: a loop that keeps one ControllerOutput reuses
+  // its storage (feedback() then allocates nothing, tests/allocation_test.cpp; a step's solve
+  // allocates its SolveResult).
+  void step(double time, const Eigen::VectorXd& measured_state, ControllerOutput& output) noexcept;
 
   // The two halves of step() for the advanced-step scheme (with kSolveAtMeasurement, feedback()
   // solves and prepare() does nothing). feedback() returns the command for a measurement;
@@ -192,6 +196,7 @@ class Controller {
   // measurement within a quarter of sample_period of the predicted time; a measurement further
   // off (or after a failed preparation) gets the fallback, so the loop must run at sample_period.
   ControllerOutput feedback(double time, const Eigen::VectorXd& measured_state) noexcept;
+  void feedback(double time, const Eigen::VectorXd& measured_state, ControllerOutput& output) noexcept;
   ControllerOutput prepare() noexcept;
 
   // The range scan the next steps build their region from (RegionSource::kSensed); copied.
