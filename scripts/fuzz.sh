@@ -11,7 +11,7 @@ if ! command -v clang++ > /dev/null; then
   echo "fuzz: clang++ not found, skipped"
   exit 0
 fi
-cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDOCKMPC_FUZZ=ON \
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DDOCKMPC_FUZZ=ON \
   -DDOCKMPC_BUILD_TESTS=OFF -DDOCKMPC_BUILD_BENCHMARKS=OFF > /dev/null
 cmake --build build-fuzz -j2 --target scenario_fuzzer region_fuzzer safe_region_fuzzer command_line_fuzzer
 mkdir -p build-fuzz/artifacts

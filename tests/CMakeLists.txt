@@ -9,7 +9,10 @@ function(dockmpc_test name label)
   target_link_libraries(${name} PRIVATE dockmpc PkgConfig::IPOPT dockmpc::umfpack nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE DOCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  # NO_PRETTY_VALUES: a test is named by its parameter's name, never by the printed bytes of a
+  # struct (which hold pointers: the names, and with them ctest's record of each test's cost,
+  # would change from build to build).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS ${label})
 endfunction()
 
 dockmpc_test(collocation_test fast)
@@ -17,7 +20,7 @@ dockmpc_test(collocation_test fast)
 add_executable(model_parameters_test model_parameters_test.cpp)
 target_link_libraries(model_parameters_test PRIVATE dockmpc::model GTest::gtest_main)
 target_include_directories(model_parameters_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(model_parameters_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
+gtest_discover_tests(model_parameters_test DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS fast)
 dockmpc_test(model_test fast)
 dockmpc_test(statistics_test fast)
 dockmpc_test(region_test fast)

@@ -14,7 +14,15 @@
 namespace {
 long allocations = 0;
 }
+// GCC says AddressSanitizer with __SANITIZE_ADDRESS__, clang 14 only through __has_feature.
 #if defined(__SANITIZE_ADDRESS__)
+#define DOCKMPC_UNDER_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DOCKMPC_UNDER_ADDRESS_SANITIZER 1
+#endif
+#endif
+#if defined(DOCKMPC_UNDER_ADDRESS_SANITIZER)
 // Under AddressSanitizer, which owns malloc, its allocation hook counts instead.
 // (declared as in <sanitizer/allocator_interface.h>, which GCC does not install)
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),

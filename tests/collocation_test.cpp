@@ -62,7 +62,8 @@ TEST_P(CollocationExactness, DerivativeAndContinuityAreExactUpToDegreeD) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Degrees, CollocationExactness, ::testing::Range(1, 10));
+INSTANTIATE_TEST_SUITE_P(Degrees, CollocationExactness, ::testing::Range(1, 10),
+                         [](const auto& info) { return "degree_" + std::to_string(info.param); });
 
 TEST(Collocation, KnownGaussPointsForDegreeTwo) {
   const CollocationScheme scheme(2);

@@ -189,7 +189,8 @@ INSTANTIATE_TEST_SUITE_P(
       return std::string(info.param.harbour) + "_" + to_string(info.param.source) + "_" + to_string(info.param.backend);
     });
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"));
+INSTANTIATE_TEST_SUITE_P(Scenarios, Harbour, ::testing::Values("trondheim", "lundevagen"),
+                         [](const auto& info) { return std::string(info.param); });
 INSTANTIATE_TEST_SUITE_P(Recorded, HarbourDocking,
                          ::testing::Values(Recorded{"trondheim", SolverBackend::kIpopt, 190.0},
                                            Recorded{"lundevagen", SolverBackend::kIpopt, 234.0},

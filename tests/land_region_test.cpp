@@ -3,6 +3,7 @@
 // judged against the land by an exact polygon intersection written apart from the library's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -103,7 +104,8 @@ TEST_P(LandHarbour, ScannedRegionNeverIntersectsLand) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Harbours, LandHarbour,
-                         ::testing::Values("trondheim", "lundevagen", "pier", "breakwater", "channel", "marina", "basin"));
+                         ::testing::Values("trondheim", "lundevagen", "pier", "breakwater", "channel", "marina", "basin"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(SafeRegion, FailsCleanlyWhereNothingFits) {
   const Scenario s = harbour("pier");
@@ -227,6 +229,38 @@ TEST(Corridor, LinksTurnThroughATightCorner) {
   for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
     const Polygon link = placed(boundary, corridor.links[i]);
     EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
+  }
+}
+
+// The marina water campaign's starts across the slips' mouths (runs 7, 14, 25: from beyond the
+// next finger, from the north-east, from the next slip's mouth): with a last leg of one vessel
+// length the leg begins with the bow already in the slip, and no path pose lies in both the
+// region outside and the slip's own, so no corridor could be had at any step (measured: the
+// chain stalled at (141-145, 33) m, the leg's start, in each). With a leg of two lengths where
+// that fails, each has one, its last region the slip's.
+TEST(Corridor, IntoASlipFromAcrossItsMouth) {
+  const Scenario s = harbour("marina");
+  const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();
+  CorridorOptions options = s.controller.regions.corridor;
+  options.berth_margin = s.controller.spatial_backoff;
+  constexpr double kDegree = std::numbers::pi / 180.0;
+  for (const Eigen::Vector3d start : {Eigen::Vector3d(128.697, 208.616, 36.465 * kDegree),
+                                      Eigen::Vector3d(486.756, 446.194, -128.270 * kDegree),
+                                      Eigen::Vector3d(180.968, 89.099, -39.180 * kDegree)}) {
+    CorridorOptions one_length = options;  // the default's first try: S_b's length
+    one_length.final_leg = 0.0;
+    for (const Eigen::Vector2d& a : boundary)
+      for (const Eigen::Vector2d& b : boundary) one_length.final_leg = std::max(one_length.final_leg, a.x() - b.x());
+    EXPECT_THROW(plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, one_length), NoSafeRegion);
+    const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
+    ASSERT_GE(corridor.regions.size(), 2u) << start.transpose();
+    EXPECT_TRUE(holds(corridor.regions.front(), placed(boundary, start)));
+    EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, s.problem.dock_pose)));
+    for (const ConvexRegion& region : corridor.regions) EXPECT_FALSE(overlaps_land(s.problem.land, region.vertices()));
+    for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
+      const Polygon link = placed(boundary, corridor.links[i]);
+      EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
+    }
   }
 }
 

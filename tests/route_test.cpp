@@ -108,7 +108,8 @@ TEST_P(HarbourRoute, RunsStartToBerthClearOfLandWithRoundedCorners) {
     EXPECT_NEAR(route.arc_of(route.point(s), s - 30.0, s + 30.0), s, 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(Harbours, HarbourRoute, ::testing::Values("pier", "breakwater", "channel", "marina", "basin"));
+INSTANTIATE_TEST_SUITE_P(Harbours, HarbourRoute, ::testing::Values("pier", "breakwater", "channel", "marina", "basin"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(Route, BadInputIsAClearError) {
   const std::vector<LandPolygon> land;

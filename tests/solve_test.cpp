@@ -107,9 +107,16 @@ std::string ipopt_derivative_check(const DockingProblem& problem, const SolverOp
   return text.str();
 }
 
+// Ipopt 3.11's first-order checker perturbs every variable and compares whole rows: O(n m), 26 s
+// at N = 30 (the longest test of the suite). It runs at N = 10 intervals of the same length,
+// which has every kind of row and block; the full-size Jacobian is compared with finite
+// differences and autodiff in nlp_derivatives_test.
 TEST(ReferenceSolve, IpoptDerivativeCheckerFindsNoFirstOrderError) {
   const Scenario scenario = testing::reference_scenario();
-  const std::string log = ipopt_derivative_check(scenario.problem, scenario.solver, scenario.initial_state, "first-order");
+  DockingProblem problem = scenario.problem;
+  problem.transcription.intervals = 10;
+  problem.transcription.horizon = 100.0;
+  const std::string log = ipopt_derivative_check(problem, scenario.solver, scenario.initial_state, "first-order");
   EXPECT_NE(log.find("Starting derivative checker for first derivatives"), std::string::npos);
   EXPECT_NE(log.find("No errors detected by derivative checker."), std::string::npos) << log.substr(0, 4000);
 }

@@ -33,7 +33,8 @@ struct CorridorOptions {
   double nominal_speed = 1.0;
   // [m] the path's last leg comes in straight along the berth's heading from this far astern of
   // the berth (halved where its S_b would not be clear of land; none when it would be shorter
-  // than half the vessel's length); < 0: the vessel's length. 0: none.
+  // than half the vessel's length); < 0: the vessel's length, or twice it where no chain of
+  // regions can be had with one (a slip's mouth reached from across it). 0: none.
   double final_leg = -1.0;
   // [m] the berth's S_b lies at least this far inside the last region where the water allows
   // (the Controller sets its spatial back-off here, so that the plan can reach the berth).

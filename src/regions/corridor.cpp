@@ -239,27 +239,42 @@ int Corridor::stage_at_arc(double arc) const {
 namespace {
 Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                     const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,
-                    double berth_margin);
+                    double berth_margin, double final_leg);
 }  // namespace
 
 // With the berth margin where a chain can be had with it (measured: the basin's goal region then
-// holds the berth 1.5 m inside, and the vessel reaches it instead of stopping 0.56 m short), else without.
+// holds the berth 1.5 m inside, and the vessel reaches it instead of stopping 0.56 m short), else
+// without. The default last leg is the vessel's length, and where no chain can be had with it,
+// twice that: in a slip a leg of one length starts with the bow already between the piers, and a
+// path that reaches it from across the slip's mouth has no pose in both the region outside and
+// the slip's own (measured: 7 of 32 marina starts from the water had no corridor at any step).
 Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options) {
-  if (options.berth_margin > 0.0) {
+  const double length = 2.0 * half_length(ConvexRegion::from_vertices(boundary, "safety boundary").vertices());
+  std::vector<double> legs{options.final_leg};
+  if (options.final_leg < 0.0) legs = {length, 2.0 * length};
+  for (std::size_t i = 0; i < legs.size(); ++i) {
+    const bool last_leg = i + 1 == legs.size();
+    if (options.berth_margin > 0.0) {
+      try {
+        return plan_chain(land, boundary, start, berth, options, options.berth_margin, legs[i]);
+      } catch (const NoSafeRegion&) {
+      }
+    }
     try {
-      return plan_chain(land, boundary, start, berth, options, options.berth_margin);
+      return plan_chain(land, boundary, start, berth, options, 0.0, legs[i]);
     } catch (const NoSafeRegion&) {
+      if (last_leg) throw;
     }
   }
-  return plan_chain(land, boundary, start, berth, options, 0.0);
+  throw NoSafeRegion("no corridor");  // not reached: the last leg's failure is thrown above
 }
 
 namespace {
 
 Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                     const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,
-                    double berth_margin) {
+                    double berth_margin, double final_leg) {
   std::string error;
   if (!options.IsValid(&error)) throw_field_error("corridor", error);
   if (!start.allFinite() || !berth.allFinite()) throw_field_error("corridor", "start and berth poses must be finite");
@@ -276,7 +291,7 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
   // shorter than half the vessel's length is none: its corner, too tight to round, would sit
   // right at the berth (measured: a 21 m leg left a sharp 90 degree turn in the breakwater's route).
   const Point along(std::cos(berth(2)), std::sin(berth(2)));
-  double leg = options.final_leg >= 0.0 ? options.final_leg : 2.0 * half_length(body);
+  double leg = final_leg;
   const double shortest = std::max(options.grid_cell, std::min(leg, half_length(body)));
   Point approach = berth.head<2>();
   for (; leg > 0.0 && leg >= shortest; leg *= 0.5) {
