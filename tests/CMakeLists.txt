@@ -12,7 +12,14 @@ function(dockmpc_test name label)
   # NO_PRETTY_VALUES: a test is named by its parameter's name, never by the printed bytes of a
   # struct (which hold pointers: the names, and with them ctest's record of each test's cost,
   # would change from build to build).
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS ${label})
+  # COST: a clean build has no record of the tests' times, and ctest -j then starts them in the
+  # order they are defined; the whole dockings (tens of seconds each) go first so that the
+  # seconds-long ones fill in beside them instead of a docking running alone at the end.
+  set(cost 1)
+  if(label STREQUAL "closed_loop")
+    set(cost 30)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS ${label} COST ${cost})
 endfunction()
 
 dockmpc_test(collocation_test fast)
@@ -56,20 +63,20 @@ endif()
 # expression would ignore a failure after the phrase was printed.
 add_test(NAME InstalledPackage.ConsumerProjectBuildsAndRuns
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES TIMEOUT 600 LABELS package)
+set_tests_properties(InstalledPackage.ConsumerProjectBuildsAndRuns PROPERTIES TIMEOUT 600 LABELS package COST 20)
 
 add_test(NAME Cli.SensitivityPrintsTheGainAndNamesBadInput
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sensitivity_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES TIMEOUT 300 LABELS cli)
+set_tests_properties(Cli.SensitivityPrintsTheGainAndNamesBadInput PROPERTIES TIMEOUT 300 LABELS cli COST 5)
 
 add_test(NAME Cli.CampaignShardsResumesAndReplays
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES TIMEOUT 600 LABELS cli)
+set_tests_properties(Cli.CampaignShardsResumesAndReplays PROPERTIES TIMEOUT 600 LABELS cli COST 80)
 
 add_test(NAME Cli.EveryPathWritesWhatItSays
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_paths_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.EveryPathWritesWhatItSays PROPERTIES TIMEOUT 300 LABELS cli)
+set_tests_properties(Cli.EveryPathWritesWhatItSays PROPERTIES TIMEOUT 300 LABELS cli COST 45)
 
 add_test(NAME Cli.BadInputIsRefusedBeforeAnyWork
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
-set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES TIMEOUT 300 LABELS cli)
+set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES TIMEOUT 300 LABELS cli COST 5)

@@ -60,7 +60,7 @@ done
 /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert r['runs']==4 and r['missing']==0, r" "$work/single.report.json"
 
 # A folder of another campaign is refused; a bad range names the file and the field.
-sed 's/"seed": 7/"seed": 8/' "$spec" > "$work/other.json"
+sed 's/"seed": 4/"seed": 8/' "$spec" > "$work/other.json"
 sed -i "s#../../data/reference.json#$source_dir/data/reference.json#" "$work/other.json"
 if "$cli" campaign "$work/other.json" --out "$work/single" 2> "$work/err"; then echo "mixed campaigns accepted"; exit 1; fi
 grep -q "holds a campaign of another spec" "$work/err" || { cat "$work/err"; exit 1; }
