@@ -56,6 +56,8 @@ add_library(dockmpc
   src/warm_start.cpp
   src/ipopt/ipopt_adapter.cpp
   src/ipm/interior_point.cpp
+  src/ipm/barrier_update.cpp
+  src/ipm/initial_point.cpp
   src/ipm/riccati_kkt.cpp
   src/sensitivity/kkt_sensitivity.cpp
   src/estimation/disturbance_estimator.cpp

@@ -5,30 +5,14 @@
 #include <cstdio>
 #include <limits>
 
+#include "ipm/interior_point_parts.hpp"
 #include "sensitivity/solution_barrier_terms.hpp"
 
 namespace dockmpc::internal {
+
+using namespace interior_point_parts;
+
 namespace {
-
-// Ipopt's defaults (Waechter and Biegler 2006; Ipopt's option reference).
-constexpr double kTauMin = 0.99;             // tau_min
-constexpr double kBarrierDamping = 1e-5;     // kappa_d
-constexpr double kMuMin = 1e-11;             // mu_min
-constexpr double kKappaEpsilon = 10.0;       // barrier_tol_factor
-constexpr double kKappaMu = 0.2;             // mu_linear_decrease_factor
-constexpr double kThetaMu = 1.5;             // mu_superlinear_decrease_power
-constexpr double kKappaSigma = 1e10;         // kappa_sigma
-constexpr double kSMax = 100.0;              // s_max
-constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-8, kDelta = 1.0, kSTheta = 1.1, kSPhi = 2.3, kEtaPhi = 1e-8;
-constexpr double kAlphaMinFraction = 0.05;   // alpha_min_frac
-constexpr int kMaxSoc = 4;                   // max_soc
-constexpr double kKappaSoc = 0.99;           // kappa_soc
-constexpr double kFirstDelta = 1e-4, kMinDelta = 1e-20, kMaxDelta = 1e40;
-constexpr double kDeltaDecrease = 1.0 / 3.0, kDeltaIncrease = 8.0, kDeltaFirstIncrease = 100.0;
-constexpr double kMonotoneInitFactor = 0.8;  // adaptive_mu_monotone_init_factor
-constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_fact
-
-bool finite_bound(double b) { return std::isfinite(b); }
 
 // total + the derivative of -mu ln(value - lower) - mu ln(upper - value) + kappa_d mu (distance
 // to a one-sided bound) over the finite bounds: the barrier's part of grad phi_mu.
@@ -148,24 +132,6 @@ void InteriorPointSolver::errors(double mu, double& dual, double& primal, double
   overall = std::max({dual / s_d, primal, complementarity / s_c});
 }
 
-// Every finite bound of a variable or a slack, always in the same order:
-// visit(distance, distance step, multiplier, multiplier step) for the current step vectors.
-template <class Self, class Visit>
-void InteriorPointSolver::for_each_bound(Self& self, Visit&& visit) {
-  for (int i = 0; i < self.n_; ++i) {
-    if (finite_bound(self.x_lower_[i]))
-      visit(self.x_[i] - self.x_lower_[i], self.dx_[i], self.z_lower_[i], self.dz_lower_[i]);
-    if (finite_bound(self.x_upper_[i]))
-      visit(self.x_upper_[i] - self.x_[i], -self.dx_[i], self.z_upper_[i], self.dz_upper_[i]);
-  }
-  for (int r : self.inequality_) {
-    if (finite_bound(self.g_lower_[r]))
-      visit(self.s_[r] - self.g_lower_[r], self.ds_[r], self.v_lower_[r], self.dv_lower_[r]);
-    if (finite_bound(self.g_upper_[r]))
-      visit(self.g_upper_[r] - self.s_[r], -self.ds_[r], self.v_upper_[r], self.dv_upper_[r]);
-  }
-}
-
 double InteriorPointSolver::average_complementarity() const {
   double sum = 0.0;
   int count = 0;
@@ -275,195 +241,6 @@ void InteriorPointSolver::subtract_inequality_transposed(const double* row_weigh
 void InteriorPointSolver::add_inequality_product(const double* dz, double* rows) const {
   const SparsityPattern& pattern = nlp_.jacobian_pattern();
   for (int e : inequality_entries_) rows[pattern.rows[e]] += jacobian_[e] * dz[pattern.cols[e]];
-}
-
-// Mehrotra's probing rule: the complementarity an affine-scaling step (mu = 0) would reach,
-// sigma = (mu_affine / mu_average)^3, mu = sigma mu_average. Leaves the affine step in the
-// step vectors; the caller solves again for the returned mu.
-double InteriorPointSolver::probe_barrier(double mu_floor) {
-  const double average = average_complementarity();
-  solve_condensed(0.0, c_.data());
-  const double alpha_primal = fraction_to_boundary(1.0), alpha_dual = dual_fraction_to_boundary(1.0);
-  double sum = 0.0;
-  int count = 0;
-  for_each_bound(*this, [&](double distance, double step, double multiplier, double multiplier_step) {
-    sum += (distance + alpha_primal * step) * (multiplier + alpha_dual * multiplier_step);
-    ++count;
-  });
-  const double affine = count > 0 ? sum / count : 0.0;
-  const double sigma = average > 0.0 ? std::pow(std::clamp(affine / average, 0.0, 1.0), 3) : 0.0;
-  return std::max(mu_floor, sigma * average);
-}
-
-// The step for any mu from two solves, since the right-hand side is affine in mu:
-// step(mu) = affine + mu centre.
-void InteriorPointSolver::store_affine_and_centre() {
-  solve_condensed(0.0, c_.data());
-  affine_.copy_from(*this);
-  solve_condensed(1.0, c_.data());
-  centre_.copy_from(*this);
-  centre_.subtract(affine_);
-}
-
-void InteriorPointSolver::combine_step(double mu) {
-  auto set = [&](std::vector<double>& out, const std::vector<double>& a, const std::vector<double>& c) {
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = a[i] + mu * c[i];
-  };
-  set(dx_, affine_.dx, centre_.dx);
-  set(ds_, affine_.ds, centre_.ds);
-  set(dlambda_, affine_.dlambda, centre_.dlambda);
-  set(dz_lower_, affine_.dz_lower, centre_.dz_lower);
-  set(dz_upper_, affine_.dz_upper, centre_.dz_upper);
-  set(dv_lower_, affine_.dv_lower, centre_.dv_lower);
-  set(dv_upper_, affine_.dv_upper, centre_.dv_upper);
-}
-
-// Ipopt's quality-function oracle: the mu = sigma mu_average whose step, cut by the fraction to
-// the boundary, minimises the linearised KKT error
-//   q = (1 - alpha_d)^2 |dual|^2 / n_d + (1 - alpha_p)^2 |primal|^2 / n_p + |complementarity(alpha)|^2 / n_c,
-// by golden section over log sigma in [1e-6, 100] (Ipopt's sigma_min and sigma_max, 12 section
-// steps). Leaves
-// the chosen step in the step vectors.
-double InteriorPointSolver::quality_function_barrier(double mu_floor, double mu_ceiling) {
-  const double average = average_complementarity();
-  store_affine_and_centre();
-  double dual_sq = 0.0, primal_sq = 0.0;
-  for (int i = 0; i < n_; ++i) dual_sq += std::pow(gradient_[i] + jt_[i] - z_lower_[i] + z_upper_[i], 2);
-  for (int r = 0; r < m_; ++r) {
-    primal_sq += c_[r] * c_[r];
-    if (is_inequality_[r]) dual_sq += std::pow(-lambda_[r] - v_lower_[r] + v_upper_[r], 2);
-  }
-  const int nd = n_ + static_cast<int>(inequality_.size()), np = m_;
-  // Every bound's distance and multiplier with their affine and centring steps, packed, so that
-  // each trial of the search is three passes over contiguous arrays.
-  int count = 0;
-  auto pack = [&](double distance, double distance_affine, double distance_centre, double multiplier,
-                  double multiplier_affine, double multiplier_centre) {
-    packed_distance_[count] = distance;
-    packed_distance_affine_[count] = distance_affine;
-    packed_distance_centre_[count] = distance_centre;
-    packed_multiplier_[count] = multiplier;
-    packed_multiplier_affine_[count] = multiplier_affine;
-    packed_multiplier_centre_[count] = multiplier_centre;
-    ++count;
-  };
-  for (int i = 0; i < n_; ++i) {
-    if (finite_bound(x_lower_[i]))
-      pack(x_[i] - x_lower_[i], affine_.dx[i], centre_.dx[i], z_lower_[i], affine_.dz_lower[i], centre_.dz_lower[i]);
-    if (finite_bound(x_upper_[i]))
-      pack(x_upper_[i] - x_[i], -affine_.dx[i], -centre_.dx[i], z_upper_[i], affine_.dz_upper[i], centre_.dz_upper[i]);
-  }
-  for (int r : inequality_) {
-    if (finite_bound(g_lower_[r]))
-      pack(s_[r] - g_lower_[r], affine_.ds[r], centre_.ds[r], v_lower_[r], affine_.dv_lower[r], centre_.dv_lower[r]);
-    if (finite_bound(g_upper_[r]))
-      pack(g_upper_[r] - s_[r], -affine_.ds[r], -centre_.ds[r], v_upper_[r], affine_.dv_upper[r], centre_.dv_upper[r]);
-  }
-  const double* d = packed_distance_.data();
-  const double* da = packed_distance_affine_.data();
-  const double* dc = packed_distance_centre_.data();
-  const double* z = packed_multiplier_.data();
-  const double* za = packed_multiplier_affine_.data();
-  const double* zc = packed_multiplier_centre_.data();
-  auto quality = [&](double mu) {
-    const double tau = std::max(kTauMin, 1.0 - mu);
-    double ap = 1.0, ad = 1.0;
-    for (int b = 0; b < count; ++b) {
-      const double step = da[b] + mu * dc[b], multiplier_step = za[b] + mu * zc[b];
-      if (step < 0.0) ap = std::min(ap, -tau * d[b] / step);
-      if (multiplier_step < 0.0) ad = std::min(ad, -tau * z[b] / multiplier_step);
-    }
-    double compl_sq = 0.0;
-    for (int b = 0; b < count; ++b) {
-      const double product = (d[b] + ap * (da[b] + mu * dc[b])) * (z[b] + ad * (za[b] + mu * zc[b]));
-      compl_sq += product * product;
-    }
-    return (1 - ad) * (1 - ad) * dual_sq / std::max(1, nd) + (1 - ap) * (1 - ap) * primal_sq / std::max(1, np) +
-           compl_sq / std::max(1, count);
-  };
-  if (!(average > 0.0)) {
-    combine_step(mu_floor);
-    return mu_floor;
-  }
-  double lo = std::log(std::max(1e-6, mu_floor / average)), hi = std::log(std::max(1e-6, std::min(100.0, mu_ceiling / average)));
-  if (hi <= lo) {
-    combine_step(std::exp(lo) * average);
-    return std::exp(lo) * average;
-  }
-  constexpr double kGolden = 0.6180339887498949;
-  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
-  double qa = quality(std::exp(a) * average), qb = quality(std::exp(b) * average);
-  for (int step = 0; step < 12; ++step) {
-    if (qa <= qb) {
-      hi = b, b = a, qb = qa;
-      a = hi - kGolden * (hi - lo);
-      qa = quality(std::exp(a) * average);
-    } else {
-      lo = a, a = b, qa = qb;
-      b = lo + kGolden * (hi - lo);
-      qb = quality(std::exp(b) * average);
-    }
-  }
-  const double mu = std::exp(qa <= qb ? a : b) * average;
-  combine_step(mu);
-  return mu;
-}
-
-// Ipopt's least-squares constraint multipliers for a cold start: lambda minimising the dual
-// infeasibility |grad f + J' lambda - z_L + z_U|^2 (+ the slacks' part), from
-// [I J'; J 0] (dz, lambda) = (-(grad f - z_L + z_U), 0); dropped when larger than 1000.
-void InteriorPointSolver::least_squares_multipliers() {
-  std::fill(zero_hessian_.begin(), zero_hessian_.end(), 0.0);
-  std::fill(sigma_x_.begin(), sigma_x_.end(), 1.0);
-  for (int r = 0; r < m_; ++r) sigma_rows_[r] = is_inequality_[r] ? 1.0 : 0.0;
-  if (kkt_.factor(zero_hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), 0.0) !=
-      RiccatiKkt::Factorisation::kOk)
-    return;
-  for (int i = 0; i < n_; ++i) b_x_[i] = -(gradient_[i] - z_lower_[i] + z_upper_[i]);
-  for (int r : inequality_) r_s_[r] = -v_lower_[r] + v_upper_[r];
-  subtract_inequality_transposed(r_s_.data(), b_x_.data());
-  std::fill(b_c_.begin(), b_c_.end(), 0.0);
-  kkt_.solve(b_x_.data(), b_c_.data(), dx_.data(), dlambda_.data());
-  for (int r : inequality_) dlambda_[r] = r_s_[r];
-  add_inequality_product(dx_.data(), dlambda_.data());
-  double largest = 0.0;
-  for (double v : dlambda_) largest = std::max(largest, std::abs(v));
-  if (largest <= 1000.0 && std::isfinite(largest)) std::copy(dlambda_.begin(), dlambda_.end(), lambda_.begin());
-}
-
-// Ipopt's initial point: every variable and slack at least min(kappa_1 max(1, |b|), kappa_2 (u - l))
-// inside its bounds.
-void InteriorPointSolver::push_into_bounds(const InteriorPointOptions& o) {
-  auto push = [&](double value, double lower, double upper) {
-    const bool has_lower = finite_bound(lower), has_upper = finite_bound(upper);
-    if (has_lower && has_upper) {
-      const double pl = std::min(o.bound_push * std::max(1.0, std::abs(lower)), o.bound_fraction * (upper - lower));
-      const double pu = std::min(o.bound_push * std::max(1.0, std::abs(upper)), o.bound_fraction * (upper - lower));
-      return std::clamp(value, lower + pl, upper - pu);
-    }
-    if (has_lower) return std::max(value, lower + o.bound_push * std::max(1.0, std::abs(lower)));
-    if (has_upper) return std::min(value, upper - o.bound_push * std::max(1.0, std::abs(upper)));
-    return value;
-  };
-  for (int i = 0; i < n_; ++i) x_[i] = push(x_[i], x_lower_[i], x_upper_[i]);
-  evaluate_functions(x_, g_, f_);
-  for (int r : inequality_) s_[r] = push(g_[r], g_lower_[r], g_upper_[r]);
-}
-
-void InteriorPointSolver::initialise_duals(const InteriorPointOptions& o, const InteriorPointStart& start) {
-  const bool warm = start.constraint_multipliers && start.lower_multipliers && start.upper_multipliers;
-  for (int i = 0; i < n_; ++i) {
-    z_lower_[i] = finite_bound(x_lower_[i]) ? std::max(warm ? start.lower_multipliers[i] : 1.0, o.multiplier_push) : 0.0;
-    z_upper_[i] = finite_bound(x_upper_[i]) ? std::max(warm ? start.upper_multipliers[i] : 1.0, o.multiplier_push) : 0.0;
-  }
-  for (int r = 0; r < m_; ++r) {
-    lambda_[r] = warm ? start.constraint_multipliers[r] : 0.0;
-    v_lower_[r] = v_upper_[r] = 0.0;
-    if (!is_inequality_[r]) continue;
-    // lambda_I = v_U - v_L.
-    if (finite_bound(g_upper_[r])) v_upper_[r] = std::max(warm ? lambda_[r] : 1.0, o.multiplier_push);
-    if (finite_bound(g_lower_[r])) v_lower_[r] = std::max(warm ? -lambda_[r] : 1.0, o.multiplier_push);
-  }
 }
 
 // Keeps every bound multiplier within a factor kappa_sigma of its primal-dual value mu / distance.
