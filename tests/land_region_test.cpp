@@ -211,6 +211,19 @@ TEST(Corridor, ThroughThePierHarbourEachRegionClearAndOverlappingTheNext) {
   EXPECT_EQ(previous, corridor.stage_count() - 1);
 }
 
+// The corridor's first region holds S_b at the start, its last at the berth, none touches land,
+// and S_b at each link lies in both regions it links.
+void expect_chain_from_start_to_berth(const Corridor& corridor, const Scenario& s, const Polygon& boundary,
+                                      const Eigen::Vector3d& start) {
+  EXPECT_TRUE(holds(corridor.regions.front(), placed(boundary, start)));
+  EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, s.problem.dock_pose)));
+  for (const ConvexRegion& region : corridor.regions) EXPECT_FALSE(overlaps_land(s.problem.land, region.vertices()));
+  for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
+    const Polygon link = placed(boundary, corridor.links[i]);
+    EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
+  }
+}
+
 // The breakwater water campaign's run 21 (docs/benchmarks.md): the path turns back round the mole's
 // head so tightly that no pose along it with the path's heading seeds a region that gets further;
 // links at other headings do (measured: without them the chain stalled 604 m along the path of
@@ -223,13 +236,7 @@ TEST(Corridor, LinksTurnThroughATightCorner) {
   options.berth_margin = s.controller.spatial_backoff;
   const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
   ASSERT_GE(corridor.regions.size(), 3u);
-  EXPECT_TRUE(holds(corridor.regions.front(), placed(boundary, start)));
-  EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, s.problem.dock_pose)));
-  for (const ConvexRegion& region : corridor.regions) EXPECT_FALSE(overlaps_land(s.problem.land, region.vertices()));
-  for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
-    const Polygon link = placed(boundary, corridor.links[i]);
-    EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
-  }
+  expect_chain_from_start_to_berth(corridor, s, boundary, start);
 }
 
 // The marina water campaign's starts across the slips' mouths (runs 7, 14, 25: from beyond the
@@ -254,13 +261,7 @@ TEST(Corridor, IntoASlipFromAcrossItsMouth) {
     EXPECT_THROW(plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, one_length), NoSafeRegion);
     const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
     ASSERT_GE(corridor.regions.size(), 2u) << start.transpose();
-    EXPECT_TRUE(holds(corridor.regions.front(), placed(boundary, start)));
-    EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, s.problem.dock_pose)));
-    for (const ConvexRegion& region : corridor.regions) EXPECT_FALSE(overlaps_land(s.problem.land, region.vertices()));
-    for (std::size_t i = 0; i + 1 < corridor.regions.size(); ++i) {
-      const Polygon link = placed(boundary, corridor.links[i]);
-      EXPECT_TRUE(holds(corridor.regions[i], link) && holds(corridor.regions[i + 1], link)) << "link " << i;
-    }
+    expect_chain_from_start_to_berth(corridor, s, boundary, start);
   }
 }
 
