@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 #include <queue>
+#include <utility>
+#include <vector>
 
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/model/field_error.hpp"
@@ -251,23 +253,20 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
 Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                        const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options) {
   const double length = 2.0 * half_length(ConvexRegion::from_vertices(boundary, "safety boundary").vertices());
-  std::vector<double> legs{options.final_leg};
-  if (options.final_leg < 0.0) legs = {length, 2.0 * length};
-  for (std::size_t i = 0; i < legs.size(); ++i) {
-    const bool last_leg = i + 1 == legs.size();
-    if (options.berth_margin > 0.0) {
-      try {
-        return plan_chain(land, boundary, start, berth, options, options.berth_margin, legs[i]);
-      } catch (const NoSafeRegion&) {
-      }
-    }
+  const std::vector<double> legs = options.final_leg < 0.0 ? std::vector<double>{length, 2.0 * length}
+                                                           : std::vector<double>{options.final_leg};
+  std::vector<std::pair<double, double>> attempts;  // (berth margin, last leg), in order
+  for (double leg : legs) {
+    if (options.berth_margin > 0.0) attempts.emplace_back(options.berth_margin, leg);
+    attempts.emplace_back(0.0, leg);
+  }
+  for (std::size_t i = 0; i + 1 < attempts.size(); ++i) {
     try {
-      return plan_chain(land, boundary, start, berth, options, 0.0, legs[i]);
+      return plan_chain(land, boundary, start, berth, options, attempts[i].first, attempts[i].second);
     } catch (const NoSafeRegion&) {
-      if (last_leg) throw;
     }
   }
-  throw NoSafeRegion("no corridor");  // not reached: the last leg's failure is thrown above
+  return plan_chain(land, boundary, start, berth, options, attempts.back().first, attempts.back().second);
 }
 
 namespace {
