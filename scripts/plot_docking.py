@@ -40,7 +40,7 @@ def save(fig, path, title=None):
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")  # the map's legend lies outside its axes
     plt.close(fig)
 
 
@@ -124,16 +124,19 @@ def draw_harbour(ax, scenario, regions=None):
 
 
 def frame_limits(ax, scenario, log, regions):
-    """Land-only scenarios have no region to frame the view: the whole way (the path flown, the
-    coarse path and the route, start and berth) with a margin, so that a run that stopped short
-    still shows where it should have gone."""
+    """Land-only scenarios have no region to frame the view: the whole harbour the corridor's
+    regions cover (they end at land) and the whole way (the path flown, the coarse path and the
+    route, start and berth) with a margin, so that a run that stopped short still shows where it
+    should have gone and what water it had."""
     way = []
     if regions.get("corridor"):
         way += regions["corridor"]["path"]
+        for region in regions["corridor"]["regions"]:
+            way += region
     way += regions.get("route", [])
     xs = log["x"] + [scenario["dock"]["pose"]["x"]] + [p[0] for p in way]
     ys = log["y"] + [scenario["dock"]["pose"]["y"]] + [p[1] for p in way]
-    margin = 0.25 * max(max(xs) - min(xs), max(ys) - min(ys), 100.0)
+    margin = 0.08 * max(max(xs) - min(xs), max(ys) - min(ys), 100.0)
     ax.set_xlim(min(ys) - margin, max(ys) + margin)
     ax.set_ylim(min(xs) - margin, max(xs) + margin)
 

@@ -227,7 +227,9 @@ struct Controller::Implementation {
       guess.primal = solver.trivial_guess(state);
     }
     configure(warm, guess);
-    regions.assign(state, guess.first_interval_s, !holding, solver);
+    // Stuck (no progress for stall.time), the nodes are handed on at the pace alone.
+    const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
+    regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan ? &plan : nullptr, time - plan_time, stuck});
     if (injected_failure) {
       SolveResult failed;
       failed.detail = "Injected_Failure";
@@ -267,7 +269,7 @@ struct Controller::Implementation {
     if (!has_stall_reference || advance > stall_advance + options.stall.progress || distance <= options.stall.distance) {
       has_stall_reference = true;
       stall_advance = advance;
-      stall_since = time;
+      stall_since = progress_since = time;
       return false;
     }
     if (time - stall_since < options.stall.time) return false;
@@ -435,9 +437,10 @@ struct Controller::Implementation {
   internal::RegionPlanner regions;
   ConvexRegion given_region;  // the problem's (for current_region with RegionSource::kGiven)
   int unreachable_plans = 0;  // in a row, since the last failure
-  // Stall detection: the progress measured at stall_since, the last time it grew by stall.progress.
+  // Stall detection: the progress measured at progress_since, the last time it grew by
+  // stall.progress; stall_since is that time or the last stall found since.
   bool has_stall_reference = false, stall_recovery = false;
-  double stall_advance = 0.0, stall_since = 0.0;
+  double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0;
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false;
   double replan_after = -1e300;

@@ -142,5 +142,29 @@ TEST(Route, OpenWaterCornerGetsTheFullRadius) {
   EXPECT_NEAR((middle - Eigen::Vector2d(200, 0)).norm(), 40.0 * (std::sqrt(2.0) - 1.0), 0.05);
 }
 
+// Where the vessel does not fit along the full arc (here: only within 5 m of the legs, as a
+// corridor's regions might allow), the radius is halved until it does: the middle of an arc of
+// radius R lies R (1 - 1/sqrt 2) from both legs, so 40 and 20 m do not fit and 10 m does. The
+// predicate sees each sample with the arc's heading there; where nothing fits, the corner stays sharp.
+TEST(Route, ACornerIsRoundedOnlyAsWidelyAsTheVesselFits) {
+  RouteOptions options;
+  options.corner_radius = 40.0;
+  double lowest = INFINITY, highest = -INFINITY;
+  auto near_the_legs = [&](const Eigen::Vector3d& pose) {
+    lowest = std::min(lowest, pose(2)), highest = std::max(highest, pose(2));
+    return std::min(std::abs(pose(1)), std::abs(pose(0) - 200.0)) <= 5.0;
+  };
+  const Route fitted({{0, 0}, {200, 0}, {200, 200}}, kPi / 2, {}, 10.0, options, near_the_legs);
+  ASSERT_EQ(fitted.corner_radii().size(), 1u);
+  EXPECT_EQ(fitted.corner_radii()[0], 10.0);
+  EXPECT_GE(lowest, -1e-12);
+  EXPECT_LE(highest, kPi / 2 + 1e-12);
+  EXPECT_GT(highest - lowest, 1.4);  // the arcs' headings, not the legs'
+  const Route sharp({{0, 0}, {200, 0}, {200, 200}}, kPi / 2, {}, 10.0, options,
+                    [](const Eigen::Vector3d&) { return false; });
+  EXPECT_EQ(sharp.corner_radii()[0], 0.0);
+  EXPECT_NEAR(sharp.length(), 400.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace dockmpc

@@ -120,5 +120,21 @@ TEST(BerthPull, WithoutABerthWeightTheVesselStillComesOntoTheBerth) {
   EXPECT_EQ(with_berth_pull(s.problem.weights, off).berth_weight, 0.0);
 }
 
+// The marina water campaign's run 2: the vessel starts across the slip's mouth. With the
+// nodes handed into the slip's region at the nominal pace, the vessel, still turning, could
+// not be there yet, and backing in was the cheapest plan: it jammed 9.98 m short, 158.6 deg
+// off (as runs 0, 10, 12 and 25). Handed on by the plan's own progress it docks bow first
+// (measured: 161.0 s, 0.004 m, 0.001 deg).
+TEST(SternFirst, TheMarinaFromAcrossTheSlipsMouthDocksBowFirst) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/marina_water_run2.json");
+  const ClosedLoopSummary summary = fly(s).summary;
+  std::printf("docked %d at %.1f s, final %.3f m %.3f deg\n", summary.docked, summary.time_to_dock_s,
+              summary.final_position_error_m, summary.final_heading_error_deg);
+  ASSERT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 400.0);  // 161 s measured; stern first it never docks
+  EXPECT_LT(summary.final_heading_error_deg, 1.0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+}
+
 }  // namespace
 }  // namespace dockmpc

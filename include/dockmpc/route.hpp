@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <functional>
 #include <vector>
 
 #include "dockmpc/land.hpp"
@@ -33,8 +34,11 @@ class Route {
   // `path`: NED points from the start to the berth (at least two, finite); `berth_heading` [rad];
   // `clearance` [m]: the most an arc must keep from land (less where its legs keep less).
   // Throws std::invalid_argument for bad options or a path of fewer than two points.
+  // `fits` (optional): whether the vessel may stand at a pose [x, y, psi]; a corner's arc is
+  // rounded only as widely as keeps every pose along it, at the arc's heading, where it fits.
   Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, const std::vector<LandPolygon>& land,
-        double clearance, const RouteOptions& options = {});
+        double clearance, const RouteOptions& options = {},
+        const std::function<bool(const Eigen::Vector3d&)>& fits = {});
 
   double length() const { return arc_.back(); }
   // At `arc` metres along the route, clamped to [0, length()]: the point, the tangent heading

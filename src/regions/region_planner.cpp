@@ -56,9 +56,10 @@ const ConvexRegion* RegionPlanner::current() const {
   return nullptr;
 }
 
-void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver) {
+void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver,
+                           const HandOver& hand_over) {
   if (options_.source == RegionSource::kCorridor) {
-    follow_corridor(state, first_interval_s, solver);
+    follow_corridor(state, first_interval_s, solver, hand_over);
     if (guide && route_) guide_along_route(state, first_interval_s, solver);
   }
   if (options_.source == RegionSource::kSensed) use_scan(state, solver);
@@ -67,8 +68,14 @@ void RegionPlanner::assign(const Eigen::VectorXd& state, double first_interval_s
 // The vessel's stage: the farthest of the next two (overlap, next region) that holds its S_b,
 // never back. Node n's stage: the one the path reaches at the nominal pace by the node's time,
 // at most one more than the node before (so the plan passes through each overlap), never
-// behind the vessel's.
-void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver) {
+// behind the vessel's, and ahead of the node before only where the warm start's plan already
+// has S_b in it then (HandOver). Handed on at the pace alone, a node whose S_b cannot be there
+// yet (a vessel still turning towards a slip) makes backing in the cheapest plan (measured: 5
+// of 32 marina starts backed into the slip and jammed 10-14 m short); handed on by the plan's
+// own progress, the route's pull moves the plan on, and where it does not (a plan pressed
+// into a face a few metres off the next stage), the pace does.
+void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver,
+                                    const HandOver& hand_over) {
   const Eigen::Vector3d pose = state.head<3>();
   if (!corridor_ && !plan_corridor_from(pose)) {
     hold_in_place(pose, solver);
@@ -87,11 +94,22 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   for (int node = 0; node < solver.spatial_node_count(); ++node) {
     const double time = solver.spatial_node_time(node, first_interval_s);
     const int target = corridor.stage_at_arc(progress_ + options_.corridor.nominal_speed * time);
-    const int q = std::clamp(target, previous, std::min(previous + 1, corridor.stage_count() - 1));
+    int q = std::clamp(target, previous, std::min(previous + 1, corridor.stage_count() - 1));
+    if (q > previous && !hand_over.at_pace &&
+        !holds(corridor.stage(q), placed(boundary_, planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver))))
+      q = previous;
     if (!solver.set_node_region(node, corridor.stage(q)))
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
   }
+}
+
+Eigen::Vector3d RegionPlanner::planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
+                                            const DockingSolver& solver) {
+  if (!plan) return otherwise;
+  if (planned_.size() != solver.state_size()) planned_.resize(solver.state_size());  // once
+  solver.state_at(*plan, time, planned_);
+  return planned_.head<3>();
 }
 
 // Plans the corridor from `pose` (and the route along it); false when none can be had. Then it is
@@ -120,7 +138,15 @@ bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
   if (options_.route.enabled && corridor_->regions.size() > 1) {
     const double clearance = options_.corridor.path_clearance > 0.0 ? options_.corridor.path_clearance
                                                                     : internal::circumradius(boundary_);
-    route_.emplace(corridor_->path, berth_(2), land_, clearance, options_.route);
+    // The route's corners rounded only where the corridor has room for the vessel along the arc
+    // (measured: a 60 m arc into a slip left both regions, and the bow jammed into the first's face).
+    const Corridor& corridor = *corridor_;
+    auto fits = [&](const Eigen::Vector3d& at) {
+      const std::vector<Eigen::Vector2d> b = placed(boundary_, at);
+      return std::any_of(corridor.regions.begin(), corridor.regions.end(),
+                         [&](const ConvexRegion& region) { return holds(region, b); });
+    };
+    route_.emplace(corridor.path, berth_(2), land_, clearance, options_.route, fits);
   }
   return true;
 }

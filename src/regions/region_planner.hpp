@@ -20,14 +20,27 @@
 
 namespace dockmpc::internal {
 
+// How a spatial node moves on to the corridor's next stage (docs/formulation.md, "Assignment by
+// time along the horizon"): never ahead of the nominal pace, and only where `plan` (the solve's
+// warm start, made plan_age seconds ago) already has S_b in that stage at the node's time; the
+// vessel's own S_b stands in for a missing plan. With at_pace, at the nominal pace alone (for
+// a vessel that makes no progress: its plan may never reach the next stage by itself).
+struct HandOver {
+  const SolveResult* plan = nullptr;
+  double plan_age = 0.0;  // [s]
+  bool at_pace = false;
+};
+
 class RegionPlanner {
  public:
   RegionPlanner(const DockingProblem& problem, const RegionOptions& options, std::vector<Eigen::Vector2d> boundary);
 
   // Sets every spatial node's region in `solver` for a solve from `state` (NED pose first) on the
   // grid whose first interval is first_interval_s, and with `guide` and a route every cost node's
-  // target. Does nothing for RegionSource::kGiven.
-  void assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver);
+  // target, with nodes handed on from stage to stage as `hand_over` says. Does nothing for
+  // RegionSource::kGiven.
+  void assign(const Eigen::VectorXd& state, double first_interval_s, bool guide, DockingSolver& solver,
+              const HandOver& hand_over = {});
   void set_scan(const RangeScan& scan);
   // Forgets the corridor and the scan (a new docking).
   void reset();
@@ -55,7 +68,11 @@ class RegionPlanner {
  private:
   bool plan_corridor_from(const Eigen::Vector3d& pose);
   void hold_in_place(const Eigen::Vector3d& pose, DockingSolver& solver);
-  void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
+  void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver,
+                       const HandOver& hand_over);
+  // The warm start's pose `time` after it was made (`otherwise` without one).
+  Eigen::Vector3d planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
+                               const DockingSolver& solver);
   void guide_along_route(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver);
   void use_scan(const Eigen::VectorXd& state, DockingSolver& solver);
 
@@ -69,6 +86,7 @@ class RegionPlanner {
   std::string corridor_error_;        // why the last attempt failed
   int stage_ = 0;
   double progress_ = 0.0;  // [m] along the corridor's path
+  Eigen::VectorXd planned_;  // a state of the warm start's plan (sized on first use)
   std::optional<Route> route_;
   double route_progress_ = 0.0;  // [m] along the route
   RangeScan scan_;

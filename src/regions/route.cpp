@@ -56,7 +56,7 @@ bool RouteOptions::IsValid(std::string* error) const {
 }
 
 Route::Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, const std::vector<LandPolygon>& land,
-             double clearance, const RouteOptions& options)
+             double clearance, const RouteOptions& options, const std::function<bool(const Eigen::Vector3d&)>& fits)
     : options_(options) {
   std::string error;
   if (!options.IsValid(&error)) throw_field_error("route", error);
@@ -92,7 +92,12 @@ Route::Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, con
         double nearest = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i + 1 < candidate.size(); ++i)
           nearest = std::min(nearest, internal::distance(land_edges, {candidate[i], candidate[i + 1]}));
-        if (nearest >= needed) {
+        bool fitting = true;
+        for (std::size_t i = 0; fits && fitting && i + 1 < candidate.size(); ++i) {
+          const Point d = candidate[i + 1] - candidate[i];
+          fitting = fits({candidate[i].x(), candidate[i].y(), std::atan2(d.y(), d.x())});
+        }
+        if (nearest >= needed && fitting) {
           radius = r;
           arc = std::move(candidate);
           break;
