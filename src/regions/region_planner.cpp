@@ -95,7 +95,12 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     const double time = solver.spatial_node_time(node, first_interval_s);
     const int target = corridor.stage_at_arc(progress_ + options_.corridor.nominal_speed * time);
     int q = std::clamp(target, previous, std::min(previous + 1, corridor.stage_count() - 1));
-    if (q > previous && !hand_over.at_pace &&
+    // Stuck, a node is pushed into an overlap (odd q: a stage inside both regions) without the
+    // plan there, never into the next region itself, whose faces alone would let S_b across the
+    // land the region it leaves keeps out (measured: 2 of 32 marina starts swept the bow 10 m
+    // over a finger's head so).
+    const bool pushed = hand_over.at_pace && q % 2 == 1;
+    if (q > previous && !pushed &&
         !holds(corridor.stage(q), placed(boundary_, planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver))))
       q = previous;
     if (!solver.set_node_region(node, corridor.stage(q)))

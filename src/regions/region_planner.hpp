@@ -23,8 +23,8 @@ namespace dockmpc::internal {
 // How a spatial node moves on to the corridor's next stage (docs/formulation.md, "Assignment by
 // time along the horizon"): never ahead of the nominal pace, and only where `plan` (the solve's
 // warm start, made plan_age seconds ago) already has S_b in that stage at the node's time; the
-// vessel's own S_b stands in for a missing plan. With at_pace, at the nominal pace alone (for
-// a vessel that makes no progress: its plan may never reach the next stage by itself).
+// vessel's own S_b stands in for a missing plan. With at_pace (a vessel that makes no progress:
+// its plan may never reach the next stage by itself), into an overlap at the nominal pace alone.
 struct HandOver {
   const SolveResult* plan = nullptr;
   double plan_age = 0.0;  // [s]
