@@ -178,8 +178,10 @@ INSTANTIATE_TEST_SUITE_P(
     Harbours, LandOnlyDocking,
     ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 457.2, 5},
                       // The gallery (docs/scenarios.md). The breakwater's way in leads away from the
-                      // berth first: without the route the vessel stalls 150 m from it.
-                      LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 866.8, 8},
+                      // berth first: without the route the vessel stalls 150 m from it. Handed from
+                      // region to region by the plan's progress (session 12) it docks at 964.2 s
+                      // (866.8 s at the nominal pace: the plan reaches each of the 8 overlaps first).
+                      LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 964.2, 8},
                       LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 713.0, 4},
                       LandOnly{"marina", RegionSource::kCorridor, SolverBackend::kRiccati, 307.7, 2},
                       LandOnly{"basin", RegionSource::kCorridor, SolverBackend::kRiccati, 455.6, 2},

@@ -71,9 +71,18 @@ TEST(NoCorridor, HeldInARegionAroundTheVesselUntilOneIsFound) {
 // A plan that lets S_b out by more than replan_slack is planned again from other guesses, the
 // lowest cost kept: measured over the first 60 s, S_b 2.50 m clear with it, 1 re-plan (at t = 0);
 // without it, S_b into the breakwater from t = 9 s.
+// The sweep came from nodes handed on at the nominal pace (hand_over_at_pace, as then); handed on
+// by the plan's progress (the default) no plan leaves: measured S_b 2.50 m clear, no re-plan.
 TEST(LeftRegion, ABowSweptThroughTheBreakwaterIsPlannedAgain) {
   Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/breakwater_water_run125.json");
   s.simulation.time_limit = 60.0;
+  ASSERT_FALSE(s.controller.regions.corridor.hand_over_at_pace);
+  const ClosedLoopSummary by_plan = fly(s).summary;
+  std::printf("handed on by the plan: S_b %.3f m from land, %d re-plans\n", by_plan.min_boundary_distance_m,
+              by_plan.left_region_recoveries);
+  EXPECT_GT(by_plan.min_boundary_distance_m, 1.0);
+  EXPECT_EQ(by_plan.fallbacks, 0);
+  s.controller.regions.corridor.hand_over_at_pace = true;
   ASSERT_GT(s.controller.replan_slack, 0.0);
   const ClosedLoopRun run = fly(s);
   const ClosedLoopSummary& summary = run.summary;

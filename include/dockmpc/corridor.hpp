@@ -31,6 +31,10 @@ struct CorridorOptions {
   // [m/s] the pace along the path at which the controller hands the plan's nodes from one region
   // to the next (by their time along the horizon).
   double nominal_speed = 1.0;
+  // true: nodes are handed on at the nominal pace alone, whether or not the plan can be there by
+  // then (before session 12; a vessel still turning then backs into a slip). false: only where
+  // the warm start's plan already has S_b in the next stage (docs/formulation.md).
+  bool hand_over_at_pace = false;
   // [m] the path's last leg comes in straight along the berth's heading from this far astern of
   // the berth (halved where its S_b would not be clear of land; none when it would be shorter
   // than half the vessel's length); < 0: the vessel's length, or twice it where no chain of

@@ -99,7 +99,7 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     // plan there, never into the next region itself, whose faces alone would let S_b across the
     // land the region it leaves keeps out (measured: 2 of 32 marina starts swept the bow 10 m
     // over a finger's head so).
-    const bool pushed = hand_over.at_pace && q % 2 == 1;
+    const bool pushed = options_.corridor.hand_over_at_pace || (hand_over.at_pace && q % 2 == 1);
     if (q > previous && !pushed &&
         !holds(corridor.stage(q), placed(boundary_, planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver))))
       q = previous;
