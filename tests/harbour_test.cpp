@@ -176,13 +176,15 @@ TEST_P(LandOnlyDocking, DocksWithTheHullClearOfAllLand) {
 
 INSTANTIATE_TEST_SUITE_P(
     Harbours, LandOnlyDocking,
-    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 457.2, 5},
+    // Recorded with the hand-over by the plan's progress (session 12); at the nominal pace the
+    // pier docked at 457.2 s, the channel at 713.0 s.
+    ::testing::Values(LandOnly{"pier", RegionSource::kCorridor, SolverBackend::kRiccati, 483.2, 5},
                       // The gallery (docs/scenarios.md). The breakwater's way in leads away from the
                       // berth first: without the route the vessel stalls 150 m from it. Handed from
                       // region to region by the plan's progress (session 12) it docks at 964.2 s
                       // (866.8 s at the nominal pace: the plan reaches each of the 8 overlaps first).
                       LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 964.2, 8},
-                      LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 713.0, 4},
+                      LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 770.3, 4},
                       LandOnly{"marina", RegionSource::kCorridor, SolverBackend::kRiccati, 307.7, 2},
                       LandOnly{"basin", RegionSource::kCorridor, SolverBackend::kRiccati, 455.6, 2},
                       LandOnly{"trondheim", RegionSource::kCorridor, SolverBackend::kRiccati, 190.0, 1},
