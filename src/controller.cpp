@@ -227,7 +227,7 @@ struct Controller::Implementation {
       guess.primal = solver.trivial_guess(state);
     }
     configure(warm, guess);
-    // Stuck (no progress for stall.time), the nodes are handed on at the pace alone.
+    // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
     regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan ? &plan : nullptr, time - plan_time, stuck});
     if (injected_failure) {

@@ -41,7 +41,8 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
   EXPECT_EQ(flagged, summary.stalls);
 }
 
-INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"));
+INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"),
+                         [](const auto& info) { return std::string(info.param); });
 
 // The breakwater water campaign's run 57: no corridor can be had from the start (its stern a few
 // metres off the mole's corner, across the path). Before, every step was the safe stop and the
