@@ -137,8 +137,14 @@ def frame_limits(ax, scenario, log, regions):
     xs = log["x"] + [scenario["dock"]["pose"]["x"]] + [p[0] for p in way]
     ys = log["y"] + [scenario["dock"]["pose"]["y"]] + [p[1] for p in way]
     margin = 0.08 * max(max(xs) - min(xs), max(ys) - min(ys), 100.0)
-    ax.set_xlim(min(ys) - margin, max(ys) + margin)
-    ax.set_ylim(min(xs) - margin, max(xs) + margin)
+    # A single narrow region (a slip's) would frame the slip alone: at least 0.6 of the longer side
+    # across, so the water around it shows too.
+    least = 0.6 * max(max(xs) - min(xs), max(ys) - min(ys))
+    def widened(low, high):
+        grow = max(0.0, least - (high - low)) / 2
+        return low - grow - margin, high + grow + margin
+    ax.set_xlim(*widened(min(ys), max(ys)))
+    ax.set_ylim(*widened(min(xs), max(xs)))
 
 
 def route_point(route, arc):
