@@ -92,12 +92,12 @@ Route::Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, con
         double nearest = std::numeric_limits<double>::infinity();
         for (std::size_t i = 0; i + 1 < candidate.size(); ++i)
           nearest = std::min(nearest, internal::distance(land_edges, {candidate[i], candidate[i + 1]}));
-        bool fitting = true;
+        bool fitting = nearest >= needed;  // the poses are asked only of an arc clear of land
         for (std::size_t i = 0; fits && fitting && i + 1 < candidate.size(); ++i) {
           const Point d = candidate[i + 1] - candidate[i];
           fitting = fits({candidate[i].x(), candidate[i].y(), std::atan2(d.y(), d.x())});
         }
-        if (nearest >= needed && fitting) {
+        if (fitting) {
           radius = r;
           arc = std::move(candidate);
           break;
