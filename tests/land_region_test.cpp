@@ -139,6 +139,17 @@ TEST(SafeRegion, FailsCleanlyWhereNothingFits) {
   EXPECT_THROW(safe_region(s.problem.land, placed(boundary, s.initial_state.head<3>()), {300, 0}, bad), std::invalid_argument);
 }
 
+// The largest disc in a convex region, against known figures: a slip's band (half its width), a
+// 3-4-5 triangle (inradius 1) and a regular hexagon of unit side (its apothem).
+TEST(SafeRegion, InscribedRadiusIsTheLargestDiscInside) {
+  using internal::inscribed_radius;
+  EXPECT_NEAR(inscribed_radius(ConvexRegion::from_vertices({{0, 20}, {600, 20}, {600, 68}, {0, 68}})), 24.0, 1e-9);
+  EXPECT_NEAR(inscribed_radius(ConvexRegion::from_vertices({{0, 0}, {4, 0}, {0, 3}})), 1.0, 1e-9);
+  std::vector<Eigen::Vector2d> hexagon;
+  for (int k = 0; k < 6; ++k) hexagon.emplace_back(5.0 + std::cos(k * std::numbers::pi / 3), -2.0 + std::sin(k * std::numbers::pi / 3));
+  EXPECT_NEAR(inscribed_radius(ConvexRegion::from_vertices(hexagon)), std::sqrt(3.0) / 2.0, 1e-9);
+}
+
 TEST(SafeRegion, ReachesTowardsAVisibleTarget) {
   const Scenario s = harbour("pier");
   const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();
@@ -198,6 +209,14 @@ TEST(Corridor, ThroughThePierHarbourEachRegionClearAndOverlappingTheNext) {
     }
     if (i > 0) EXPECT_GT(corridor.link_arc[i], corridor.link_arc[i - 1]);
   }
+  ASSERT_EQ(corridor.link_course.size(), corridor.links.size());
+  ASSERT_EQ(corridor.room_to_turn.size(), corridor.regions.size());
+  if (!corridor.links.empty()) EXPECT_EQ(corridor.link_course.back(), s.problem.dock_pose(2)) << "into the berth's region";
+  for (std::size_t i = 0; i + 1 < corridor.links.size(); ++i) {
+    // Elsewhere the path's course at the link: from the link towards the berth.
+    const Eigen::Vector2d ahead = corridor.links[i].head<2>() + Eigen::Vector2d(std::cos(corridor.link_course[i]), std::sin(corridor.link_course[i]));
+    EXPECT_LE(corridor.arc_of(corridor.links[i].head<2>()), corridor.arc_of(ahead) + 1e-9) << "link " << i;
+  }
   EXPECT_LE(corridor.max_faces(), options.region.max_faces);
   // Stages along the path never go back, and every stage's region holds the path's start and end where they belong.
   int previous = 0;
@@ -209,6 +228,21 @@ TEST(Corridor, ThroughThePierHarbourEachRegionClearAndOverlappingTheNext) {
     previous = stage;
   }
   EXPECT_EQ(previous, corridor.stage_count() - 1);
+}
+
+// A harbour, its vessel's S_b and the corridor options as the Controller plans with them (the
+// berth kept its spatial back-off inside).
+struct CorridorCase {
+  Scenario s;
+  Polygon boundary;
+  CorridorOptions options;
+};
+CorridorCase corridor_case(const char* name) {
+  CorridorCase c{harbour(name), {}, {}};
+  c.boundary = VesselModel(c.s.problem.vessel).safety_boundary();
+  c.options = c.s.controller.regions.corridor;
+  c.options.berth_margin = c.s.controller.spatial_backoff;
+  return c;
 }
 
 // The corridor's first region holds S_b at the start, its last at the berth, none touches land,
@@ -229,11 +263,8 @@ void expect_chain_from_start_to_berth(const Corridor& corridor, const Scenario& 
 // links at other headings do (measured: without them the chain stalled 604 m along the path of
 // 696 m; with them, 4 regions).
 TEST(Corridor, LinksTurnThroughATightCorner) {
-  const Scenario s = harbour("breakwater");
-  const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();
+  const auto [s, boundary, options] = corridor_case("breakwater");
   const Eigen::Vector3d start(287.09214934340184, 711.9122125678748, 53.73494834736837 * std::numbers::pi / 180.0);
-  CorridorOptions options = s.controller.regions.corridor;
-  options.berth_margin = s.controller.spatial_backoff;
   const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
   ASSERT_GE(corridor.regions.size(), 3u);
   expect_chain_from_start_to_berth(corridor, s, boundary, start);
@@ -246,10 +277,7 @@ TEST(Corridor, LinksTurnThroughATightCorner) {
 // chain stalled at (141-145, 33) m, the leg's start, in each). With a leg of two lengths where
 // that fails, each has one, its last region the slip's.
 TEST(Corridor, IntoASlipFromAcrossItsMouth) {
-  const Scenario s = harbour("marina");
-  const Polygon boundary = VesselModel(s.problem.vessel).safety_boundary();
-  CorridorOptions options = s.controller.regions.corridor;
-  options.berth_margin = s.controller.spatial_backoff;
+  const auto [s, boundary, options] = corridor_case("marina");
   constexpr double kDegree = std::numbers::pi / 180.0;
   for (const Eigen::Vector3d start : {Eigen::Vector3d(128.697, 208.616, 36.465 * kDegree),
                                       Eigen::Vector3d(486.756, 446.194, -128.270 * kDegree),
@@ -261,6 +289,26 @@ TEST(Corridor, IntoASlipFromAcrossItsMouth) {
     EXPECT_THROW(plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, one_length), NoSafeRegion);
     const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
     ASSERT_GE(corridor.regions.size(), 2u) << start.transpose();
+    expect_chain_from_start_to_berth(corridor, s, boundary, start);
+  }
+}
+
+// The marina water campaign's starts in the slip's band beyond the fingers' heads, bow away from
+// the berth (runs 35 and 43, 276 m and 317 m north): the slip's region holds S_b there but is too
+// narrow to turn it, so one region for the whole way would leave only backing in (measured: both
+// jammed 14 m short). The chain starts with a region of its own.
+TEST(Corridor, FromTheSlipsBandBowAwayStartsWhereTheTurnFits) {
+  const auto [s, boundary, options] = corridor_case("marina");
+  constexpr double kDegree = std::numbers::pi / 180.0;
+  for (const Eigen::Vector3d start : {Eigen::Vector3d(275.906, 50.406, 13.870 * kDegree),
+                                      Eigen::Vector3d(317.158, 36.778, 7.629 * kDegree)}) {
+    const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
+    ASSERT_GE(corridor.regions.size(), 2u) << start.transpose();
+    EXPECT_TRUE(holds(corridor.regions.back(), placed(boundary, start))) << "the slip's region holds the start";
+    const Eigen::Vector3d across(start(0), start(1), start(2) + 90.0 * kDegree);
+    EXPECT_FALSE(holds(corridor.regions.back(), placed(boundary, across))) << "but not the vessel turned across it";
+    EXPECT_FALSE(corridor.room_to_turn.back());
+    EXPECT_TRUE(corridor.room_to_turn.front());
     expect_chain_from_start_to_berth(corridor, s, boundary, start);
   }
 }

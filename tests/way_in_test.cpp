@@ -146,5 +146,22 @@ TEST(SternFirst, TheMarinaFromAcrossTheSlipsMouthDocksBowFirst) {
   EXPECT_GE(summary.min_hull_distance_m, 0.0);
 }
 
+// The marina water campaign's run 35: the vessel starts in the slip's band 276 m north of the
+// berth, bow away from it. The slip's region held it already, so the corridor was that one
+// region, 48 m across, where an 84 m S_b cannot turn, and the plan backed the whole way in: it
+// jammed 14.02 m short, 158.6 deg off, after 21 stall recoveries. Now the corridor starts with a
+// region of its own where the turn fits, and the vessel is not handed into the slip's region
+// stern first: it turns there and docks bow first (measured: 220.9 s, 0.011 m, 0.078 deg).
+TEST(SternFirst, TheMarinaFromTheSlipsBandBowAwayTurnsBeforeItGoesIn) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/marina_water_run35.json");
+  const ClosedLoopSummary summary = fly(s).summary;
+  std::printf("docked %d at %.1f s, final %.3f m %.3f deg, %d stalls\n", summary.docked, summary.time_to_dock_s,
+              summary.final_position_error_m, summary.final_heading_error_deg, summary.stalls);
+  ASSERT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 600.0);  // 220.9 s measured; backing in it never docks
+  EXPECT_LT(summary.final_heading_error_deg, 1.0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+}
+
 }  // namespace
 }  // namespace dockmpc

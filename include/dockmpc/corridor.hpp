@@ -53,6 +53,10 @@ struct Corridor {
   std::vector<ConvexRegion> overlaps;     // overlaps[i]: regions[i] and regions[i + 1] both
   std::vector<Eigen::Vector3d> links;     // links[i]: a pose [x, y, psi] whose S_b lies in overlaps[i]
   std::vector<double> link_arc;           // [m] the links' distance along the path
+  // [rad] links[i]: the heading to enter regions[i + 1] with where S_b cannot turn in it: the
+  // berth's for the berth's region, the path's course otherwise (a link's own heading may differ).
+  std::vector<double> link_course;
+  std::vector<bool> room_to_turn;         // room_to_turn[i]: S_b turns a full circle somewhere in regions[i]
   // The most faces of any region or overlap: the NLP's rows per spatial node and S_b vertex.
   int max_faces() const;
   // Stage q: regions[q / 2] for even q, overlaps[q / 2] for odd q; 2 * regions.size() - 1 stages.

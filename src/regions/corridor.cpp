@@ -190,6 +190,24 @@ struct PathWalk {
   }
 };
 
+// Whether somewhere along the path the region holds S_b at every heading from `from` to `to`
+// (15 degree steps, either way round): a turn on the spot that fits.
+bool turns_within(const ConvexRegion& region, const Polygon& body, const PathWalk& walk, double from, double to,
+                  double spacing) {
+  const double shorter = wrap_heading(to - from);
+  for (double turn : {shorter, shorter - std::copysign(2.0 * std::numbers::pi, shorter)}) {
+    const int steps = static_cast<int>(std::ceil(std::abs(turn) / (std::numbers::pi / 12.0)));
+    for (double s = 0.0; s <= walk.length(); s += spacing) {
+      const Point p = walk.at(s);
+      bool fits = true;
+      for (int k = 0; k <= steps && fits; ++k)
+        fits = internal::holds(region, placed(body, {p.x(), p.y(), from + turn * k / std::max(steps, 1)}));
+      if (fits) return true;
+    }
+  }
+  return false;
+}
+
 ConvexRegion overlap_of(const ConvexRegion& a, const ConvexRegion& b, const Polygon& link_boundary, int max_faces) {
   const Polygon both = internal::with_at_most(internal::intersection(a.vertices(), b.vertices()), link_boundary, max_faces);
   if (both.size() < 3)
@@ -242,6 +260,14 @@ namespace {
 Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                     const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,
                     double berth_margin, double final_leg);
+
+// Which regions S_b can turn a full circle in: RegionPlanner hands a vessel into the others only
+// with the heading it needs there (`Corridor::link_course`).
+Corridor with_turning_room(Corridor corridor, const std::vector<Eigen::Vector2d>& boundary) {
+  const double swing = internal::circumradius(boundary);
+  for (const ConvexRegion& region : corridor.regions) corridor.room_to_turn.push_back(internal::inscribed_radius(region) >= swing);
+  return corridor;
+}
 }  // namespace
 
 // With the berth margin where a chain can be had with it (measured: the basin's goal region then
@@ -262,11 +288,13 @@ Corridor plan_corridor(const std::vector<LandPolygon>& land, const std::vector<E
   }
   for (std::size_t i = 0; i + 1 < attempts.size(); ++i) {
     try {
-      return plan_chain(land, boundary, start, berth, options, attempts[i].first, attempts[i].second);
+      return with_turning_room(plan_chain(land, boundary, start, berth, options, attempts[i].first, attempts[i].second),
+                               boundary);
     } catch (const NoSafeRegion&) {
     }
   }
-  return plan_chain(land, boundary, start, berth, options, attempts.back().first, attempts.back().second);
+  return with_turning_room(
+      plan_chain(land, boundary, start, berth, options, attempts.back().first, attempts.back().second), boundary);
 }
 
 namespace {
@@ -311,7 +339,11 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
   const PathWalk walk(corridor.path);
   // The region grown from the berth, towards the last corner before it: the chain's goal.
   const ConvexRegion goal = berth_region(land, berth_boundary, walk.points[walk.points.size() - 2], berth_margin, options.region);
-  if (internal::holds(goal, start_boundary)) {
+  // One region for the whole way only where the vessel can also turn to the berth's heading in it:
+  // a start in a slip's band beyond the fingers, bow away from the berth, lies in the slip's
+  // region, which is too narrow to turn in, and backs in (measured: marina water runs 35 and 43
+  // jammed 14 m short, 158.6 degrees off); its own region, grown from the start, has the room.
+  if (internal::holds(goal, start_boundary) && turns_within(goal, body, walk, start(2), berth(2), options.grid_cell)) {
     corridor.regions.push_back(goal);
     return corridor;
   }
@@ -345,6 +377,7 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
           if (internal::holds(last, b) && internal::holds(goal, b)) {
             corridor.links.push_back(pose);
             corridor.link_arc.push_back(s);
+            corridor.link_course.push_back(berth(2));
             corridor.overlaps.push_back(overlap_of(last, goal, b, options.region.max_faces));
             corridor.regions.push_back(goal);
             return corridor;
@@ -369,6 +402,7 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
     const ConvexRegion next = safe_region(land, link_boundary, walk.corner_after(farthest), options.region);
     corridor.links.push_back(link);
     corridor.link_arc.push_back(farthest);
+    corridor.link_course.push_back(walk.heading(farthest));
     corridor.overlaps.push_back(overlap_of(last, next, link_boundary, options.region.max_faces));
     corridor.regions.push_back(next);
     arc = farthest;

@@ -1,6 +1,7 @@
 #include "regions/geometry.hpp"
 #include "dockmpc/geometry.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -62,6 +63,33 @@ double circumradius(const Polygon& body) {
   double largest = 0.0;
   for (const Point& p : body) largest = std::max(largest, p.norm());
   return largest;
+}
+
+// The largest disc touches three faces (two where they are parallel and a third bounds it):
+// every triple's equidistant point is tried and the largest that lies inside by its radius kept.
+double inscribed_radius(const ConvexRegion& region) {
+  const auto& normals = region.normals();
+  const Eigen::VectorXd& offsets = region.offsets();
+  const int faces = region.face_count();
+  double best = 0.0;
+  for (int i = 0; i < faces; ++i)
+    for (int j = i + 1; j < faces; ++j)
+      for (int k = j + 1; k < faces; ++k) {
+        // a_f . p + r = b_f for f in {i, j, k}: unknowns p (2) and r.
+        Eigen::Matrix3d lhs;
+        Eigen::Vector3d rhs;
+        int row = 0;
+        for (int f : {i, j, k}) {
+          lhs.row(row) << normals(f, 0), normals(f, 1), 1.0;
+          rhs(row++) = offsets(f);
+        }
+        const Eigen::FullPivLU<Eigen::Matrix3d> lu(lhs);
+        if (!lu.isInvertible()) continue;
+        const Eigen::Vector3d solution = lu.solve(rhs);
+        const double radius = solution(2);
+        if (radius > best && -region.margin(solution.head<2>()) >= radius - 1e-9 * (1.0 + radius)) best = radius;
+      }
+  return best;
 }
 
 bool segments_intersect(const Segment& s, const Segment& t) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dockmpc/geometry.hpp"
+#include "dockmpc/region.hpp"
 
 namespace dockmpc::internal {
 
@@ -61,6 +62,9 @@ Polygon simplified(const Polygon& convex);
 Polygon intersection(const Polygon& first, const Polygon& second);
 // The largest distance of a vertex from the origin: a body turned any way about its origin stays within it.
 double circumradius(const Polygon& body);
+// The radius of the largest disc inside a convex region (its Chebyshev radius): a body turned
+// any way about one point fits in the region iff its circumradius is at most this.
+double inscribed_radius(const ConvexRegion& region);
 // Every edge of every polygon, closing edges included.
 std::vector<Segment> edges(const std::vector<Polygon>& polygons);
 

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <string>
 
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/vessel.hpp"
 #include "regions/safe_region.hpp"
 
@@ -86,7 +87,7 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   progress_ = std::max(progress_, corridor.arc_of(pose.head<2>(), progress_ - kBehind, progress_ + kAhead));
   const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
   for (int q = std::min(stage_ + 2, corridor.stage_count() - 1); q > stage_; --q)
-    if (holds(corridor.stage(q), here)) {
+    if (holds(corridor.stage(q), here) && (enters_turned(corridor, q, pose(2)) || !holds(corridor.stage(stage_), here))) {
       stage_ = q;
       break;
     }
@@ -100,13 +101,26 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     // land the region it leaves keeps out (measured: 2 of 32 marina starts swept the bow 10 m
     // over a finger's head so).
     const bool pushed = options_.corridor.hand_over_at_pace || (hand_over.at_pace && q % 2 == 1);
-    if (q > previous && !pushed &&
-        !holds(corridor.stage(q), placed(boundary_, planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver))))
-      q = previous;
+    if (q > previous && !pushed) {
+      const Eigen::Vector3d planned = planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver);
+      if (!holds(corridor.stage(q), placed(boundary_, planned)) || !enters_turned(corridor, q, planned(2))) q = previous;
+    }
     if (!solver.set_node_region(node, corridor.stage(q)))
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
   }
+}
+
+// Whether a vessel at `heading` may enter stage q: always where the region it leads into has room
+// to turn S_b a full circle, else only with the heading it needs there, within 90 degrees of the
+// link's course (the berth's heading for the berth's region). Otherwise it is held in the stage it
+// is in, which has room: a start beyond a slip's mouth, bow away from the berth, lies in the slip's
+// own region already and was handed into it, where it cannot turn, and backed in (measured: marina
+// water runs 35 and 43 jammed 14 m short, 158.6 degrees off). Held by the heading alone, a vessel
+// that must back in through a wide region stalled (the breakwater's berth faces out of its basin).
+bool RegionPlanner::enters_turned(const Corridor& corridor, int q, double heading) {
+  const std::size_t link = static_cast<std::size_t>((q - 1) / 2);
+  return corridor.room_to_turn[link + 1] || std::abs(wrap_heading(heading - corridor.link_course[link])) <= 0.5 * std::numbers::pi;
 }
 
 Eigen::Vector3d RegionPlanner::planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
