@@ -256,15 +256,7 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   iterations_ = inertia_corrections_ = 0;
   evaluation_time_s_ = linear_algebra_time_s_ = 0.0;
   last_delta_w_ = 0.0;
-  // Ipopt relaxes every finite inequality bound (not the equalities) by bound_relax_factor.
-  nlp_.bounds(x_lower_.data(), x_upper_.data(), g_lower_.data(), g_upper_.data());
-  auto relax = [&](double& lower, double& upper) {
-    if (finite_bound(lower)) lower -= options.bound_relax_factor * std::max(1.0, std::abs(lower));
-    if (finite_bound(upper)) upper += options.bound_relax_factor * std::max(1.0, std::abs(upper));
-  };
-  for (int i = 0; i < n_; ++i) relax(x_lower_[i], x_upper_[i]);
-  for (int r : inequality_) relax(g_lower_[r], g_upper_[r]);
-
+  relax_bounds(options);
   std::copy(start.primal, start.primal + n_, x_.begin());
   push_into_bounds(options);
   initialise_duals(options, start);
@@ -275,71 +267,25 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     evaluate_derivatives();
     least_squares_multipliers();
   }
-  const double mu_ceiling = 1000.0 * std::max(average_complementarity(), mu_);
-  const double theta_start = infeasibility(g_, s_);
-  const double theta_max = 1e4 * std::max(1.0, theta_start), theta_min = 1e-4 * std::max(1.0, theta_start);
-  bool free_mode = options.adaptive_barrier;
+  BarrierMode barrier{options.adaptive_barrier, 0.0, 1000.0 * std::max(average_complementarity(), mu_)};
   progress_filter_.clear();
-  double fixed_mode_reference = 0.0;
+  const double theta_start = infeasibility(g_, s_);
+  const FilterEnvelope envelope{1e-4 * std::max(1.0, theta_start), 1e4 * std::max(1.0, theta_start)};
   int acceptable_count = 0;
 
   for (;;) {
     evaluate_derivatives();
-    double dual, primal, complementarity, overall;
-    errors(0.0, dual, primal, complementarity, overall);
-    if (options.print_level > 0)
-      std::fprintf(stderr, "ipm %3d  f %.10e  inf_pr %.2e  inf_du %.2e  compl %.2e  mu %.2e  dw %.1e\n", iterations_,
-                   f_, primal, dual, complementarity, mu_, delta_w_);
-    if (overall <= options.tolerance && dual <= options.dual_infeasibility_tolerance &&
-        primal <= options.constraint_violation_tolerance && complementarity <= options.complementarity_tolerance)
-      return InteriorPointStatus::kSolved;
-    acceptable_count = overall <= options.acceptable_tolerance ? acceptable_count + 1 : 0;
-    if (acceptable_count >= options.acceptable_iterations) return InteriorPointStatus::kSolvedAcceptably;
-    if (iterations_ >= options.max_iterations) return InteriorPointStatus::kMaximumIterations;
-    if (time_up()) return InteriorPointStatus::kMaximumTime;
-
-    // The barrier parameter. Free mode (the oracle's mu) lasts while each iterate is acceptable
-    // to a filter of (infeasibility, objective) pairs of the earlier free iterates (Ipopt's
-    // obj-constr-filter globalisation); otherwise the monotone update takes over from mu = 0.8 x
-    // the average complementarity, and free mode resumes once the overall error is below its
-    // value at the switch.
-    const double theta_now = infeasibility(g_, s_);
-    const double mu_floor = options.tolerance / 10.0;
-    if (free_mode) {
-      bool progress = true;
-      for (const auto& [theta_j, f_j] : progress_filter_)
-        if (!(theta_now <= (1.0 - kGammaTheta) * theta_j || f_ <= f_j - kGammaPhi * theta_j)) progress = false;
-      if (progress) {
-        progress_filter_.emplace_back(theta_now, f_);
-      } else {
-        free_mode = false;
-        fixed_mode_reference = overall;
-        mu_ = std::max(mu_floor, kMonotoneInitFactor * average_complementarity());
-        filter_.clear();
-      }
-    } else if (options.adaptive_barrier && overall <= kKktReduction * fixed_mode_reference) {
-      free_mode = true;
-      progress_filter_.clear();
-      progress_filter_.emplace_back(theta_now, f_);
-    }
-    if (!free_mode) {
-      for (;;) {
-        double barrier_dual, barrier_primal, barrier_complementarity, barrier_error;
-        errors(mu_, barrier_dual, barrier_primal, barrier_complementarity, barrier_error);
-        if (barrier_error > kKappaEpsilon * mu_ || mu_ <= mu_floor) break;
-        mu_ = std::max(mu_floor, std::min(kKappaMu * mu_, std::pow(mu_, kThetaMu)));
-        filter_.clear();
-      }
-    }
-
+    double overall = 0.0;
+    if (const std::optional<InteriorPointStatus> status = termination(acceptable_count, overall)) return *status;
+    update_barrier(barrier, overall);
     if (!compute_step(mu_)) return InteriorPointStatus::kInertiaFailure;
-    if (free_mode) {
+    if (barrier.free) {
       double mu;
       if (options.barrier_oracle == BarrierOracle::kProbing) {
         mu = probe_barrier(options.tolerance / 10.0);
         solve_condensed(mu, c_.data());
       } else {
-        mu = quality_function_barrier(options.tolerance / 10.0, mu_ceiling);
+        mu = quality_function_barrier(options.tolerance / 10.0, barrier.ceiling);
       }
       if (mu != mu_) filter_.clear();
       mu_ = mu;
@@ -347,108 +293,181 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     const double tau = std::max(kTauMin, 1.0 - mu_);
     const double alpha_max = fraction_to_boundary(tau);
     const double alpha_dual = dual_fraction_to_boundary(tau);
-
-    // Filter line search.
-    const double theta = infeasibility(g_, s_);
-    const double phi = barrier_value(x_, s_, f_);
-    const double slope = directional_derivative(mu_);
-    double alpha_min = kGammaTheta;
-    if (slope < 0.0) {
-      alpha_min = std::min(kGammaTheta, kGammaPhi * theta / -slope);
-      if (theta <= theta_min) alpha_min = std::min(alpha_min, kDelta * std::pow(theta, kSTheta) / std::pow(-slope, kSPhi));
-    }
-    alpha_min *= kAlphaMinFraction;
     double alpha = alpha_max;
-    bool accepted = false, f_type = false;
-    auto acceptable_to_filter = [&](double theta_t, double phi_t) {
-      if (theta_t > theta_max) return false;
-      for (const auto& [theta_j, phi_j] : filter_)
-        if (theta_t >= theta_j && phi_t >= phi_j) return false;
-      return true;
-    };
-    auto try_point = [&](double alpha_step, double alpha_armijo) {
-      for (int i = 0; i < n_; ++i) x_trial_[i] = x_[i] + alpha_step * dx_[i];
-      for (int r : inequality_) s_trial_[r] = s_[r] + alpha_step * ds_[r];
-      evaluate_functions(x_trial_, g_trial_, f_trial_);
-      const double theta_t = infeasibility(g_trial_, s_trial_);
-      const double phi_t = barrier_value(x_trial_, s_trial_, f_trial_);
-      if (!std::isfinite(phi_t) || !std::isfinite(theta_t)) return false;
-      if (!acceptable_to_filter(theta_t, phi_t)) return false;
-      const bool switching =
-          slope < 0.0 && alpha_armijo * std::pow(-slope, kSPhi) > kDelta * std::pow(theta, kSTheta);
-      if (theta <= theta_min && switching) {
-        f_type = phi_t <= phi + kEtaPhi * alpha_armijo * slope;
-        return f_type;
-      }
-      f_type = false;
-      return theta_t <= (1.0 - kGammaTheta) * theta || phi_t <= phi - kGammaPhi * theta;
-    };
-    // The step is tiny compared with the iterate: take it (Ipopt's tiny-step rule).
-    double step_norm = 0.0;
-    for (int i = 0; i < n_; ++i) step_norm = std::max(step_norm, std::abs(dx_[i]) / (1.0 + std::abs(x_[i])));
-    if (step_norm < 10.0 * std::numeric_limits<double>::epsilon()) {
-      alpha = alpha_max;
-      for (int i = 0; i < n_; ++i) x_trial_[i] = x_[i] + alpha * dx_[i];
-      for (int r : inequality_) s_trial_[r] = s_[r] + alpha * ds_[r];
-      evaluate_functions(x_trial_, g_trial_, f_trial_);
-      accepted = true;
-      f_type = true;
-    }
-    for (int attempt = 0; !accepted; ++attempt) {
-      if (try_point(alpha, alpha)) {
-        accepted = true;
-        break;
-      }
-      // Second-order corrections on the first trial when it did not reduce the infeasibility.
-      if (attempt == 0 && infeasibility(g_trial_, s_trial_) >= theta) {
-        double theta_previous = theta, alpha_soc = alpha;
-        std::vector<double>& correction = c_soc_;
-        std::copy(c_.begin(), c_.end(), correction.begin());
-        for (int p = 0; p < kMaxSoc; ++p) {
-          for (int r = 0; r < m_; ++r)
-            correction[r] = alpha_soc * correction[r] +
-                            (is_inequality_[r] ? g_trial_[r] - s_trial_[r] : g_trial_[r] - g_lower_[r]);
-          solve_condensed(mu_, correction.data());
-          alpha_soc = fraction_to_boundary(tau);
-          if (try_point(alpha_soc, alpha)) {
-            accepted = true;
-            alpha = alpha_soc;
-            break;
-          }
-          const double theta_soc = infeasibility(g_trial_, s_trial_);
-          if (theta_soc > kKappaSoc * theta_previous) break;
-          theta_previous = theta_soc;
-        }
-        if (accepted) break;
-        solve_condensed(mu_, c_.data());  // back to the plain step
-      }
-      alpha *= 0.5;
-      if (alpha < alpha_min) break;
-    }
-    if (!accepted) return InteriorPointStatus::kRestorationNeeded;
-    if (!f_type) filter_.emplace_back((1.0 - kGammaTheta) * theta, phi - kGammaPhi * theta);
+    bool f_type = false;
+    if (!line_search(tau, envelope, alpha, f_type)) return InteriorPointStatus::kRestorationNeeded;
     if (options.print_level > 1)
       std::fprintf(stderr, "      alpha %.3e (max %.3e) dual %.3e %s\n", alpha, alpha_max, alpha_dual, f_type ? "f" : "h");
-
-    // Accept: primal and lambda with the primal step length, bound multipliers with the dual one.
-    for (int i = 0; i < n_; ++i) {
-      x_[i] = x_trial_[i];
-      z_lower_[i] += alpha_dual * dz_lower_[i];
-      z_upper_[i] += alpha_dual * dz_upper_[i];
-    }
-    for (int r = 0; r < m_; ++r) {
-      lambda_[r] += alpha * dlambda_[r];
-      g_[r] = g_trial_[r];
-    }
-    for (int r : inequality_) {
-      s_[r] = s_trial_[r];
-      v_lower_[r] += alpha_dual * dv_lower_[r];
-      v_upper_[r] += alpha_dual * dv_upper_[r];
-    }
-    f_ = f_trial_;
-    safeguard_bound_multipliers(mu_);
-    ++iterations_;
+    take_step(alpha, alpha_dual);
   }
+}
+
+// Ipopt relaxes every finite inequality bound (not the equalities) by bound_relax_factor.
+void InteriorPointSolver::relax_bounds(const InteriorPointOptions& options) {
+  nlp_.bounds(x_lower_.data(), x_upper_.data(), g_lower_.data(), g_upper_.data());
+  auto relax = [&](double& lower, double& upper) {
+    if (finite_bound(lower)) lower -= options.bound_relax_factor * std::max(1.0, std::abs(lower));
+    if (finite_bound(upper)) upper += options.bound_relax_factor * std::max(1.0, std::abs(upper));
+  };
+  for (int i = 0; i < n_; ++i) relax(x_lower_[i], x_upper_[i]);
+  for (int r : inequality_) relax(g_lower_[r], g_upper_[r]);
+}
+
+std::optional<InteriorPointStatus> InteriorPointSolver::termination(int& acceptable_count, double& overall) const {
+  double dual, primal, complementarity;
+  errors(0.0, dual, primal, complementarity, overall);
+  if (options_.print_level > 0)
+    std::fprintf(stderr, "ipm %3d  f %.10e  inf_pr %.2e  inf_du %.2e  compl %.2e  mu %.2e  dw %.1e\n", iterations_, f_,
+                 primal, dual, complementarity, mu_, delta_w_);
+  if (overall <= options_.tolerance && dual <= options_.dual_infeasibility_tolerance &&
+      primal <= options_.constraint_violation_tolerance && complementarity <= options_.complementarity_tolerance)
+    return InteriorPointStatus::kSolved;
+  acceptable_count = overall <= options_.acceptable_tolerance ? acceptable_count + 1 : 0;
+  if (acceptable_count >= options_.acceptable_iterations) return InteriorPointStatus::kSolvedAcceptably;
+  if (iterations_ >= options_.max_iterations) return InteriorPointStatus::kMaximumIterations;
+  if (time_up()) return InteriorPointStatus::kMaximumTime;
+  return std::nullopt;
+}
+
+// The barrier parameter. Free mode (the oracle's mu) lasts while each iterate is acceptable to a
+// filter of (infeasibility, objective) pairs of the earlier free iterates (Ipopt's
+// obj-constr-filter globalisation); otherwise the monotone update takes over from mu = 0.8 x the
+// average complementarity, and free mode resumes once the overall error is below its value at
+// the switch.
+void InteriorPointSolver::update_barrier(BarrierMode& mode, double overall) {
+  const double theta_now = infeasibility(g_, s_);
+  const double mu_floor = options_.tolerance / 10.0;
+  if (mode.free) {
+    bool progress = true;
+    for (const auto& [theta_j, f_j] : progress_filter_)
+      if (!(theta_now <= (1.0 - kGammaTheta) * theta_j || f_ <= f_j - kGammaPhi * theta_j)) progress = false;
+    if (progress) {
+      progress_filter_.emplace_back(theta_now, f_);
+    } else {
+      mode.free = false;
+      mode.fixed_mode_reference = overall;
+      mu_ = std::max(mu_floor, kMonotoneInitFactor * average_complementarity());
+      filter_.clear();
+    }
+  } else if (options_.adaptive_barrier && overall <= kKktReduction * mode.fixed_mode_reference) {
+    mode.free = true;
+    progress_filter_.clear();
+    progress_filter_.emplace_back(theta_now, f_);
+  }
+  if (mode.free) return;
+  for (;;) {
+    double barrier_dual, barrier_primal, barrier_complementarity, barrier_error;
+    errors(mu_, barrier_dual, barrier_primal, barrier_complementarity, barrier_error);
+    if (barrier_error > kKappaEpsilon * mu_ || mu_ <= mu_floor) break;
+    mu_ = std::max(mu_floor, std::min(kKappaMu * mu_, std::pow(mu_, kThetaMu)));
+    filter_.clear();
+  }
+}
+
+// Ipopt's filter line search with second-order corrections, from `alpha` (the fraction to the
+// boundary) down to its minimum step; the accepted trial point is left in x_trial_, s_trial_,
+// g_trial_, f_trial_, and an h-type step widens the filter.
+bool InteriorPointSolver::line_search(double tau, const FilterEnvelope& envelope, double& alpha, bool& f_type) {
+  const double theta = infeasibility(g_, s_);
+  const double phi = barrier_value(x_, s_, f_);
+  const double slope = directional_derivative(mu_);
+  double alpha_min = kGammaTheta;
+  if (slope < 0.0) {
+    alpha_min = std::min(kGammaTheta, kGammaPhi * theta / -slope);
+    if (theta <= envelope.theta_min)
+      alpha_min = std::min(alpha_min, kDelta * std::pow(theta, kSTheta) / std::pow(-slope, kSPhi));
+  }
+  alpha_min *= kAlphaMinFraction;
+  bool accepted = false;
+  f_type = false;
+  auto acceptable_to_filter = [&](double theta_t, double phi_t) {
+    if (theta_t > envelope.theta_max) return false;
+    for (const auto& [theta_j, phi_j] : filter_)
+      if (theta_t >= theta_j && phi_t >= phi_j) return false;
+    return true;
+  };
+  auto try_point = [&](double alpha_step, double alpha_armijo) {
+    for (int i = 0; i < n_; ++i) x_trial_[i] = x_[i] + alpha_step * dx_[i];
+    for (int r : inequality_) s_trial_[r] = s_[r] + alpha_step * ds_[r];
+    evaluate_functions(x_trial_, g_trial_, f_trial_);
+    const double theta_t = infeasibility(g_trial_, s_trial_);
+    const double phi_t = barrier_value(x_trial_, s_trial_, f_trial_);
+    if (!std::isfinite(phi_t) || !std::isfinite(theta_t)) return false;
+    if (!acceptable_to_filter(theta_t, phi_t)) return false;
+    const bool switching = slope < 0.0 && alpha_armijo * std::pow(-slope, kSPhi) > kDelta * std::pow(theta, kSTheta);
+    if (theta <= envelope.theta_min && switching) {
+      f_type = phi_t <= phi + kEtaPhi * alpha_armijo * slope;
+      return f_type;
+    }
+    f_type = false;
+    return theta_t <= (1.0 - kGammaTheta) * theta || phi_t <= phi - kGammaPhi * theta;
+  };
+  // The step is tiny compared with the iterate: take it (Ipopt's tiny-step rule).
+  double step_norm = 0.0;
+  for (int i = 0; i < n_; ++i) step_norm = std::max(step_norm, std::abs(dx_[i]) / (1.0 + std::abs(x_[i])));
+  if (step_norm < 10.0 * std::numeric_limits<double>::epsilon()) {
+    for (int i = 0; i < n_; ++i) x_trial_[i] = x_[i] + alpha * dx_[i];
+    for (int r : inequality_) s_trial_[r] = s_[r] + alpha * ds_[r];
+    evaluate_functions(x_trial_, g_trial_, f_trial_);
+    accepted = true;
+    f_type = true;
+  }
+  for (int attempt = 0; !accepted; ++attempt) {
+    if (try_point(alpha, alpha)) {
+      accepted = true;
+      break;
+    }
+    // Second-order corrections on the first trial when it did not reduce the infeasibility.
+    if (attempt == 0 && infeasibility(g_trial_, s_trial_) >= theta) {
+      double theta_previous = theta, alpha_soc = alpha;
+      std::vector<double>& correction = c_soc_;
+      std::copy(c_.begin(), c_.end(), correction.begin());
+      for (int p = 0; p < kMaxSoc; ++p) {
+        for (int r = 0; r < m_; ++r)
+          correction[r] = alpha_soc * correction[r] +
+                          (is_inequality_[r] ? g_trial_[r] - s_trial_[r] : g_trial_[r] - g_lower_[r]);
+        solve_condensed(mu_, correction.data());
+        alpha_soc = fraction_to_boundary(tau);
+        if (try_point(alpha_soc, alpha)) {
+          accepted = true;
+          alpha = alpha_soc;
+          break;
+        }
+        const double theta_soc = infeasibility(g_trial_, s_trial_);
+        if (theta_soc > kKappaSoc * theta_previous) break;
+        theta_previous = theta_soc;
+      }
+      if (accepted) break;
+      solve_condensed(mu_, c_.data());  // back to the plain step
+    }
+    alpha *= 0.5;
+    if (alpha < alpha_min) break;
+  }
+  if (!accepted) return false;
+  if (!f_type) filter_.emplace_back((1.0 - kGammaTheta) * theta, phi - kGammaPhi * theta);
+  return true;
+}
+
+// Accept the trial point: primal and lambda with the primal step length, bound multipliers with
+// the dual one.
+void InteriorPointSolver::take_step(double alpha, double alpha_dual) {
+  for (int i = 0; i < n_; ++i) {
+    x_[i] = x_trial_[i];
+    z_lower_[i] += alpha_dual * dz_lower_[i];
+    z_upper_[i] += alpha_dual * dz_upper_[i];
+  }
+  for (int r = 0; r < m_; ++r) {
+    lambda_[r] += alpha * dlambda_[r];
+    g_[r] = g_trial_[r];
+  }
+  for (int r : inequality_) {
+    s_[r] = s_trial_[r];
+    v_lower_[r] += alpha_dual * dv_lower_[r];
+    v_upper_[r] += alpha_dual * dv_upper_[r];
+  }
+  f_ = f_trial_;
+  safeguard_bound_multipliers(mu_);
+  ++iterations_;
 }
 
 bool InteriorPointSolver::factor_at(const double* z, const double* lambda, const double* z_lower,

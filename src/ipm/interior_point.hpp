@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <optional>
 #include <vector>
 
 #include "ipm/riccati_kkt.hpp"
@@ -115,6 +116,20 @@ class InteriorPointSolver {
   void initialise_duals(const InteriorPointOptions& options, const InteriorPointStart& start);
   void safeguard_bound_multipliers(double mu);
   bool time_up() const;
+  // The parts of one solve, in the order they run.
+  struct BarrierMode {
+    bool free;                    // the oracle's mu (else the monotone update)
+    double fixed_mode_reference;  // the overall error when the monotone update took over
+    double ceiling;               // the largest mu the quality function may choose
+  };
+  struct FilterEnvelope {
+    double theta_min, theta_max;  // infeasibilities below which the Armijo test applies, above which nothing is accepted
+  };
+  void relax_bounds(const InteriorPointOptions& options);
+  std::optional<InteriorPointStatus> termination(int& acceptable_count, double& overall) const;
+  void update_barrier(BarrierMode& mode, double overall);
+  bool line_search(double tau, const FilterEnvelope& envelope, double& alpha, bool& f_type);
+  void take_step(double alpha, double alpha_dual);
   template <class Self, class Visit>
   static void for_each_bound(Self& self, Visit&& visit);
 
