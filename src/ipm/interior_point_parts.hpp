@@ -18,12 +18,21 @@ inline constexpr double kKappaMu = 0.2;             // mu_linear_decrease_factor
 inline constexpr double kThetaMu = 1.5;             // mu_superlinear_decrease_power
 inline constexpr double kKappaSigma = 1e10;         // kappa_sigma
 inline constexpr double kSMax = 100.0;              // s_max
-inline constexpr double kGammaTheta = 1e-5, kGammaPhi = 1e-8, kDelta = 1.0, kSTheta = 1.1, kSPhi = 2.3, kEtaPhi = 1e-8;
+inline constexpr double kGammaTheta = 1e-5;         // gamma_theta
+inline constexpr double kGammaPhi = 1e-8;           // gamma_phi
+inline constexpr double kDelta = 1.0;               // delta
+inline constexpr double kSTheta = 1.1;              // s_theta
+inline constexpr double kSPhi = 2.3;                // s_phi
+inline constexpr double kEtaPhi = 1e-8;             // eta_phi
 inline constexpr double kAlphaMinFraction = 0.05;   // alpha_min_frac
 inline constexpr int kMaxSoc = 4;                   // max_soc
 inline constexpr double kKappaSoc = 0.99;           // kappa_soc
-inline constexpr double kFirstDelta = 1e-4, kMinDelta = 1e-20, kMaxDelta = 1e40;
-inline constexpr double kDeltaDecrease = 1.0 / 3.0, kDeltaIncrease = 8.0, kDeltaFirstIncrease = 100.0;
+inline constexpr double kFirstDelta = 1e-4;         // first_hessian_perturbation
+inline constexpr double kMinDelta = 1e-20;          // min_hessian_perturbation
+inline constexpr double kMaxDelta = 1e40;           // max_hessian_perturbation (not its default: Ipopt's is 1e20)
+inline constexpr double kDeltaDecrease = 1.0 / 3.0;  // perturb_dec_fact
+inline constexpr double kDeltaIncrease = 8.0;        // perturb_inc_fact
+inline constexpr double kDeltaFirstIncrease = 100.0;  // perturb_inc_fact_first
 inline constexpr double kMonotoneInitFactor = 0.8;  // adaptive_mu_monotone_init_factor
 inline constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_fact
 
