@@ -112,15 +112,17 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
 }
 
 // Whether a vessel at `heading` may enter stage q: always where the region it leads into has room
-// to turn S_b a full circle, else only with the heading it needs there, within 90 degrees of the
-// link's course (the berth's heading for the berth's region). Otherwise it is held in the stage it
-// is in, which has room: a start beyond a slip's mouth, bow away from the berth, lies in the slip's
-// own region already and was handed into it, where it cannot turn, and backed in (measured: marina
-// water runs 35 and 43 jammed 14 m short, 158.6 degrees off). Held by the heading alone, a vessel
-// that must back in through a wide region stalled (the breakwater's berth faces out of its basin).
+// to turn S_b a full circle or the region it leaves has none (holding it there would not help),
+// else only with the heading it needs there, within 90 degrees of the link's course (the berth's
+// heading for the berth's region). Otherwise it is held in the region it is in, where it can turn:
+// a start beyond a slip's mouth, bow away from the berth, lies in the slip's own region already
+// and was handed into it, where it cannot turn, and backed in (measured: marina water runs 35 and
+// 43 jammed 14 m short, 158.6 degrees off). Held by the heading alone, a vessel that must back in
+// through a wide region stalled (the breakwater's berth faces out of its basin).
 bool RegionPlanner::enters_turned(const Corridor& corridor, int q, double heading) {
   const std::size_t link = static_cast<std::size_t>((q - 1) / 2);
-  return corridor.room_to_turn[link + 1] || std::abs(wrap_heading(heading - corridor.link_course[link])) <= 0.5 * std::numbers::pi;
+  return corridor.room_to_turn[link + 1] || !corridor.room_to_turn[link] ||
+         std::abs(wrap_heading(heading - corridor.link_course[link])) <= 0.5 * std::numbers::pi;
 }
 
 Eigen::Vector3d RegionPlanner::planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
