@@ -309,6 +309,12 @@ TEST(Corridor, FromTheSlipsBandBowAwayStartsWhereTheTurnFits) {
     EXPECT_FALSE(holds(corridor.regions.back(), placed(boundary, across))) << "but not the vessel turned across it";
     EXPECT_FALSE(corridor.room_to_turn.back());
     EXPECT_TRUE(corridor.room_to_turn.front());
+    // Into the slip's region (and the overlap before it) only bow first, at the berth's heading.
+    for (int stage = 1; stage < corridor.stage_count(); ++stage) {
+      EXPECT_FALSE(corridor.may_enter(stage, start(2))) << "stage " << stage;
+      EXPECT_TRUE(corridor.may_enter(stage, s.problem.dock_pose(2) + 80.0 * kDegree)) << "stage " << stage;
+      EXPECT_FALSE(corridor.may_enter(stage, s.problem.dock_pose(2) + 100.0 * kDegree)) << "stage " << stage;
+    }
     expect_chain_from_start_to_berth(corridor, s, boundary, start);
   }
 }

@@ -66,6 +66,10 @@ struct Corridor {
   double arc_of(const Eigen::Vector2d& point, double from = 0.0, double to = 1e300) const;
   // The stage a pose at distance `arc` along the path is in: 2 i in region i's stretch.
   int stage_at_arc(double arc) const;
+  // Whether a vessel at `heading` [rad] may be handed into stage q >= 1: always where the region
+  // it leads into has room to turn S_b or the region it leaves has none, else only within 90
+  // degrees of link_course (a vessel that cannot turn there must arrive turned).
+  bool may_enter(int stage, double heading) const;
 };
 
 // `boundary`: the safety boundary S_b, body frame. Poses [x, y, psi], NED.

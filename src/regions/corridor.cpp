@@ -256,6 +256,17 @@ int Corridor::stage_at_arc(double arc) const {
   return 2 * region;
 }
 
+// Held out of a region without room to turn unless turned as it must be there: a start beyond a
+// slip's mouth, bow away from the berth, lies in the slip's own region already and was handed
+// into it, where it cannot turn, and backed in (measured: marina water runs 35 and 43 jammed 14 m
+// short, 158.6 degrees off). Held by the heading alone, a vessel that must back in through a wide
+// region stalled (the breakwater's berth faces out of its basin).
+bool Corridor::may_enter(int stage, double heading) const {
+  const std::size_t link = static_cast<std::size_t>((stage - 1) / 2);
+  return room_to_turn[link + 1] || !room_to_turn[link] ||
+         std::abs(wrap_heading(heading - link_course[link])) <= 0.5 * std::numbers::pi;
+}
+
 namespace {
 Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& boundary,
                     const Eigen::Vector3d& start, const Eigen::Vector3d& berth, const CorridorOptions& options,

@@ -5,7 +5,6 @@
 #include <numbers>
 #include <string>
 
-#include "dockmpc/geometry.hpp"
 #include "dockmpc/vessel.hpp"
 #include "regions/safe_region.hpp"
 
@@ -87,7 +86,8 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   progress_ = std::max(progress_, corridor.arc_of(pose.head<2>(), progress_ - kBehind, progress_ + kAhead));
   const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
   for (int q = std::min(stage_ + 2, corridor.stage_count() - 1); q > stage_; --q)
-    if (holds(corridor.stage(q), here) && (enters_turned(corridor, q, pose(2)) || !holds(corridor.stage(stage_), here))) {
+    // Turned as it must be there (Corridor::may_enter), unless the stage it is in has lost it.
+    if (holds(corridor.stage(q), here) && (corridor.may_enter(q, pose(2)) || !holds(corridor.stage(stage_), here))) {
       stage_ = q;
       break;
     }
@@ -103,26 +103,12 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     const bool pushed = options_.corridor.hand_over_at_pace || (hand_over.at_pace && q % 2 == 1);
     if (q > previous && !pushed) {
       const Eigen::Vector3d planned = planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver);
-      if (!holds(corridor.stage(q), placed(boundary_, planned)) || !enters_turned(corridor, q, planned(2))) q = previous;
+      if (!holds(corridor.stage(q), placed(boundary_, planned)) || !corridor.may_enter(q, planned(2))) q = previous;
     }
     if (!solver.set_node_region(node, corridor.stage(q)))
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
   }
-}
-
-// Whether a vessel at `heading` may enter stage q: always where the region it leads into has room
-// to turn S_b a full circle or the region it leaves has none (holding it there would not help),
-// else only with the heading it needs there, within 90 degrees of the link's course (the berth's
-// heading for the berth's region). Otherwise it is held in the region it is in, where it can turn:
-// a start beyond a slip's mouth, bow away from the berth, lies in the slip's own region already
-// and was handed into it, where it cannot turn, and backed in (measured: marina water runs 35 and
-// 43 jammed 14 m short, 158.6 degrees off). Held by the heading alone, a vessel that must back in
-// through a wide region stalled (the breakwater's berth faces out of its basin).
-bool RegionPlanner::enters_turned(const Corridor& corridor, int q, double heading) {
-  const std::size_t link = static_cast<std::size_t>((q - 1) / 2);
-  return corridor.room_to_turn[link + 1] || !corridor.room_to_turn[link] ||
-         std::abs(wrap_heading(heading - corridor.link_course[link])) <= 0.5 * std::numbers::pi;
 }
 
 Eigen::Vector3d RegionPlanner::planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,

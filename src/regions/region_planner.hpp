@@ -70,7 +70,6 @@ class RegionPlanner {
   void hold_in_place(const Eigen::Vector3d& pose, DockingSolver& solver);
   void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver,
                        const HandOver& hand_over);
-  static bool enters_turned(const Corridor& corridor, int q, double heading);
   // The warm start's pose `time` after it was made (`otherwise` without one).
   Eigen::Vector3d planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
                                const DockingSolver& solver);
