@@ -119,6 +119,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.iterations = output.iterations;
     sample.solve_time_s = output.solve_time_s;
     sample.feedback_latency_s = output.feedback_latency_s;
+    sample.plan_slack_m = output.plan_slack_m;
     sample.sensitivity_corrected = output.sensitivity_corrected;
     sample.holding = output.holding;
     sample.stall_recovery = output.stall_recovery;
@@ -167,6 +168,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   }
   if (controller.corridor()) run.corridor = *controller.corridor();
   if (controller.route()) run.route = controller.route()->points();
+  run.summary.route_astern = controller.route_astern();
   summary.held = !run.samples.empty() && run.samples.back().holding;
   summary.time_last_entered_s = inside_since;
   summary.dwell_s = inside_since >= 0.0 ? plant.time() - inside_since : 0.0;

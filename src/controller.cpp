@@ -513,6 +513,8 @@ const Corridor* Controller::corridor() const { return implementation_->regions.c
 const std::string& Controller::corridor_error() const { return implementation_->regions.corridor_error(); }
 const Route* Controller::route() const { return implementation_->regions.route(); }
 
+bool Controller::route_astern() const { return implementation_->regions.route() && implementation_->regions.astern(); }
+
 const ConvexRegion* Controller::current_region() const {
   if (implementation_->options.regions.source == RegionSource::kGiven) return &implementation_->given_region;
   return implementation_->regions.current();
@@ -614,6 +616,7 @@ void Controller::Implementation::respond(double time, const Eigen::VectorXd& mea
     }
     output.disturbance_estimate = im.solver.disturbance();
     output.holding = im.holding;
+    if (im.has_plan && output.status != ControllerStatus::kSafeStop) output.plan_slack_m = im.plan.spatial_slack_m;
     if (im.options.regions.source == RegionSource::kCorridor && im.regions.corridor()) output.region_stage = im.regions.stage();
     if (im.regions.route()) output.route_progress_m = im.regions.route_progress();
   } catch (...) {

@@ -103,6 +103,18 @@ TEST_P(HarbourRoute, RunsStartToBerthClearOfLandWithRoundedCorners) {
   EXPECT_LT((route.reference(route.length() - 1e-6) - end).norm(), 1e-5);  // no jump at the hand-over
   for (double s = 0.0; s + 1.0 <= route.length(); s += 1.0)
     ASSERT_LT((route.reference(s + 1.0) - route.reference(s)).cwiseAbs().maxCoeff(), 1.0 + 1e-9) << s;
+  // Astern: the same points, the heading the tangent's reverse until the approach, the berth's at
+  // the end, continuous in between.
+  for (double s = 0.0; s + 1.0 <= route.length(); s += 1.0) {
+    const Eigen::Vector3d astern = route.reference(s, true), ahead = route.reference(s);
+    ASSERT_EQ(astern.head<2>(), ahead.head<2>()) << s;
+    if (s < route.length() - RouteOptions{}.approach)
+      ASSERT_NEAR(astern(2), route.tangent_heading(s) + kPi, 1e-12) << s;
+    ASSERT_LT((route.reference(s + 1.0, true) - astern).cwiseAbs().maxCoeff(), 1.0 + 1e-9) << s;
+  }
+  const Eigen::Vector3d astern_end = route.reference(route.length(), true);
+  EXPECT_NEAR(std::remainder(astern_end(2) - berth(2), 2 * kPi), 0.0, 1e-12);
+  EXPECT_LT((route.reference(route.length() - 1e-6, true) - astern_end).norm(), 1e-5);
   // Progress: a route point projects back onto its own arc.
   for (double s = 0.0; s <= route.length(); s += route.length() / 17.0)
     EXPECT_NEAR(route.arc_of(route.point(s), s - 30.0, s + 30.0), s, 1e-6);

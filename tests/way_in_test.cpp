@@ -163,5 +163,24 @@ TEST(SternFirst, TheMarinaFromTheSlipsBandBowAwayTurnsBeforeItGoesIn) {
   EXPECT_GE(summary.min_hull_distance_m, 0.0);
 }
 
+// The basin water campaign's run 190: the vessel starts in the 70 m channel 364 m south of the
+// basin, heading 166 deg, bow away from the way in. Drawn bow first along the route, the plan
+// turned the 84 m S_b in the channel (after 150 safe-stop steps of failed solves): solved, its
+// spatial slack up to 71 m, flown, and the hull went 20.7 m onto the bank. Where the vessel
+// cannot turn (Corridor::room_to_turn) and points more than 90 deg off the way in, the route is
+// followed stern first: measured, docked at 564.3 s, no fallback, hull 3.83 m clear.
+TEST(SternFirst, TheBasinFromTheChannelBowAwayBacksUpTheChannel) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/basin_water_run190.json");
+  const ClosedLoopSummary summary = fly(s).summary;
+  std::printf("docked %d at %.1f s, stern first %d, %d fallbacks, hull %.3f m from land\n", summary.docked,
+              summary.time_to_dock_s, summary.route_astern, summary.fallbacks, summary.min_hull_distance_m);
+  EXPECT_TRUE(summary.route_astern);
+  ASSERT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 900.0);  // 564.3 s measured
+  EXPECT_EQ(summary.safe_stops, 0);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+}
+
 }  // namespace
 }  // namespace dockmpc

@@ -63,6 +63,7 @@ struct Sample {
   int iterations = 0;
   double solve_time_s = 0.0;
   double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
+  double plan_slack_m = 0.0;           // ControllerOutput::plan_slack_m
   bool sensitivity_corrected = false;
   bool holding = false;  // ControllerOutput::holding
   bool stall_recovery = false;  // ControllerOutput::stall_recovery
@@ -107,6 +108,7 @@ struct ClosedLoopSummary {
   int reach_recoveries = 0;               // steps that tried other guesses before holding (ControllerOutput::reach_recovery)
   int steps_without_corridor = 0;        // steps held in a region around the vessel (Controller::corridor_error)
   bool held = false;                      // the controller ended holding: the berth was out of reach
+  bool route_astern = false;              // the route was followed stern first (Controller::route_astern)
   int steps = 0;
 };
 

@@ -145,6 +145,9 @@ struct ControllerOutput {
   std::string solver_status;  // the status name of this step's solve (SolveResult::status; "" when none ran)
   int iterations = 0;
   double solve_time_s = 0.0;
+  // [m] how far the plan commanded from lets S_b out of its regions (SolveResult::spatial_slack_m;
+  // the spatial constraints are soft); 0 at the safe stop.
+  double plan_slack_m = 0.0;
   double plan_start_time = 0.0;  // [s] time at which the plan's t = 0 lies
   // [s] from the measurement to the command: the solve (kSolveAtMeasurement) or only the
   // sensitivity correction (kAdvancedStep with a prepared plan).
@@ -209,6 +212,9 @@ class Controller {
   const std::string& corridor_error() const;
   // The route the plan follows through the corridor (RegionOptions::route), else null.
   const Route* route() const;
+  // Whether that route is followed stern first (the vessel starts where it cannot turn, pointing
+  // away from the way in; docs/formulation.md, "Route guidance").
+  bool route_astern() const;
   // The region the vessel is in: the corridor's stage it reached, or the last sensed region;
   // the problem's with RegionSource::kGiven. Null before the first step with the other sources.
   const ConvexRegion* current_region() const;

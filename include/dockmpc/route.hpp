@@ -7,7 +7,8 @@
 // continuous along the route (no wrap). reference(arc) is the pose the plan is drawn to at a
 // distance `arc` along it: the route's point, with its tangent heading turning smoothly to the
 // berth's over the last `approach` metres; at and beyond the end, the berth pose itself, so that
-// near the berth route guidance is the paper's pose cost.
+// near the berth route guidance is the paper's pose cost. Astern, the pose is the same but the
+// heading is the tangent's reverse (stern first), turning to the berth's over the approach.
 #pragma once
 
 #include <Eigen/Core>
@@ -45,7 +46,7 @@ class Route {
   // (continuous along the route), the reference pose.
   Eigen::Vector2d point(double arc) const;
   double tangent_heading(double arc) const;
-  Eigen::Vector3d reference(double arc) const;
+  Eigen::Vector3d reference(double arc, bool astern = false) const;
   // The distance along the route of its point nearest `point`, searched in [from, to].
   double arc_of(const Eigen::Vector2d& point, double from = 0.0, double to = 1e300) const;
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
@@ -61,6 +62,7 @@ class Route {
   std::vector<double> heading_;  // [rad] of the leg from each sample to the next, unwrapped
   std::vector<double> radii_;
   double berth_heading_;         // on the branch nearest the route's final heading
+  double astern_berth_heading_;  // on the branch nearest its reverse
 };
 
 }  // namespace dockmpc

@@ -352,6 +352,7 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"fallbacks", s.fallbacks},
           {"safe_stops", s.safe_stops},
           {"held", s.held},
+          {"route_astern", s.route_astern},
           {"faults", s.faults},
           {"stalls", s.stalls},
           {"left_region_recoveries", s.left_region_recoveries},

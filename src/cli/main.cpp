@@ -106,7 +106,7 @@ int run_solve(const CommandLine& line) {
 
 std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
   std::string csv = trajectory_header(model) +
-                    ",status,iterations,solve_time_s,feedback_latency_s,"
+                    ",status,iterations,solve_time_s,feedback_latency_s,plan_slack_m,region_stage,route_progress_m,"
                     "bias_north_n,bias_east_n,bias_moment_nm,true_bias_north_n,true_bias_east_n,true_bias_moment_nm\n";
   char number[48];
   for (const dockmpc::Sample& sample : run.samples) {
@@ -124,8 +124,9 @@ std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::Cl
       std::snprintf(number, sizeof number, ",%.10g", sample.command.azimuth_rates(i));
       csv += number;
     }
-    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f", dockmpc::to_string(sample.status), sample.iterations,
-                  sample.solve_time_s, sample.feedback_latency_s);
+    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f,%.4f,%d,%.3f", dockmpc::to_string(sample.status),
+                  sample.iterations, sample.solve_time_s, sample.feedback_latency_s, sample.plan_slack_m,
+                  sample.region_stage, sample.route_progress_m);
     csv += number;
     for (const Eigen::Vector3d* bias : {&sample.disturbance_estimate, &sample.disturbance_true})
       for (int i = 0; i < 3; ++i) {
@@ -170,6 +171,7 @@ std::string regions_json(const dockmpc::ClosedLoopRun& run, dockmpc::RegionSourc
     for (std::size_t i = 0; i < run.route.size(); i += 5) drawn.push_back(run.route[i]);
     drawn.push_back(run.route.back());
     out["route"] = points_json(drawn);
+    out["route_astern"] = run.summary.route_astern;
   }
   out["samples"] = nlohmann::json::array();
   for (const dockmpc::Sample& sample : run.samples)
@@ -281,6 +283,7 @@ int run_dock(const CommandLine& line) {
                                                                  run.samples.back().disturbance_estimate(1),
                                                                  run.samples.back().disturbance_estimate(2)})},
                           {"held", s.held},
+                          {"route_astern", s.route_astern},
                           {"sensitivity_corrected_steps", s.sensitivity_corrected},
                           {"steps", s.steps}};
     if (!figures.empty()) out["figures"] = figures;
@@ -313,8 +316,8 @@ int run_dock(const CommandLine& line) {
         std::printf("without a corridor  %d steps, held in a region around the vessel: %s\n", s.steps_without_corridor,
                     run.corridor_error.c_str());
       if (!run.route.empty())
-        std::printf("route               %.0f m, start to berth, reached %.0f m along it\n", route_length(run),
-                    run.samples.empty() ? 0.0 : run.samples.back().route_progress_m);
+        std::printf("route               %.0f m, start to berth%s, reached %.0f m along it\n", route_length(run),
+                    s.route_astern ? " stern first" : "", run.samples.empty() ? 0.0 : run.samples.back().route_progress_m);
       std::printf("closest to land     S_b %.3f m, hull %.3f m%s\n", s.min_boundary_distance_m, s.min_hull_distance_m,
                   s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
     }

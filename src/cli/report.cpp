@@ -105,7 +105,7 @@ CampaignResults read_campaign_results(const std::string& folder) {
 json summarise(const CampaignResults& results, const std::string& folder) {
   const std::vector<json>& runs = results.runs;
   const int n = static_cast<int>(runs.size());
-  int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0,
+  int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
       stalls = 0, with_stalls = 0;
   for (const json& run : runs) {
@@ -119,6 +119,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     boundary_violations += number_or(run, "boundary_clearance_m", 0.0) < 0.0;
     hull_violations += number_or(run, "hull_clearance_m", 0.0) < 0.0;
     held += run.value("held", false);
+    astern += run.value("route_astern", false);
     with_fallbacks += run.value("fallbacks", 0) > 0;
     safe_stops += run.value("safe_stops", 0);
     budget_misses += run.value("budget_misses", 0);
@@ -140,6 +141,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"boundary_violations", boundary_violations},
                   {"hull_violations", hull_violations},
                   {"held", held},
+                  {"route_astern", astern},
                   {"faults", faults},
                   {"stalls", stalls},
                   {"runs_with_stalls", with_stalls},
@@ -224,6 +226,7 @@ int run_report(const CommandLine& line) {
   std::printf("left the region     S_b in %d runs, the hull S_v in %d runs\n", summary["boundary_violations"].get<int>(),
               summary["hull_violations"].get<int>());
   std::printf("faults / held       %d / %d\n", summary["faults"].get<int>(), summary["held"].get<int>());
+  std::printf("stern first         %d runs followed the route stern first\n", summary["route_astern"].get<int>());
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),

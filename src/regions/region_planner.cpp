@@ -38,6 +38,7 @@ void RegionPlanner::reset() {
   corridor_error_.clear();
   route_.reset();
   route_progress_ = 0.0;
+  astern_ = false;
   stage_ = 0;
   progress_ = 0.0;
   has_scan_ = false;
@@ -87,7 +88,7 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   const std::vector<Eigen::Vector2d> here = placed(boundary_, pose);
   for (int q = std::min(stage_ + 2, corridor.stage_count() - 1); q > stage_; --q)
     // Turned as it must be there (Corridor::may_enter), unless the stage it is in has lost it.
-    if (holds(corridor.stage(q), here) && (corridor.may_enter(q, pose(2)) || !holds(corridor.stage(stage_), here))) {
+    if (holds(corridor.stage(q), here) && (may_enter(q, pose(2)) || !holds(corridor.stage(stage_), here))) {
       stage_ = q;
       break;
     }
@@ -103,12 +104,19 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
     const bool pushed = options_.corridor.hand_over_at_pace || (hand_over.at_pace && q % 2 == 1);
     if (q > previous && !pushed) {
       const Eigen::Vector3d planned = planned_pose(hand_over.plan, hand_over.plan_age + time, pose, solver);
-      if (!holds(corridor.stage(q), placed(boundary_, planned)) || !corridor.may_enter(q, planned(2))) q = previous;
+      if (!holds(corridor.stage(q), placed(boundary_, planned)) || !may_enter(q, planned(2))) q = previous;
     }
     if (!solver.set_node_region(node, corridor.stage(q)))
       throw NoSafeRegion("corridor stage " + std::to_string(q) + " has more faces than the NLP has room for");
     previous = q;
   }
+}
+
+// Corridor::may_enter for a vessel on this route: stern first, the course it must keep into a
+// region without room to turn is the path's reversed (the berth's own into the berth's region).
+bool RegionPlanner::may_enter(int stage, double heading) const {
+  const bool goal_link = (stage - 1) / 2 + 2 == static_cast<int>(corridor_->regions.size());
+  return corridor_->may_enter(stage, astern_ && !goal_link ? heading + std::numbers::pi : heading);
 }
 
 Eigen::Vector3d RegionPlanner::planned_pose(const SolveResult* plan, double time, const Eigen::Vector3d& otherwise,
@@ -139,6 +147,7 @@ bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
   stage_ = 0;
   progress_ = 0.0;
   route_progress_ = 0.0;
+  astern_ = false;
   // One region holding start and berth: the berth is in plain sight, and the paper's pose cost
   // (every node drawn to the berth) docks at the vessel's own pace (measured: Trondheim from its
   // land in 190 s; drawn along the route at the nominal 1 m/s, 410 s).
@@ -154,6 +163,11 @@ bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
                          [&](const ConvexRegion& region) { return holds(region, b); });
     };
     route_.emplace(corridor.path, berth_(2), land_, clearance, options_.route, fits);
+    // A vessel that cannot turn where it starts and points more than 90 degrees off the way in
+    // goes stern first (measured: basin water run 190, bow drawn along the channel, turned its
+    // 84 m S_b in the 70 m channel, the plan's slack 24 m and the hull 20.7 m onto the bank).
+    astern_ = !corridor.room_to_turn.front() &&
+              std::abs(wrap_heading(pose(2) - route_->tangent_heading(0.0))) > 0.5 * std::numbers::pi;
   }
   return true;
 }
@@ -187,11 +201,11 @@ void RegionPlanner::guide_along_route(const Eigen::VectorXd& state, double first
 
 double RegionPlanner::route_branch(double heading) const {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  return kTwoPi * std::round((heading - route_->reference(route_progress_)(2)) / kTwoPi);
+  return kTwoPi * std::round((heading - route_->reference(route_progress_, astern_)(2)) / kTwoPi);
 }
 
 Eigen::Vector3d RegionPlanner::route_pose(double branch, double time) const {
-  Eigen::Vector3d pose = route_->reference(route_progress_ + options_.corridor.nominal_speed * time);
+  Eigen::Vector3d pose = route_->reference(route_progress_ + options_.corridor.nominal_speed * time, astern_);
   pose(2) += branch;
   return pose;
 }

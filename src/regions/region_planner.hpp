@@ -54,6 +54,10 @@ class RegionPlanner {
   // and the reference pose `time` seconds ahead at the nominal pace from that progress, its heading
   // on that branch (a route must exist).
   double route_branch(double heading) const;
+  // Whether the route is followed stern first: decided with the corridor, for a vessel that
+  // starts in a region without room to turn (Corridor::room_to_turn) more than 90 degrees off the
+  // route's heading; the route's reference headings are then reversed (Route::reference).
+  bool astern() const { return astern_; }
   Eigen::Vector3d route_pose(double branch, double time) const;
   double nominal_speed() const { return options_.corridor.nominal_speed; }
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
@@ -67,6 +71,7 @@ class RegionPlanner {
 
  private:
   bool plan_corridor_from(const Eigen::Vector3d& pose);
+  bool may_enter(int stage, double heading) const;
   void hold_in_place(const Eigen::Vector3d& pose, DockingSolver& solver);
   void follow_corridor(const Eigen::VectorXd& state, double first_interval_s, DockingSolver& solver,
                        const HandOver& hand_over);
@@ -89,6 +94,7 @@ class RegionPlanner {
   Eigen::VectorXd planned_;  // a state of the warm start's plan (sized on first use)
   std::optional<Route> route_;
   double route_progress_ = 0.0;  // [m] along the route
+  bool astern_ = false;          // the route is followed stern first (astern())
   RangeScan scan_;
   bool has_scan_ = false;
   std::optional<ConvexRegion> sensed_;

@@ -125,6 +125,7 @@ Route::Route(const std::vector<Eigen::Vector2d>& path, double berth_heading, con
     heading_[i] = i == 0 ? raw : heading_[i - 1] + wrap_heading(raw - heading_[i - 1]);
   }
   berth_heading_ = heading_.back() + wrap_heading(berth_heading - heading_.back());
+  astern_berth_heading_ = heading_.back() + std::numbers::pi + wrap_heading(berth_heading - heading_.back() - std::numbers::pi);
 }
 
 int Route::sample_before(double arc) const {
@@ -152,14 +153,15 @@ double Route::tangent_heading(double arc) const {
   return heading_[i] + t * (heading_[j] - heading_[i]);
 }
 
-Eigen::Vector3d Route::reference(double arc) const {
-  if (arc >= length()) return {points_.back().x(), points_.back().y(), berth_heading_};
+Eigen::Vector3d Route::reference(double arc, bool astern) const {
+  const double berth = astern ? astern_berth_heading_ : berth_heading_;
+  if (arc >= length()) return {points_.back().x(), points_.back().y(), berth};
   const Point p = point(arc);
-  const double tangent = tangent_heading(arc);
+  const double course = tangent_heading(arc) + (astern ? std::numbers::pi : 0.0);
   const double w = options_.approach > 0.0 ? smoothstep(1.0 - (length() - arc) / options_.approach) : 0.0;
   // One branch of the berth heading for the whole approach (the one nearest the route's final
-  // heading), so that the reference heading is continuous.
-  return {p.x(), p.y(), tangent + w * (berth_heading_ - tangent)};
+  // heading, or its reverse astern), so that the reference heading is continuous.
+  return {p.x(), p.y(), course + w * (berth - course)};
 }
 
 double Route::arc_of(const Eigen::Vector2d& point, double from, double to) const {
