@@ -64,6 +64,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
                 format_number(berth_pull_time_constant));
   if (!(replan_slack >= 0.0) || !std::isfinite(replan_slack))
     return fail("closed_loop.replan_slack_m: must be finite and >= 0, got " + format_number(replan_slack));
+  if (!(max_plan_slack >= 0.0) || !std::isfinite(max_plan_slack))
+    return fail("closed_loop.max_plan_slack_m: must be finite and >= 0, got " + format_number(max_plan_slack));
   if (!(replan_wait >= 0.0) || !std::isfinite(replan_wait))
     return fail("closed_loop.replan_wait_s: must be finite and >= 0, got " + format_number(replan_wait));
   if (!stall.IsValid(&region_error)) return fail("closed_loop.stall." + region_error);
@@ -239,19 +241,34 @@ struct Controller::Implementation {
     SolveResult result = solver.solve(state, guess);
     stall_recovery = false;
     left_region_recovery = false;
+    plan_rejected = false;
     if (!result.succeeded() || holding) return result;
     if (options.stall.enabled && stalled(time, state, result)) {
       stall_recovery = true;
-      return plan_from_other_guesses(state, std::move(result));
-    }
-    if (leaves_region(time, result)) {
+      result = plan_from_other_guesses(state, std::move(result));
+    } else if (leaves_region(time, result)) {
       left_region_recovery = true;
-      SolveResult best = plan_from_other_guesses(state, std::move(result));
+      result = plan_from_other_guesses(state, std::move(result));
       // Nothing better: the slack is the vessel's (pushed out, or its momentum); not again soon.
-      if (best.spatial_slack_m > options.replan_slack) replan_after = time + options.replan_wait;
-      return best;
+      if (result.spatial_slack_m > options.replan_slack) replan_after = time + options.replan_wait;
+    }
+    if (options.max_plan_slack > 0.0 && result.spatial_slack_m > own_slack(state) + options.max_plan_slack) {
+      plan_rejected = true;
+      result.status = SolveStatus::kFailed;
+      result.detail = "Plan_Leaves_Region";
     }
     return result;
+  }
+
+  // The slack the vessel's own S_b needs now [m]: how far it lies beyond the region it is in,
+  // less the spatial back-off (0 inside). A plan cannot need less.
+  double own_slack(const Eigen::VectorXd& state) const {
+    const ConvexRegion* region = options.regions.source == RegionSource::kGiven ? &given_region : regions.current();
+    if (!region) return 0.0;
+    double beyond = 0.0;
+    for (const Eigen::Vector2d& vertex : placed(model.safety_boundary(), Eigen::Vector3d(state.head<3>())))
+      beyond = std::max(beyond, region->margin(vertex) + options.spatial_backoff);
+    return beyond;
   }
 
   // A plan that lets S_b out of its regions where it need not: the soft constraints' local
@@ -406,6 +423,7 @@ struct Controller::Implementation {
     record(result, output);
     output.stall_recovery = stall_recovery;
     output.left_region_recovery = left_region_recovery;
+    output.plan_rejected = plan_rejected;
     reach_recovery = false;
     if (!result.succeeded()) {
       fail(ControllerStatus::kFallback, time, output, &measured);
@@ -442,7 +460,7 @@ struct Controller::Implementation {
   bool has_stall_reference = false, stall_recovery = false;
   double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0;
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
-  bool left_region_recovery = false;
+  bool left_region_recovery = false, plan_rejected = false;
   double replan_after = -1e300;
   // Before a hold: this step tried the other guesses for a plan to the berth; no new try before
   // reach_retry_after.
@@ -552,6 +570,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   output.solve_time_s = preparation.solve_time_s;
   output.stall_recovery = preparation.stall_recovery;
   output.left_region_recovery = preparation.left_region_recovery;
+  output.plan_rejected = preparation.plan_rejected;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
 }
 
@@ -660,6 +679,7 @@ ControllerOutput Controller::prepare() noexcept {
     Implementation::record(result, output);
     output.stall_recovery = im.stall_recovery;
     output.left_region_recovery = im.left_region_recovery;
+    output.plan_rejected = im.plan_rejected;
     output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!result.succeeded()) return output;
     im.prepared = std::move(result);

@@ -218,6 +218,7 @@ RegionSource read_regions(ObjectReader& g, Scenario& s) {
     o.route.corner_radius = c.number("corner_radius_m", o.route.corner_radius);
     o.route.approach = c.number("approach_m", o.route.approach);
     o.route.spacing = c.number("spacing_m", o.route.spacing);
+    o.route.astern = c.boolean("astern", o.route.astern);
   });
   if (!o.route.IsValid(&error)) throw std::invalid_argument("regions.route." + error);
   if (g.has("sensor")) {
@@ -333,6 +334,7 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
   co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
   co.speed_slack_penalty = c.number("speed_slack_penalty", co.speed_slack_penalty);
   co.replan_slack = c.number("replan_slack_m", co.replan_slack);
+  co.max_plan_slack = c.number("max_plan_slack_m", co.max_plan_slack);
   co.replan_wait = c.number("replan_wait_s", co.replan_wait);
   co.spatial_backoff = c.number("spatial_backoff_m", co.spatial_backoff);
   co.warm_start_barrier = c.number("warm_start_barrier", co.warm_start_barrier);

@@ -133,6 +133,38 @@ TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
   EXPECT_EQ(after.command.forces, output.command.forces);
 }
 
+// A solved plan far out of its region is not flown (ControllerOptions::max_plan_slack): the step
+// is a fallback, here the safe stop, since there is no plan before it. Made cheap to leave: a
+// 70 m wide region, the berth 200 m ahead at the opposite heading, a slack penalty of 10 instead
+// of 1e7, and the plan turns through the region's faces (measured: slack 12.33 m).
+TEST(PlanSlack, APlanFarOutOfItsRegionIsNotFlown) {
+  Scenario s = testing::reference_scenario();
+  s.problem.region = {{-300.0, -35.0}, {300.0, -35.0}, {300.0, 35.0}, {-300.0, 35.0}};
+  s.problem.dock_pose = Eigen::Vector3d(100.0, 0.0, kPi);
+  s.initial_state.setZero();
+  s.initial_state(kNorth) = -100.0;
+  ControllerOptions options = testing::generous_budget(s.controller);
+  options.spatial_slack_penalty = 10.0;
+  ASSERT_GT(options.max_plan_slack, 0.0);
+  {
+    Controller controller(s.problem, s.solver, options);
+    const ControllerOutput output = controller.step(0.0, s.initial_state);
+    EXPECT_TRUE(output.plan_rejected);
+    EXPECT_EQ(output.solver_status, "Plan_Leaves_Region");
+    EXPECT_EQ(output.status, ControllerStatus::kSafeStop);
+    EXPECT_EQ(output.command.forces.norm(), 0.0);
+    EXPECT_EQ(output.plan_slack_m, 0.0);
+  }
+  options.max_plan_slack = 0.0;
+  Controller controller(s.problem, s.solver, options);
+  const ControllerOutput output = controller.step(0.0, s.initial_state);
+  std::printf("without the check: %s, plan slack %.2f m\n", to_string(output.status), output.plan_slack_m);
+  EXPECT_FALSE(output.plan_rejected);
+  EXPECT_EQ(output.status, ControllerStatus::kSolved);
+  EXPECT_GT(output.plan_slack_m, ControllerOptions{}.max_plan_slack);
+  EXPECT_LT(output.plan_slack_m, 50.0);
+}
+
 TEST_P(ClosedLoop, WarmStartNeedsFewerIterationsThanColdFromTheSameState) {
   const Scenario s = scenario();
   Controller warm(s.problem, s.solver, s.controller);

@@ -106,6 +106,11 @@ struct ControllerOptions {
   // replan_wait [s].
   double replan_slack = 0.1;
   double replan_wait = 30.0;
+  // A solved plan that, after that, still lets S_b out by more than max_plan_slack [m] beyond what
+  // the vessel's own S_b is out of its region now is not flown: the step is a fallback (measured:
+  // basin water run 190 flew a plan that turned its 84 m S_b in a 70 m channel, slack 71 m, and
+  // the hull went 20.7 m onto the bank). 0 turns it off.
+  double max_plan_slack = 5.0;
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
   // inside the region, since the plant moves between the spatial nodes too.
   double spatial_backoff = 0.25;
@@ -169,6 +174,9 @@ struct ControllerOutput {
   // This step's plan let S_b out of its regions by more than replan_slack and was planned again
   // from the same alternative guesses; its solve time includes theirs.
   bool left_region_recovery = false;
+  // This step's solved plan let S_b out by more than max_plan_slack and was not flown (the step
+  // is a fallback).
+  bool plan_rejected = false;
   // After a thruster failure, this step's plans did not reach the berth hold_after_plans times in
   // a row, and the other guesses were tried before holding (at most once per replan_wait).
   bool reach_recovery = false;

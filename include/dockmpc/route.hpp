@@ -27,6 +27,9 @@ struct RouteOptions {
   double corner_radius = 60.0;  // [m] the largest arc rounding a corner
   double approach = 150.0;      // [m] the last stretch over which the heading turns to the berth's
   double spacing = 1.0;         // [m] between the route's samples
+  // A vessel that starts where it cannot turn, pointing more than 90 degrees off the route, follows
+  // it stern first (false: bow first always, as before session 15).
+  bool astern = true;
   bool IsValid(std::string* error) const;
 };
 

@@ -356,6 +356,8 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"faults", s.faults},
           {"stalls", s.stalls},
           {"left_region_recoveries", s.left_region_recoveries},
+          {"rejected_plans", s.rejected_plans},
+          {"max_plan_slack_m", s.max_plan_slack_m},
           {"reach_recoveries", s.reach_recoveries},
           {"steps_without_corridor", s.steps_without_corridor},
           {"time_to_berth_s", s.time_to_berth_s >= 0.0 ? json(s.time_to_berth_s) : json(nullptr)},

@@ -276,6 +276,8 @@ int run_dock(const CommandLine& line) {
                           {"faults", s.faults},
                           {"stalls", s.stalls},
                           {"left_region_recoveries", s.left_region_recoveries},
+                          {"rejected_plans", s.rejected_plans},
+                          {"max_plan_slack_m", s.max_plan_slack_m},
                           {"reach_recoveries", s.reach_recoveries},
                           {"disturbance_estimate",
                            run.samples.empty() ? nlohmann::json(nullptr)
@@ -335,6 +337,9 @@ int run_dock(const CommandLine& line) {
     if (s.left_region_recoveries > 0)
       std::printf("plans that left     %d (S_b out of its regions by more than %.2f m: re-planned from other guesses)\n",
                   s.left_region_recoveries, scenario.controller.replan_slack);
+    if (s.max_plan_slack_m > scenario.controller.replan_slack || s.rejected_plans > 0)
+      std::printf("plan slack          %.2f m at most in a plan flown; %d plans not flown (more than %.2f m beyond the vessel's own)\n",
+                  s.max_plan_slack_m, s.rejected_plans, scenario.controller.max_plan_slack);
     if (!run.samples.empty()) {
       const Eigen::Vector3d& b = run.samples.back().disturbance_estimate;
       std::printf("disturbance at end  %.1f kN north, %.1f kN east, %.2f MN m (estimated)\n", b(0) / 1e3, b(1) / 1e3,

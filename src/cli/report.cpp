@@ -107,7 +107,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
-      stalls = 0, with_stalls = 0;
+      stalls = 0, with_stalls = 0, rejected = 0;
+  double largest_slack = 0.0;
   for (const json& run : runs) {
     successes += run.value("success", false);
     if (!ran(run)) {
@@ -120,6 +121,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     hull_violations += number_or(run, "hull_clearance_m", 0.0) < 0.0;
     held += run.value("held", false);
     astern += run.value("route_astern", false);
+    rejected += run.value("rejected_plans", 0);
+    largest_slack = std::max(largest_slack, run.value("max_plan_slack_m", 0.0));
     with_fallbacks += run.value("fallbacks", 0) > 0;
     safe_stops += run.value("safe_stops", 0);
     budget_misses += run.value("budget_misses", 0);
@@ -142,6 +145,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"hull_violations", hull_violations},
                   {"held", held},
                   {"route_astern", astern},
+                  {"rejected_plans", rejected},
+                  {"max_plan_slack_m", largest_slack},
                   {"faults", faults},
                   {"stalls", stalls},
                   {"runs_with_stalls", with_stalls},
@@ -227,6 +232,8 @@ int run_report(const CommandLine& line) {
               summary["hull_violations"].get<int>());
   std::printf("faults / held       %d / %d\n", summary["faults"].get<int>(), summary["held"].get<int>());
   std::printf("stern first         %d runs followed the route stern first\n", summary["route_astern"].get<int>());
+  std::printf("plan slack          %.2f m at most in a plan flown; %d plans not flown\n",
+              summary["max_plan_slack_m"].get<double>(), summary["rejected_plans"].get<int>());
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),

@@ -166,7 +166,7 @@ bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
     // A vessel that cannot turn where it starts and points more than 90 degrees off the way in
     // goes stern first (measured: basin water run 190, bow drawn along the channel, turned its
     // 84 m S_b in the 70 m channel, the plan's slack 24 m and the hull 20.7 m onto the bank).
-    astern_ = !corridor.room_to_turn.front() &&
+    astern_ = options_.route.astern && !corridor.room_to_turn.front() &&
               std::abs(wrap_heading(pose(2) - route_->tangent_heading(0.0))) > 0.5 * std::numbers::pi;
   }
   return true;
