@@ -299,7 +299,7 @@ struct Controller::Implementation {
   SolveResult plan_from_other_guesses(const Eigen::VectorXd& state, SolveResult best) {
     const Eigen::Vector3d start = state.head<3>();
     const Eigen::Vector2d berth = problem_dock_pose.head<2>();
-    const double speed = regions.nominal_speed();
+    const double speed = regions.pace();
     // The way in: the route's reference, or straight at the berth, at the nominal pace.
     const double branch = regions.route() ? regions.route_branch(start(2)) : 0.0;
     const Eigen::Vector2d towards = berth - start.head<2>();

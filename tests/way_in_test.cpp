@@ -168,15 +168,19 @@ TEST(SternFirst, TheMarinaFromTheSlipsBandBowAwayTurnsBeforeItGoesIn) {
 // turned the 84 m S_b in the channel (after 150 safe-stop steps of failed solves): solved, its
 // spatial slack up to 71 m, flown, and the hull went 20.7 m onto the bank. Where the vessel
 // cannot turn (Corridor::room_to_turn) and points more than 90 deg off the way in, the route is
-// followed stern first: measured, docked at 564.3 s, no fallback, hull 3.83 m clear.
+// followed stern first (regions.route.astern, off by default), its targets no faster than the
+// 0.5 m/s astern limit: measured, docked at 821.5 s, no fallback, hull 3.93 m clear. (Bow first, the default, a plan that far out is no longer flown:
+// docs/formulation.md, "A plan far out is not flown".)
 TEST(SternFirst, TheBasinFromTheChannelBowAwayBacksUpTheChannel) {
-  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/basin_water_run190.json");
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/basin_water_run190.json");
+  ASSERT_FALSE(s.controller.regions.route.astern);
+  s.controller.regions.route.astern = true;
   const ClosedLoopSummary summary = fly(s).summary;
   std::printf("docked %d at %.1f s, stern first %d, %d fallbacks, hull %.3f m from land\n", summary.docked,
               summary.time_to_dock_s, summary.route_astern, summary.fallbacks, summary.min_hull_distance_m);
   EXPECT_TRUE(summary.route_astern);
   ASSERT_TRUE(summary.success);
-  EXPECT_LT(summary.time_to_dock_s, 900.0);  // 564.3 s measured
+  EXPECT_LT(summary.time_to_dock_s, 1100.0);  // 821.5 s measured: 390 m astern at up to 0.5 m/s
   EXPECT_EQ(summary.safe_stops, 0);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
   EXPECT_GE(summary.min_hull_distance_m, 0.0);

@@ -28,8 +28,10 @@ struct RouteOptions {
   double approach = 150.0;      // [m] the last stretch over which the heading turns to the berth's
   double spacing = 1.0;         // [m] between the route's samples
   // A vessel that starts where it cannot turn, pointing more than 90 degrees off the route, follows
-  // it stern first (false: bow first always, as before session 15).
-  bool astern = true;
+  // it stern first. Off by default: measured on the basin's 200 (docs/benchmarks.md, "Session 15"),
+  // it docked run 190 that put the hull on land bow first, but its stern-first tracking weaves
+  // +-25 deg in the channel, and run 113 put the hull 6.96 m onto the bank that way.
+  bool astern = false;
   bool IsValid(std::string* error) const;
 };
 

@@ -12,7 +12,18 @@ namespace dockmpc::internal {
 
 RegionPlanner::RegionPlanner(const DockingProblem& problem, const RegionOptions& options,
                              std::vector<Eigen::Vector2d> boundary)
-    : options_(options), land_(problem.land), berth_(problem.dock_pose), boundary_(std::move(boundary)) {}
+    : options_(options),
+      land_(problem.land),
+      berth_(problem.dock_pose),
+      astern_limit_(problem.astern_limit),
+      boundary_(std::move(boundary)) {}
+
+// Stern first, no faster than the problem's astern limit (measured: basin water run 113, targets
+// drawn ahead at the nominal 1.5 m/s of a vessel limited to 0.5 m/s astern, weaved +-25 deg in
+// the channel and put the hull 6.96 m onto the bank).
+double RegionPlanner::pace() const {
+  return astern_ ? std::min(options_.corridor.nominal_speed, astern_limit_) : options_.corridor.nominal_speed;
+}
 
 int RegionPlanner::faces_needed(const DockingProblem& problem, const RegionOptions& options) {
   switch (options.source) {
@@ -95,7 +106,7 @@ void RegionPlanner::follow_corridor(const Eigen::VectorXd& state, double first_i
   int previous = stage_;
   for (int node = 0; node < solver.spatial_node_count(); ++node) {
     const double time = solver.spatial_node_time(node, first_interval_s);
-    const int target = corridor.stage_at_arc(progress_ + options_.corridor.nominal_speed * time);
+    const int target = corridor.stage_at_arc(progress_ + pace() * time);
     int q = std::clamp(target, previous, std::min(previous + 1, corridor.stage_count() - 1));
     // Stuck, a node is pushed into an overlap (odd q: a stage inside both regions) without the
     // plan there, never into the next region itself, whose faces alone would let S_b across the
@@ -205,7 +216,7 @@ double RegionPlanner::route_branch(double heading) const {
 }
 
 Eigen::Vector3d RegionPlanner::route_pose(double branch, double time) const {
-  Eigen::Vector3d pose = route_->reference(route_progress_ + options_.corridor.nominal_speed * time, astern_);
+  Eigen::Vector3d pose = route_->reference(route_progress_ + pace() * time, astern_);
   pose(2) += branch;
   return pose;
 }

@@ -2,7 +2,7 @@
 // the problem's own, a corridor's (planned once, from the first state it sees, to the berth),
 // or the region built from the latest range scan. With a corridor it also guides the plan along
 // its route (RegionOptions::route): each cost node's target is the route's pose the vessel would
-// reach at the nominal speed by the node's time, from the vessel's progress along the route.
+// reach at the nominal speed (astern: no more than the astern limit) by the node's time, from the vessel's progress along the route.
 // Where no corridor can be had, every node keeps one region grown around the vessel's S_b (and the
 // corridor is tried again every few solves). Owned by the Controller; throws NoSafeRegion when no
 // region can be had at all (the controller turns that into a fallback).
@@ -51,7 +51,7 @@ class RegionPlanner {
   const std::string& corridor_error() const { return corridor_error_; }
   double route_progress() const { return route_progress_; }
   // The 2 pi k that puts the route's reference heading at the vessel's progress nearest `heading`,
-  // and the reference pose `time` seconds ahead at the nominal pace from that progress, its heading
+  // and the reference pose `time` seconds ahead at the pace (pace()) from that progress, its heading
   // on that branch (a route must exist).
   double route_branch(double heading) const;
   // Whether the route is followed stern first: decided with the corridor, for a vessel that
@@ -59,7 +59,9 @@ class RegionPlanner {
   // route's heading; the route's reference headings are then reversed (Route::reference).
   bool astern() const { return astern_; }
   Eigen::Vector3d route_pose(double branch, double time) const;
-  double nominal_speed() const { return options_.corridor.nominal_speed; }
+  // [m/s] the pace the route's targets and the hand-over advance at: the corridor's nominal
+  // speed, stern first no more than the problem's astern limit.
+  double pace() const;
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
   const ConvexRegion* current() const;
   int stage() const { return stage_; }
@@ -84,6 +86,7 @@ class RegionPlanner {
   RegionOptions options_;
   std::vector<LandPolygon> land_;
   Eigen::Vector3d berth_;
+  double astern_limit_;  // [m/s] DockingProblem::astern_limit
   std::vector<Eigen::Vector2d> boundary_;
   std::optional<Corridor> corridor_;
   std::optional<ConvexRegion> hold_;  // while no corridor can be had
