@@ -128,6 +128,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     if (output.left_region_recovery) ++summary.left_region_recoveries;
     sample.plan_rejected = output.plan_rejected;
     if (output.plan_rejected) ++summary.rejected_plans;
+    sample.failure_recovery = output.failure_recovery;
+    if (output.failure_recovery) ++summary.failure_recoveries;
     summary.max_plan_slack_m = std::max(summary.max_plan_slack_m, output.plan_slack_m);
     sample.reach_recovery = output.reach_recovery;
     if (output.reach_recovery) ++summary.reach_recoveries;

@@ -232,6 +232,10 @@ struct Controller::Implementation {
     // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
     regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan ? &plan : nullptr, time - plan_time, stuck});
+    stall_recovery = false;
+    left_region_recovery = false;
+    plan_rejected = false;
+    failure_recovery = false;
     if (injected_failure) {
       SolveResult failed;
       failed.detail = "Injected_Failure";
@@ -239,25 +243,40 @@ struct Controller::Implementation {
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
-    stall_recovery = false;
-    left_region_recovery = false;
-    plan_rejected = false;
-    if (!result.succeeded() || holding) return result;
-    if (options.stall.enabled && stalled(time, state, result)) {
-      stall_recovery = true;
-      result = plan_from_other_guesses(state, std::move(result));
-    } else if (leaves_region(time, result)) {
-      left_region_recovery = true;
-      result = plan_from_other_guesses(state, std::move(result));
-      // Nothing better: the slack is the vessel's (pushed out, or its momentum); not again soon.
-      if (result.spatial_slack_m > options.replan_slack) replan_after = time + options.replan_wait;
+    if (holding) return result;
+    if (result.succeeded()) {
+      if (options.stall.enabled && stalled(time, state, result)) {
+        stall_recovery = true;
+        result = plan_from_other_guesses(state, std::move(result));
+      } else if (leaves_region(time, result)) {
+        left_region_recovery = true;
+        result = plan_from_other_guesses(state, std::move(result));
+        // Nothing better: the slack is the vessel's (pushed out, or its momentum); not again soon.
+        if (result.spatial_slack_m > options.replan_slack) replan_after = time + options.replan_wait;
+      }
+      reject_if_far_out(state, result);
     }
-    if (options.max_plan_slack > 0.0 && result.spatial_slack_m > own_slack(state) + options.max_plan_slack) {
-      plan_rejected = true;
-      result.status = SolveStatus::kFailed;
-      result.detail = "Plan_Leaves_Region";
+    // This failure would give up (the safe stop): the other guesses first, at most once per
+    // replan_wait (channel water run 113: every warm solve hit the iteration limit from 60 s to
+    // 355 s, and the thrusters idled for 289 steps).
+    if (!result.succeeded() && (!has_plan || consecutive_failures >= options.max_consecutive_failures) &&
+        time >= failure_retry_after) {
+      failure_recovery = true;
+      failure_retry_after = time + options.replan_wait;
+      result = plan_from_other_guesses(state, std::move(result));
+      reject_if_far_out(state, result);
     }
     return result;
+  }
+
+  // A solved plan more than max_plan_slack out of its regions beyond what the vessel's own S_b
+  // needs is a failed solve (ControllerOptions::max_plan_slack).
+  void reject_if_far_out(const Eigen::VectorXd& state, SolveResult& result) {
+    if (!result.succeeded() || options.max_plan_slack <= 0.0) return;
+    if (result.spatial_slack_m <= own_slack(state) + options.max_plan_slack) return;
+    plan_rejected = true;
+    result.status = SolveStatus::kFailed;
+    result.detail = "Plan_Leaves_Region";
   }
 
   // The slack the vessel's own S_b needs now [m]: how far it lies beyond the region it is in,
@@ -295,7 +314,8 @@ struct Controller::Implementation {
     return (end - position).norm() <= std::min(options.stall.plan_reach, 0.5 * distance);
   }
 
-  // Cold solves from four other guesses; the lowest cost of those and `best` wins.
+  // Cold solves from four other guesses; the lowest cost of those and `best` wins (any solved one
+  // when `best` failed).
   SolveResult plan_from_other_guesses(const Eigen::VectorXd& state, SolveResult best) {
     const Eigen::Vector3d start = state.head<3>();
     const Eigen::Vector2d berth = problem_dock_pose.head<2>();
@@ -338,7 +358,7 @@ struct Controller::Implementation {
       // budgets (the first solve and four others), once per stall.time or replan_wait.
       solver.set_limits(iteration_limit_override ? iteration_limit : options.cold_iterations, options.max_solve_time);
       SolveResult candidate = solver.solve(state, guess);
-      if (candidate.succeeded() && candidate.objective < best.objective) {
+      if (candidate.succeeded() && (!best.succeeded() || candidate.objective < best.objective)) {
         candidate.solve_time_s += best.solve_time_s;
         best = std::move(candidate);
       } else {
@@ -424,6 +444,7 @@ struct Controller::Implementation {
     output.stall_recovery = stall_recovery;
     output.left_region_recovery = left_region_recovery;
     output.plan_rejected = plan_rejected;
+    output.failure_recovery = failure_recovery;
     reach_recovery = false;
     if (!result.succeeded()) {
       fail(ControllerStatus::kFallback, time, output, &measured);
@@ -462,6 +483,10 @@ struct Controller::Implementation {
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
   double replan_after = -1e300;
+  // This step's solve failed where the controller would give up, and the other guesses were
+  // tried; failure_retry_after: no new try before then.
+  bool failure_recovery = false;
+  double failure_retry_after = -1e300;
   // Before a hold: this step tried the other guesses for a plan to the berth; no new try before
   // reach_retry_after.
   bool reach_recovery = false;
@@ -571,6 +596,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   output.stall_recovery = preparation.stall_recovery;
   output.left_region_recovery = preparation.left_region_recovery;
   output.plan_rejected = preparation.plan_rejected;
+  output.failure_recovery = preparation.failure_recovery;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
 }
 
@@ -680,6 +706,7 @@ ControllerOutput Controller::prepare() noexcept {
     output.stall_recovery = im.stall_recovery;
     output.left_region_recovery = im.left_region_recovery;
     output.plan_rejected = im.plan_rejected;
+    output.failure_recovery = im.failure_recovery;
     output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!result.succeeded()) return output;
     im.prepared = std::move(result);

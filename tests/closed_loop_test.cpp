@@ -165,6 +165,34 @@ TEST(PlanSlack, APlanFarOutOfItsRegionIsNotFlown) {
   EXPECT_LT(output.plan_slack_m, 50.0);
 }
 
+// Before the safe stop, the other guesses: every warm solve is held to one iteration, so they
+// fail; the eleventh failure in a row would be the safe stop, and the cold solves from the other
+// guesses (their own iteration budget) find a plan instead, which is then flown through the next
+// ten failures; the next try waits replan_wait (30 s), so steps 22-24 are the safe stop, where
+// without the recovery steps 11-24 would be (measured: 23 fallbacks, 3 safe stops, 1 recovery).
+TEST(FailureRecovery, TheOtherGuessesAreTriedBeforeTheSafeStop) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 24.0;
+  ControllerOptions options = testing::generous_budget(s.controller);
+  options.max_iterations = 1;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("%d steps, %d fallbacks, %d safe stops, %d recoveries\n", summary.steps, summary.fallbacks,
+              summary.safe_stops, summary.failure_recoveries);
+  ASSERT_EQ(summary.steps, 25);
+  EXPECT_GE(summary.fallbacks, options.max_consecutive_failures);  // the one-iteration solves fail
+  EXPECT_LE(summary.safe_stops, 3);
+  EXPECT_EQ(summary.failure_recoveries, 1);
+  int first = -1;
+  for (int i = 0; i < summary.steps; ++i)
+    if (run.samples[i].failure_recovery && first < 0) first = i;
+  ASSERT_EQ(first, options.max_consecutive_failures + 1);
+  EXPECT_EQ(run.samples[first].status, ControllerStatus::kSolved);
+  for (int i = 1; i < first; ++i) EXPECT_EQ(run.samples[i].status, ControllerStatus::kFallback) << i;
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
 TEST_P(ClosedLoop, WarmStartNeedsFewerIterationsThanColdFromTheSameState) {
   const Scenario s = scenario();
   Controller warm(s.problem, s.solver, s.controller);

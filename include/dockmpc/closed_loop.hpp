@@ -69,6 +69,7 @@ struct Sample {
   bool stall_recovery = false;  // ControllerOutput::stall_recovery
   bool left_region_recovery = false;  // ControllerOutput::left_region_recovery
   bool plan_rejected = false;         // ControllerOutput::plan_rejected
+  bool failure_recovery = false;      // ControllerOutput::failure_recovery
   bool reach_recovery = false;        // ControllerOutput::reach_recovery
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
@@ -106,6 +107,7 @@ struct ClosedLoopSummary {
   int faults = 0;                         // thruster failures that happened during the run
   int stalls = 0;                         // steps that found a stall and re-planned (ControllerOutput::stall_recovery)
   int left_region_recoveries = 0;         // steps whose plan let S_b out and were re-planned (ControllerOutput::left_region_recovery)
+  int failure_recoveries = 0;             // steps that tried other guesses before the safe stop (ControllerOutput::failure_recovery)
   int rejected_plans = 0;                 // steps whose solved plan was not flown (ControllerOutput::plan_rejected)
   // The largest spatial slack of a plan flown [m] (ControllerOutput::plan_slack_m; the back-off
   // included, so up to spatial_backoff S_b is still inside).

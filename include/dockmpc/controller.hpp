@@ -177,6 +177,10 @@ struct ControllerOutput {
   // This step's solved plan let S_b out by more than max_plan_slack and was not flown (the step
   // is a fallback).
   bool plan_rejected = false;
+  // This step's solve failed (or its plan was not flown) where the controller would give up and
+  // command the safe stop, and the same alternative guesses were tried first (at most once per
+  // replan_wait); a plan found from them is flown.
+  bool failure_recovery = false;
   // After a thruster failure, this step's plans did not reach the berth hold_after_plans times in
   // a row, and the other guesses were tried before holding (at most once per replan_wait).
   bool reach_recovery = false;

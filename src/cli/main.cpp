@@ -277,6 +277,7 @@ int run_dock(const CommandLine& line) {
                           {"stalls", s.stalls},
                           {"left_region_recoveries", s.left_region_recoveries},
                           {"rejected_plans", s.rejected_plans},
+                          {"failure_recoveries", s.failure_recoveries},
                           {"max_plan_slack_m", s.max_plan_slack_m},
                           {"reach_recoveries", s.reach_recoveries},
                           {"disturbance_estimate",
@@ -337,6 +338,8 @@ int run_dock(const CommandLine& line) {
     if (s.left_region_recoveries > 0)
       std::printf("plans that left     %d (S_b out of its regions by more than %.2f m: re-planned from other guesses)\n",
                   s.left_region_recoveries, scenario.controller.replan_slack);
+    if (s.failure_recoveries > 0)
+      std::printf("before a safe stop  %d (failed solves: re-planned from other guesses)\n", s.failure_recoveries);
     if (s.max_plan_slack_m > scenario.controller.replan_slack || s.rejected_plans > 0)
       std::printf("plan slack          %.2f m at most in a plan flown; %d plans not flown (more than %.2f m beyond the vessel's own)\n",
                   s.max_plan_slack_m, s.rejected_plans, scenario.controller.max_plan_slack);

@@ -107,7 +107,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
-      stalls = 0, with_stalls = 0, rejected = 0;
+      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0;
   double largest_slack = 0.0;
   for (const json& run : runs) {
     successes += run.value("success", false);
@@ -122,6 +122,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     held += run.value("held", false);
     astern += run.value("route_astern", false);
     rejected += run.value("rejected_plans", 0);
+    failure_recoveries += run.value("failure_recoveries", 0);
     largest_slack = std::max(largest_slack, run.value("max_plan_slack_m", 0.0));
     with_fallbacks += run.value("fallbacks", 0) > 0;
     safe_stops += run.value("safe_stops", 0);
@@ -146,6 +147,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"held", held},
                   {"route_astern", astern},
                   {"rejected_plans", rejected},
+                  {"failure_recoveries", failure_recoveries},
                   {"max_plan_slack_m", largest_slack},
                   {"faults", faults},
                   {"stalls", stalls},
@@ -234,6 +236,8 @@ int run_report(const CommandLine& line) {
   std::printf("stern first         %d runs followed the route stern first\n", summary["route_astern"].get<int>());
   std::printf("plan slack          %.2f m at most in a plan flown; %d plans not flown\n",
               summary["max_plan_slack_m"].get<double>(), summary["rejected_plans"].get<int>());
+  std::printf("before a safe stop  %d failed solves re-planned from other guesses\n",
+              summary["failure_recoveries"].get<int>());
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),
