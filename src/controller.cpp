@@ -285,8 +285,9 @@ struct Controller::Implementation {
     const ConvexRegion* region = options.regions.source == RegionSource::kGiven ? &given_region : regions.current();
     if (!region) return 0.0;
     double beyond = 0.0;
-    for (const Eigen::Vector2d& vertex : placed(model.safety_boundary(), Eigen::Vector3d(state.head<3>())))
-      beyond = std::max(beyond, region->margin(vertex) + options.spatial_backoff);
+    const Eigen::Vector3d pose = state.head<3>();
+    for (const Eigen::Vector2d& vertex : model.safety_boundary())  // placed one by one: no heap in the loop
+      beyond = std::max(beyond, region->margin(placed(vertex, pose)) + options.spatial_backoff);
     return beyond;
   }
 

@@ -74,8 +74,13 @@ ConvexRegion ConvexRegion::from_vertices(std::vector<Eigen::Vector2d> vertices, 
   return region;
 }
 
+// Face by face rather than as one matrix product, which would allocate its dynamic temporary
+// (the controller calls this at every solve).
 double ConvexRegion::margin(const Eigen::Vector2d& point) const {
-  return (normals_ * point - offsets_).maxCoeff();
+  double largest = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < offsets_.size(); ++i)
+    largest = std::max(largest, normals_(i, 0) * point.x() + normals_(i, 1) * point.y() - offsets_(i));
+  return largest;
 }
 
 }  // namespace dockmpc

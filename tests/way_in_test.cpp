@@ -96,10 +96,20 @@ TEST(LeftRegion, ABowSweptThroughTheBreakwaterIsPlannedAgain) {
   EXPECT_GT(summary.min_boundary_distance_m, 1.0);  // measured: 2.50 (the start: 3.67)
   EXPECT_EQ(summary.fallbacks, 0);
 
+  // Without the re-plan, the plan-slack check (max_plan_slack, 5 m) keeps the 10 m plan from being
+  // flown (measured: S_b 2.513 m clear, session 15); without either, S_b goes onto the breakwater.
   s.controller.replan_slack = 0.0;
+  ASSERT_GT(s.controller.max_plan_slack, 0.0);
+  const ClosedLoopSummary checked = fly(s).summary;
+  std::printf("without the re-plan: S_b %.3f m, hull %.3f m from land, %d plans not flown\n",
+              checked.min_boundary_distance_m, checked.min_hull_distance_m, checked.rejected_plans);
+  EXPECT_GE(checked.rejected_plans, 1);
+  EXPECT_GT(checked.min_boundary_distance_m, 1.0);
+  s.controller.max_plan_slack = 0.0;
   const ClosedLoopSummary without = fly(s).summary;
-  std::printf("without: S_b %.3f m, hull %.3f m from land\n", without.min_boundary_distance_m, without.min_hull_distance_m);
+  std::printf("without either: S_b %.3f m, hull %.3f m from land\n", without.min_boundary_distance_m, without.min_hull_distance_m);
   EXPECT_EQ(without.left_region_recoveries, 0);
+  EXPECT_EQ(without.rejected_plans, 0);
   EXPECT_LT(without.min_boundary_distance_m, 0.0);  // measured: S_b on land from t = 9 s
 }
 
