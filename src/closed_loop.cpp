@@ -17,14 +17,6 @@ double heading_error(double heading, double target) {
   return wrap_heading(heading - target);
 }
 
-// Smallest distance from a vertex of `boundary` (S_b or S_v, body frame) to the region's boundary (negative outside).
-double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
-                         const Eigen::VectorXd& state) {
-  double smallest = 1e300;
-  for (const Eigen::Vector2d& v : boundary) smallest = std::min(smallest, -region.margin(placed(v, state.head<3>())));
-  return smallest;
-}
-
 // The polygon's distance to the land; when it touches land, minus the depth of its deepest vertex
 // (at least a micrometre, so that touching counts as a violation).
 double signed_land_distance(const std::vector<LandPolygon>& land, const std::vector<Eigen::Vector2d>& polygon) {
@@ -60,7 +52,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   ClosedLoopSummary& summary = run.summary;
   // Distances of S_b and S_v from the region's boundary, or from the land.
   auto clearance_of = [&](const std::vector<Eigen::Vector2d>& polygon, const Eigen::VectorXd& x) {
-    if (!from_land) return boundary_distance(region, polygon, x);
+    if (!from_land) return internal::boundary_distance(region, polygon, x.head<3>());
     return signed_land_distance(problem.land, placed(polygon, x.head<3>()));
   };
   summary.min_boundary_distance_m = clearance_of(boundary, initial_state);

@@ -10,6 +10,7 @@
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/model/field_error.hpp"
 #include "prediction.hpp"
+#include "regions/geometry.hpp"
 #include "regions/region_planner.hpp"
 
 namespace dockmpc {
@@ -284,11 +285,8 @@ struct Controller::Implementation {
   double own_slack(const Eigen::VectorXd& state) const {
     const ConvexRegion* region = options.regions.source == RegionSource::kGiven ? &given_region : regions.current();
     if (!region) return 0.0;
-    double beyond = 0.0;
-    const Eigen::Vector3d pose = state.head<3>();
-    for (const Eigen::Vector2d& vertex : model.safety_boundary())  // placed one by one: no heap in the loop
-      beyond = std::max(beyond, region->margin(placed(vertex, pose)) + options.spatial_backoff);
-    return beyond;
+    return std::max(0.0, options.spatial_backoff -
+                             internal::boundary_distance(*region, model.safety_boundary(), state.head<3>()));
   }
 
   // A plan that lets S_b out of its regions where it need not: the soft constraints' local

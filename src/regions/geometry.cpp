@@ -67,6 +67,13 @@ double circumradius(const Polygon& body) {
 
 // The largest disc touches three faces (two where they are parallel and a third bounds it):
 // every triple's equidistant point is tried and the largest that lies inside by its radius kept.
+double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
+                         const Eigen::Vector3d& pose) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& v : boundary) smallest = std::min(smallest, -region.margin(placed(v, pose)));
+  return smallest;
+}
+
 double inscribed_radius(const ConvexRegion& region) {
   const auto& normals = region.normals();
   const Eigen::VectorXd& offsets = region.offsets();

@@ -65,6 +65,11 @@ double circumradius(const Polygon& body);
 // The radius of the largest disc inside a convex region (its Chebyshev radius): a body turned
 // any way about one point fits in the region iff its circumradius is at most this.
 double inscribed_radius(const ConvexRegion& region);
+
+// Smallest distance from a vertex of `boundary` (S_b or S_v, body frame) placed at `pose` to the
+// region's boundary: negative when a vertex lies outside, by how far the farthest one does.
+double boundary_distance(const ConvexRegion& region, const std::vector<Eigen::Vector2d>& boundary,
+                         const Eigen::Vector3d& pose);
 // Every edge of every polygon, closing edges included.
 std::vector<Segment> edges(const std::vector<Polygon>& polygons);
 
