@@ -54,7 +54,9 @@ add_library(dockmpc
   src/simulator.cpp
   src/solver.cpp
   src/warm_start.cpp
+  src/backend/riccati_backend.cpp
   src/ipopt/ipopt_adapter.cpp
+  src/ipopt/ipopt_backend.cpp
   src/ipm/interior_point.cpp
   src/ipm/barrier_update.cpp
   src/ipm/initial_point.cpp

@@ -15,6 +15,7 @@
 #include "dockmpc/simulator.hpp"
 #include "dockmpc/model/field_error.hpp"
 #include "io/json_reader.hpp"
+#include "ipopt/ipopt_backend.hpp"
 
 namespace dockmpc {
 namespace {
@@ -321,6 +322,7 @@ void read_solver(ObjectReader& o, SolverOptions& so) {
   }
   std::string error;
   if (!so.IsValid(&error)) throw std::invalid_argument(error);
+  internal::check_ipopt_options(so);
 }
 
 // The closed loop: the controller's budget, warm start, feedback, holds and stalls; the run's length.

@@ -1,20 +1,16 @@
 #include "dockmpc/solver.hpp"
 
-#include <IpIpoptApplication.hpp>
-#include <IpSolveStatistics.hpp>
-
 #include <algorithm>
 #include <cassert>
 #include <chrono>
 #include <cmath>
 #include <sstream>
-#include <tuple>
 #include <stdexcept>
 
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/model/field_error.hpp"
-#include "ipm/interior_point.hpp"
-#include "ipopt/ipopt_adapter.hpp"
+#include "backend/riccati_backend.hpp"
+#include "ipopt/ipopt_backend.hpp"
 #include "nlp/scaled_nlp.hpp"
 #include "sensitivity/kkt_sensitivity.hpp"
 #include "nlp/time_grid.hpp"
@@ -22,59 +18,6 @@
 
 namespace dockmpc {
 namespace {
-
-std::string status_name(Ipopt::ApplicationReturnStatus status) {
-  switch (status) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
-    case Ipopt::Internal_Error: return "Internal_Error";
-  }
-  return "Unknown_Status";
-}
-
-SolveStatus outcome_of(Ipopt::ApplicationReturnStatus status) {
-  switch (status) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::kSolved;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::kSolvedAcceptably;
-    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::kMaximumIterations;
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::kMaximumTime;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
-    case Ipopt::Restoration_Failed:
-    case Ipopt::Search_Direction_Becomes_Too_Small: return SolveStatus::kNoProgress;
-    default: return SolveStatus::kFailed;
-  }
-}
-
-// The Riccati backend's ends, named as Ipopt names the same ends.
-std::pair<SolveStatus, const char*> outcome_of(internal::InteriorPointStatus status) {
-  using internal::InteriorPointStatus;
-  switch (status) {
-    case InteriorPointStatus::kSolved: return {SolveStatus::kSolved, "Solve_Succeeded"};
-    case InteriorPointStatus::kSolvedAcceptably: return {SolveStatus::kSolvedAcceptably, "Solved_To_Acceptable_Level"};
-    case InteriorPointStatus::kMaximumIterations: return {SolveStatus::kMaximumIterations, "Maximum_Iterations_Exceeded"};
-    case InteriorPointStatus::kMaximumTime: return {SolveStatus::kMaximumTime, "Maximum_CpuTime_Exceeded"};
-    case InteriorPointStatus::kRestorationNeeded: return {SolveStatus::kNoProgress, "Restoration_Needed"};
-    case InteriorPointStatus::kInertiaFailure: return {SolveStatus::kFailed, "Error_In_Step_Computation"};
-    case InteriorPointStatus::kEvaluationError: return {SolveStatus::kFailed, "Invalid_Number_Detected"};
-  }
-  return {SolveStatus::kFailed, "Unknown_Status"};
-}
 
 // The grid a solution or a guess lives on: the problem's, with its first interval (0: uniform).
 internal::TimeGrid grid_of(const internal::DockingNlp& nlp, double first_interval) {
@@ -124,105 +67,35 @@ bool SolverOptions::IsValid(std::string* error) const {
   return true;
 }
 
-// The Ipopt options that place a starting point, with the values a cold start uses: Ipopt's
-// defaults, or what the user gave (SolverOptions::ipopt_numeric_options, set_ipopt_option).
-// A guess with a barrier overrides them for its solve only (IpoptStart::apply).
-struct IpoptStart {
-  std::map<std::string, double> cold = {{"mu_init", 0.1},
-                                         {"bound_push", 1e-2},
-                                         {"bound_frac", 1e-2},
-                                         {"warm_start_bound_push", 1e-3},
-                                         {"warm_start_slack_bound_push", 1e-3},
-                                         {"warm_start_mult_bound_push", 1e-3}};
-
-  // Keeps a user's value of one of these options as the cold start's.
-  void remember(const std::string& name, double value) {
-    if (auto it = cold.find(name); it != cold.end()) it->second = value;
-  }
-
-  // A guess's barrier (InitialGuess::barrier) in Ipopt's terms: mu_init, and the pushes of the
-  // start inside its bounds (warm_start_*_bound_push with multipliers, bound_push and bound_frac
-  // without them); no barrier, the cold start's values.
-  void apply(Ipopt::OptionsList& options, double barrier, bool with_duals) const {
-    for (const auto& [name, value] : cold) options.SetNumericValue(name, value);
-    if (!(barrier > 0.0)) return;
-    options.SetNumericValue("mu_init", barrier);
-    options.SetNumericValue("warm_start_bound_push", barrier);
-    options.SetNumericValue("warm_start_slack_bound_push", barrier);
-    options.SetNumericValue("warm_start_mult_bound_push", barrier);
-    if (!with_duals) {
-      options.SetNumericValue("bound_push", barrier);
-      options.SetNumericValue("bound_frac", barrier);
-    }
-  }
-};
-
+// What DockingSolver keeps beside its backends: the scaled NLP they share, the UMFPACK
+// sensitivity, and the scratch of a solve. Ipopt is built only when it is the backend or the
+// Riccati backend's hand-over target.
 struct DockingSolver::Implementation {
-  Implementation(const DockingProblem& problem, const SolverOptions& options)
-      : nlp(problem, options.scaling),
-        adapter(new internal::IpoptAdapter(nlp)),
-        application(IpoptApplicationFactory()),
-        kkt(nlp),
-        ipm(nlp),
-        backend(options.backend),
-        riccati(options.riccati) {
-    ipm_options.tolerance = options.tolerance;
-    ipm_options.max_iterations = options.max_iterations;
-    ipm_options.max_cpu_time = options.max_cpu_time;
-    ipm_options.print_level = options.print_level;
-    ipm_options.adaptive_barrier = options.riccati.adaptive_barrier;
-    ipm_options.barrier_oracle =
-        options.riccati.probing_oracle ? internal::BarrierOracle::kProbing : internal::BarrierOracle::kQualityFunction;
-    auto& o = *application->Options();
-    o.SetStringValue("sb", "yes");
-    o.SetIntegerValue("print_level", options.print_level);
-    o.SetNumericValue("tol", options.tolerance);
-    o.SetIntegerValue("max_iter", options.max_iterations);
-    o.SetNumericValue("max_cpu_time", options.max_cpu_time);
-    o.SetStringValue("linear_solver", "mumps");
-    o.SetStringValue("hessian_approximation", "exact");
-    // The NLP arrives scaled to order one (ScaledNlp); Ipopt's own gradient scaling would undo that.
-    o.SetStringValue("nlp_scaling_method", "none");
-    // Measured on the reference case (docs/benchmarks.md): the adaptive barrier update and
-    // MUMPS's AMD ordering need the fewest iterations and the least time per iteration.
-    o.SetStringValue("mu_strategy", "adaptive");
-    o.SetIntegerValue("mumps_pivot_order", 0);
-    for (const auto& [name, value] : options.ipopt_string_options) o.SetStringValue(name, value);
-    for (const auto& [name, value] : options.ipopt_integer_options) o.SetIntegerValue(name, value);
-    for (const auto& [name, value] : options.ipopt_numeric_options) {
-      o.SetNumericValue(name, value);
-      ipopt_start.remember(name, value);
-    }
-    if (application->Initialize() != Ipopt::Solve_Succeeded)
-      throw std::invalid_argument("solver.ipopt_options: Ipopt rejected the options");
+  Implementation(const DockingProblem& problem, const SolverOptions& given)
+      : nlp(problem, given.scaling), kkt(nlp), options(given) {
+    if (given.backend == SolverBackend::kRiccati) riccati = std::make_unique<internal::RiccatiBackend>(nlp, given);
+    if (given.backend == SolverBackend::kIpopt || given.riccati.hand_over_to_ipopt)
+      ipopt = std::make_unique<internal::IpoptBackend>(nlp, given);
+    backend = riccati ? static_cast<internal::Backend*>(riccati.get()) : ipopt.get();
   }
 
   internal::ScaledNlp nlp;
-  Ipopt::SmartPtr<internal::IpoptAdapter> adapter;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> application;
   internal::KktSensitivity kkt;
-  internal::InteriorPointSolver ipm;
-  SolverBackend backend;
-  RiccatiOptions riccati;
-  internal::InteriorPointOptions ipm_options;
-  IpoptStart ipopt_start;
+  SolverOptions options;  // as given, with the limits set_limits left
+  std::unique_ptr<internal::RiccatiBackend> riccati;
+  std::unique_ptr<internal::IpoptBackend> ipopt;
+  internal::Backend* backend = nullptr;  // the one solve() asks first
   std::vector<double> scaled_primal;
   Eigen::VectorXd state_direction;
 
-  // `hand_over`: Ipopt solves after the Riccati backend gave up from this guess, with its start
-  // options as the user gave them or not set at all (the guess's barrier is where the Riccati
-  // backend failed). Not set is not the same as set to the documented default: measured,
-  // setting them so changed a hand-over's iterates (breakwater_water run 0 at 300 s).
-  SolveResult solve_with_ipopt(const InitialGuess& guess, bool hand_over = false);
-  SolveResult solve_with_riccati(const InitialGuess& guess);
   bool has_duals(const InitialGuess& guess) const {
     const internal::NlpLayout& layout = nlp.nlp().layout();
     return guess.constraint_multipliers.size() == layout.constraint_count() &&
            guess.lower_bound_multipliers.size() == layout.variable_count() &&
            guess.upper_bound_multipliers.size() == layout.variable_count();
   }
-  void fill_solution(const double* scaled, const double* lambda, const double* z_lower, const double* z_upper,
-                     SolveResult& result);
+  SolveResult solve_with(internal::Backend& solver, const internal::BackendStart& start);
+  void fill_solution(const internal::BackendEnd& end, SolveResult& result);
 };
 
 DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
@@ -291,11 +164,11 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
     sensitivity.gain = Eigen::MatrixXd::Zero(layout.control_size(), layout.state_size());
   if (sensitivity.primal_derivative.rows() != n || sensitivity.primal_derivative.cols() != layout.state_size())
     sensitivity.primal_derivative = Eigen::MatrixXd::Zero(n, layout.state_size());
-  if (im.backend == SolverBackend::kRiccati) {
+  if (im.riccati) {
     // The same barrier KKT matrix, factored by the Riccati recursion; each column of
     // d(primal)/dx0 is one forward sweep from ds_0 = e_j / s_x(j).
     const auto start = std::chrono::steady_clock::now();
-    const bool factored = im.ipm.factor_at(im.scaled_primal.data(), solution.constraint_multipliers.data(),
+    const bool factored = im.riccati->solver().factor_at(im.scaled_primal.data(), solution.constraint_multipliers.data(),
                                            solution.lower_bound_multipliers.data(),
                                            solution.upper_bound_multipliers.data());
     sensitivity.factor_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -309,7 +182,7 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
     for (int j = 0; j < layout.state_size(); ++j) {
       im.state_direction.setZero();
       im.state_direction(j) = 1.0 / scale[layout.initial_state() + j];
-      im.ipm.kkt().tangent(im.state_direction, im.scaled_primal.data());
+      im.riccati->solver().kkt().tangent(im.state_direction, im.scaled_primal.data());
       for (int i = 0; i < n; ++i) sensitivity.primal_derivative(i, j) = scale[i] * im.scaled_primal[i];
     }
     if (!sensitivity.primal_derivative.allFinite()) return false;
@@ -317,8 +190,7 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
     sensitivity.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
     return true;
   }
-  double bound_relax_factor = 1e-8;
-  im.application->Options()->GetNumericValue("bound_relax_factor", bound_relax_factor, "");
+  const double bound_relax_factor = im.ipopt->bound_relax_factor();
   const bool ok = im.kkt.compute(im.scaled_primal.data(), solution.constraint_multipliers.data(),
                                  solution.lower_bound_multipliers.data(), solution.upper_bound_multipliers.data(),
                                  bound_relax_factor, sensitivity.primal_derivative);
@@ -412,22 +284,21 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state) {
   return solve(initial_state, guess);
 }
 
-void DockingSolver::set_ipopt_option(const std::string& name, const std::string& value) {
-  implementation_->application->Options()->SetStringValue(name, value);
+bool DockingSolver::set_ipopt_option(const std::string& name, const std::string& value) {
+  return implementation_->ipopt && implementation_->ipopt->set_option(name, value);
 }
-void DockingSolver::set_ipopt_option(const std::string& name, int value) {
-  implementation_->application->Options()->SetIntegerValue(name, value);
+bool DockingSolver::set_ipopt_option(const std::string& name, int value) {
+  return implementation_->ipopt && implementation_->ipopt->set_option(name, value);
 }
-void DockingSolver::set_ipopt_option(const std::string& name, double value) {
-  implementation_->application->Options()->SetNumericValue(name, value);
-  implementation_->ipopt_start.remember(name, value);
+bool DockingSolver::set_ipopt_option(const std::string& name, double value) {
+  return implementation_->ipopt && implementation_->ipopt->set_option(name, value);
 }
 
 SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const InitialGuess& guess) {
   Implementation& im = *implementation_;
   const internal::NlpLayout& layout = im.nlp.nlp().layout();
   SolveResult result;
-  result.backend = im.backend;
+  result.backend = im.backend->kind();
   if (initial_state.size() != layout.state_size() || !initial_state.allFinite()) {
     result.detail = "Invalid_Initial_State";
     result.status = SolveStatus::kInvalidInput;
@@ -452,111 +323,59 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     return result;
   }
   im.nlp.nlp().set_first_interval(grid_of(im.nlp.nlp(), guess.first_interval_s).first);
-  if (im.backend == SolverBackend::kIpopt) return im.solve_with_ipopt(guess);
-  result = im.solve_with_riccati(guess);
-  if (result.status == SolveStatus::kNoProgress || result.status == SolveStatus::kFailed) {
-    if (!im.riccati.hand_over_to_ipopt) return result;
-    // Hand-over: Ipopt solves from the same guess, within what is left of the time budget.
-    const double left = im.ipm_options.max_cpu_time - result.solve_time_s;
-    if (left <= 0.0) return result;
-    im.application->Options()->SetNumericValue("max_cpu_time", left);
-    SolveResult ipopt = im.solve_with_ipopt(guess, /*hand_over=*/true);
-    im.application->Options()->SetNumericValue("max_cpu_time", im.ipm_options.max_cpu_time);
-    ipopt.handed_over = true;
-    ipopt.first_interval_s = result.first_interval_s;
-    ipopt.iterations += result.iterations;
-    ipopt.solve_time_s += result.solve_time_s;
-    ipopt.callback_time_s += result.callback_time_s;
-    return ipopt;
-  }
-  return result;
-}
-
-SolveResult DockingSolver::Implementation::solve_with_riccati(const InitialGuess& guess) {
-  const internal::NlpLayout& layout = nlp.nlp().layout();
-  SolveResult result;
-  result.backend = SolverBackend::kRiccati;
-  scaled_primal.resize(layout.variable_count());
-  nlp.to_scaled(guess.primal.data(), scaled_primal.data());
-  const bool with_duals = has_duals(guess);
-  internal::InteriorPointStart start;
-  start.primal = scaled_primal.data();
-  if (with_duals) {
+  im.scaled_primal.resize(layout.variable_count());
+  im.nlp.to_scaled(guess.primal.data(), im.scaled_primal.data());
+  internal::BackendStart start;
+  start.primal = im.scaled_primal.data();
+  if (im.has_duals(guess)) {
     start.constraint_multipliers = guess.constraint_multipliers.data();
     start.lower_multipliers = guess.lower_bound_multipliers.data();
     start.upper_multipliers = guess.upper_bound_multipliers.data();
   }
-  internal::InteriorPointOptions options = ipm_options;
-  options.barrier_init = riccati.barrier_init;
-  if (guess.barrier > 0.0) {
-    options.barrier_init = guess.barrier;
-    options.bound_push = options.bound_fraction = guess.barrier;
-    options.multiplier_push = guess.barrier;
-  }
-  const auto start_time = std::chrono::steady_clock::now();
-  const internal::InteriorPointStatus status = ipm.solve(options, start);
-  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-  result.callback_time_s = ipm.evaluation_time_s();
-  result.barrier = ipm.barrier();
-  std::tie(result.status, result.detail) = outcome_of(status);
-  result.iterations = ipm.iterations();
-  fill_solution(ipm.primal().data(), ipm.constraint_multipliers().data(), ipm.lower_multipliers().data(),
-                ipm.upper_multipliers().data(), result);
-  return result;
+  start.barrier = guess.barrier;
+  result = im.solve_with(*im.backend, start);
+  const bool gave_up = result.status == SolveStatus::kNoProgress || result.status == SolveStatus::kFailed;
+  if (!gave_up || im.backend == im.ipopt.get() || !im.ipopt) return result;
+  // Hand-over: Ipopt solves from the same guess, within what is left of the time budget.
+  const double left = im.options.max_cpu_time - result.solve_time_s;
+  if (left <= 0.0) return result;
+  im.ipopt->set_limits(im.options.max_iterations, left);
+  start.hand_over = true;
+  SolveResult ipopt = im.solve_with(*im.ipopt, start);
+  im.ipopt->set_limits(im.options.max_iterations, im.options.max_cpu_time);
+  ipopt.handed_over = true;
+  ipopt.first_interval_s = result.first_interval_s;
+  ipopt.iterations += result.iterations;
+  ipopt.solve_time_s += result.solve_time_s;
+  ipopt.callback_time_s += result.callback_time_s;
+  return ipopt;
 }
 
-SolveResult DockingSolver::Implementation::solve_with_ipopt(const InitialGuess& guess, bool hand_over) {
-  const internal::NlpLayout& layout = nlp.nlp().layout();
+SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver, const internal::BackendStart& start) {
   SolveResult result;
-  result.backend = SolverBackend::kIpopt;
-  internal::IpoptAdapter& ipopt = *adapter;
-  ipopt.start_primal().resize(layout.variable_count());
-  nlp.to_scaled(guess.primal.data(), ipopt.start_primal().data());
-  const bool with_duals = has_duals(guess);
-  if (with_duals) {
-    ipopt.start_constraint_multipliers().assign(guess.constraint_multipliers.data(),
-                                                guess.constraint_multipliers.data() + layout.constraint_count());
-    ipopt.start_lower_multipliers().assign(guess.lower_bound_multipliers.data(),
-                                           guess.lower_bound_multipliers.data() + layout.variable_count());
-    ipopt.start_upper_multipliers().assign(guess.upper_bound_multipliers.data(),
-                                           guess.upper_bound_multipliers.data() + layout.variable_count());
-  }
-  application->Options()->SetStringValue("warm_start_init_point", with_duals ? "yes" : "no");
-  if (!hand_over) ipopt_start.apply(*application->Options(), guess.barrier, with_duals);
-  ipopt.reset_statistics();
-
-  const auto start = std::chrono::steady_clock::now();
-  Ipopt::ApplicationReturnStatus status;
-  try {
-    status = application->OptimizeTNLP(adapter);
-  } catch (...) {
-    status = Ipopt::NonIpopt_Exception_Thrown;
-  }
-  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.callback_time_s = ipopt.callback_seconds();
-  result.barrier = ipopt.final_barrier();
-  result.detail = status_name(status);
-  result.status = outcome_of(status);
-  if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = application->Statistics(); Ipopt::IsValid(statistics))
-    result.iterations = statistics->IterationCount();
-  if (ipopt.final_primal().size() != static_cast<std::size_t>(layout.variable_count())) return result;
-  fill_solution(ipopt.final_primal().data(), ipopt.final_constraint_multipliers().data(),
-                ipopt.final_lower_multipliers().data(), ipopt.final_upper_multipliers().data(), result);
+  result.backend = solver.kind();
+  const internal::BackendEnd end = solver.solve(start);
+  result.status = end.status;
+  result.detail = end.detail;
+  result.iterations = end.iterations;
+  result.solve_time_s = end.solve_time_s;
+  result.callback_time_s = end.callback_time_s;
+  result.barrier = end.barrier;
+  if (end.primal) fill_solution(end, result);
   return result;
 }
 
 // The solution in physical units (primal, objective, trajectory on the grid it was solved on)
 // and the scaled NLP's multipliers, from either backend's final iterate.
-void DockingSolver::Implementation::fill_solution(const double* scaled, const double* lambda, const double* z_lower,
-                                                  const double* z_upper, SolveResult& result) {
+void DockingSolver::Implementation::fill_solution(const internal::BackendEnd& end, SolveResult& result) {
   const internal::NlpLayout& layout = nlp.nlp().layout();
   result.primal.resize(layout.variable_count());
-  nlp.to_physical(scaled, result.primal.data());
+  nlp.to_physical(end.primal, result.primal.data());
   result.objective = nlp.nlp().objective(result.primal.data());
   result.spatial_slack_m = nlp.nlp().largest_spatial_slack(result.primal.data());
-  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(lambda, layout.constraint_count());
-  result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_lower, layout.variable_count());
-  result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(z_upper, layout.variable_count());
+  result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(end.constraint_multipliers, layout.constraint_count());
+  result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(end.lower_multipliers, layout.variable_count());
+  result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(end.upper_multipliers, layout.variable_count());
   const CollocationScheme& scheme = nlp.nlp().scheme();
   const internal::TimeGrid& grid = nlp.nlp().grid();
   result.first_interval_s = grid.first;
@@ -578,14 +397,14 @@ void DockingSolver::Implementation::fill_solution(const double* scaled, const do
   trajectory.controls.row(row) = result.primal.segment(layout.control(layout.intervals() - 1), layout.control_size()).transpose();
 }
 
-SolverBackend DockingSolver::backend() const { return implementation_->backend; }
+SolverBackend DockingSolver::backend() const { return implementation_->backend->kind(); }
 
 void DockingSolver::set_limits(int max_iterations, double max_cpu_time) {
   Implementation& im = *implementation_;
-  im.ipm_options.max_iterations = max_iterations;
-  im.ipm_options.max_cpu_time = max_cpu_time;
-  im.application->Options()->SetIntegerValue("max_iter", max_iterations);
-  im.application->Options()->SetNumericValue("max_cpu_time", max_cpu_time);
+  im.options.max_iterations = max_iterations;
+  im.options.max_cpu_time = max_cpu_time;
+  if (im.riccati) im.riccati->set_limits(max_iterations, max_cpu_time);
+  if (im.ipopt) im.ipopt->set_limits(max_iterations, max_cpu_time);
 }
 
 }  // namespace dockmpc

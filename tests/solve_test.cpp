@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
@@ -170,6 +171,37 @@ TEST(IpoptBackend, StartsWhereTheGuessSaysAndColdWhereTheUserSays) {
   solver.set_ipopt_option("mu_init", 0.02);
   EXPECT_EQ(solver.solve(scenario.initial_state, cold).barrier, 0.02);
   EXPECT_EQ(solver.solve(scenario.initial_state, warm).barrier, 1e-4);
+}
+
+// Ipopt is built only where it can run: a Riccati solver with no hand-over never reads the Ipopt
+// options (an unknown one is no error there, and set_ipopt_option says there is no Ipopt), while
+// the hand-over target and the Ipopt backend refuse an option Ipopt refuses, by its JSON path.
+TEST(IpoptBackend, IsBuiltOnlyWhereItRunsAndRefusesAnUnknownOptionByName) {
+  Scenario scenario = testing::reference_scenario();
+  scenario.solver.ipopt_string_options["no_such_option"] = "yes";
+  scenario.solver.riccati.hand_over_to_ipopt = false;
+  DockingSolver alone(scenario.problem, scenario.solver);
+  EXPECT_FALSE(alone.set_ipopt_option("mu_init", 0.02));
+  EXPECT_EQ(alone.backend(), SolverBackend::kRiccati);
+  for (const SolverBackend backend : {SolverBackend::kRiccati, SolverBackend::kIpopt}) {
+    SolverOptions options = scenario.solver;
+    options.backend = backend;
+    options.riccati.hand_over_to_ipopt = true;
+    try {
+      DockingSolver refused(scenario.problem, options);
+      ADD_FAILURE() << "no error for an unknown Ipopt option, backend " << to_string(backend);
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("solver.ipopt.no_such_option"), std::string::npos) << error.what();
+      EXPECT_NE(std::string(error.what()).find("\"yes\""), std::string::npos) << error.what();
+    }
+  }
+  SolverOptions options = scenario.solver;
+  options.ipopt_string_options.clear();
+  options.riccati.hand_over_to_ipopt = true;
+  DockingSolver with_ipopt(scenario.problem, options);
+  EXPECT_TRUE(with_ipopt.set_ipopt_option("mu_init", 0.02));
+  EXPECT_FALSE(with_ipopt.set_ipopt_option("mu_init", -1.0));  // Ipopt's range is mu_init > 0
+  EXPECT_FALSE(with_ipopt.set_ipopt_option("no_such_option", 1));
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 // MUMPS (SolverBackend::kIpopt, the reference, and the fallback the Riccati backend hands over
 // to when its line search cannot progress).
 //
-// A DockingSolver is built once per problem (validation, the NLP's sparsity, both solvers'
-// set-up) and then solved from any initial state [x, y, psi, u, v, r, alpha...] (SI units,
+// A DockingSolver is built once per problem (validation, the NLP's sparsity, its backend's
+// set-up, and Ipopt's too where it is the hand-over target) and then solved from any initial state [x, y, psi, u, v, r, alpha...] (SI units,
 // radians), from the trivial guess or from a supplied primal (and optionally dual) starting
 // point. solve() never throws for a numerical failure: the status says what happened. The dock
 // heading is taken on the branch psi_d + 2 pi k nearest the guess's final heading: from the
@@ -53,7 +53,8 @@ struct SolverOptions {
   int print_level = 0;             // Ipopt's print_level; > 0 prints the Riccati backend's iterations
   Scaling scaling;
   RiccatiOptions riccati;
-  // Any other Ipopt option, passed through by name.
+  // Any other Ipopt option, passed through by name (the constructor refuses one Ipopt refuses;
+  // without Ipopt, see set_ipopt_option, they are not read).
   std::map<std::string, std::string> ipopt_string_options;
   std::map<std::string, int> ipopt_integer_options;
   std::map<std::string, double> ipopt_numeric_options;
@@ -234,9 +235,12 @@ class DockingSolver {
   // Changes Ipopt options between solves (the Ipopt backend, and Ipopt after a hand-over). A
   // start's options (mu_init, bound_push, bound_frac, warm_start_*_bound_push) set here are the
   // cold start's; a guess with a barrier overrides them for its solve (InitialGuess::barrier).
-  void set_ipopt_option(const std::string& name, const std::string& value);
-  void set_ipopt_option(const std::string& name, int value);
-  void set_ipopt_option(const std::string& name, double value);
+  // False, changing nothing, for a name Ipopt does not know or a value it refuses, and where
+  // there is no Ipopt: it is built only when it is the backend or the hand-over target
+  // (RiccatiOptions::hand_over_to_ipopt).
+  bool set_ipopt_option(const std::string& name, const std::string& value);
+  bool set_ipopt_option(const std::string& name, int value);
+  bool set_ipopt_option(const std::string& name, double value);
 
  private:
   struct Implementation;
