@@ -209,6 +209,37 @@ void DockingSolver::state_at(const SolveResult& solution, double time, Eigen::Re
                          state.data());
 }
 
+int SolutionView::intervals() const { return layout_->intervals(); }
+int SolutionView::degree() const { return layout_->degree(); }
+
+Eigen::Map<const Eigen::VectorXd> SolutionView::state(int interval, int point) const {
+  const bool inside = (interval >= 0 && interval < layout_->intervals() && point >= 0 && point <= layout_->degree()) ||
+                      (interval == layout_->intervals() && point == 0);
+  if (!inside)
+    throw std::out_of_range("SolutionView::state(" + std::to_string(interval) + ", " + std::to_string(point) +
+                            "): intervals 0.." + std::to_string(layout_->intervals() - 1) + " have points 0.." +
+                            std::to_string(layout_->degree()) + ", and interval " +
+                            std::to_string(layout_->intervals()) + " point 0 only");
+  return {primal_->data() + layout_->state(interval, point), layout_->state_size()};
+}
+
+Eigen::Map<const Eigen::VectorXd> SolutionView::final_state() const { return state(layout_->intervals(), 0); }
+
+Eigen::Map<const Eigen::VectorXd> SolutionView::control(int interval) const {
+  if (interval < 0 || interval >= layout_->intervals())
+    throw std::out_of_range("SolutionView::control(" + std::to_string(interval) + "): intervals 0.." +
+                            std::to_string(layout_->intervals() - 1));
+  return {primal_->data() + layout_->control(interval), layout_->control_size()};
+}
+
+SolutionView DockingSolver::view(const Eigen::VectorXd& primal) const {
+  const internal::NlpLayout& layout = implementation_->nlp.nlp().layout();
+  if (primal.size() != layout.variable_count())
+    throw std::invalid_argument("DockingSolver::view: a primal of " + std::to_string(layout.variable_count()) +
+                                " variables, got " + std::to_string(primal.size()));
+  return SolutionView(layout, primal);
+}
+
 NlpSize DockingSolver::size() const {
   const internal::ScaledNlp& nlp = implementation_->nlp;
   return {nlp.variable_count(), nlp.constraint_count(), nlp.jacobian_pattern().size(), nlp.hessian_pattern().size()};
@@ -379,22 +410,22 @@ void DockingSolver::Implementation::fill_solution(const internal::BackendEnd& en
   const CollocationScheme& scheme = nlp.nlp().scheme();
   const internal::TimeGrid& grid = nlp.nlp().grid();
   result.first_interval_s = grid.first;
-  const int nodes = layout.intervals() * (layout.degree() + 1) + 1;
+  const SolutionView solution(layout, result.primal);
   Trajectory& trajectory = result.trajectory;
-  trajectory.time.resize(nodes);
-  trajectory.states.resize(nodes, layout.state_size());
-  trajectory.controls.resize(nodes, layout.control_size());
+  trajectory.time.resize(layout.state_node_count());
+  trajectory.states.resize(layout.state_node_count(), layout.state_size());
+  trajectory.controls.resize(layout.state_node_count(), layout.control_size());
   int row = 0;
   for (int k = 0; k < layout.intervals(); ++k) {
     for (int j = 0; j <= layout.degree(); ++j, ++row) {
       trajectory.time(row) = grid.start(k) + scheme.point(j) * grid.length(k);
-      trajectory.states.row(row) = result.primal.segment(layout.state(k, j), layout.state_size()).transpose();
-      trajectory.controls.row(row) = result.primal.segment(layout.control(k), layout.control_size()).transpose();
+      trajectory.states.row(row) = solution.state(k, j).transpose();
+      trajectory.controls.row(row) = solution.control(k).transpose();
     }
   }
   trajectory.time(row) = grid.end();
-  trajectory.states.row(row) = result.primal.segment(layout.final_state(), layout.state_size()).transpose();
-  trajectory.controls.row(row) = result.primal.segment(layout.control(layout.intervals() - 1), layout.control_size()).transpose();
+  trajectory.states.row(row) = solution.final_state().transpose();
+  trajectory.controls.row(row) = solution.control(layout.intervals() - 1).transpose();
 }
 
 SolverBackend DockingSolver::backend() const { return implementation_->backend->kind(); }

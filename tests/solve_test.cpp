@@ -204,5 +204,41 @@ TEST(IpoptBackend, IsBuiltOnlyWhereItRunsAndRefusesAnUnknownOptionByName) {
   EXPECT_FALSE(with_ipopt.set_ipopt_option("no_such_option", 1));
 }
 
+// The solution by name: X(k, j) and U(k) where the documented variable order puts them
+// (docs/formulation.md: [X(k,0) .. X(k,d), U(k)] per interval, then X(N,0)), the trajectory's
+// rows the same values, and an index outside the grid or a vector of another size refused.
+TEST(SolutionView, ReadsStatesAndControlsByNameAndRefusesAnIndexOutside) {
+  const Scenario scenario = testing::reference_scenario();
+  DockingSolver solver(scenario.problem, scenario.solver);
+  const SolveResult result = solver.solve(scenario.initial_state);
+  ASSERT_TRUE(result.succeeded()) << result.detail;
+  const SolutionView view = solver.view(result.primal);
+  const int intervals = scenario.problem.transcription.intervals, degree = scenario.problem.transcription.degree;
+  ASSERT_EQ(view.intervals(), intervals);
+  ASSERT_EQ(view.degree(), degree);
+  const int nx = solver.state_size(), nu = solver.control_size(), stride = (degree + 1) * nx + nu;
+  int row = 0;
+  for (int k = 0; k < intervals; ++k) {
+    for (int j = 0; j <= degree; ++j, ++row) {
+      EXPECT_EQ(view.state(k, j), result.primal.segment(k * stride + j * nx, nx)) << k << ", " << j;
+      EXPECT_EQ(view.state(k, j), result.trajectory.states.row(row).transpose()) << k << ", " << j;
+    }
+    EXPECT_EQ(view.control(k), result.primal.segment(k * stride + (degree + 1) * nx, nu)) << k;
+  }
+  EXPECT_EQ(view.final_state(), result.primal.segment(intervals * stride, nx));
+  EXPECT_EQ(view.final_state(), result.trajectory.states.bottomRows(1).transpose());
+  EXPECT_THROW(view.state(intervals, 1), std::out_of_range);
+  EXPECT_THROW(view.state(0, degree + 1), std::out_of_range);
+  EXPECT_THROW(view.state(-1, 0), std::out_of_range);
+  EXPECT_THROW(view.control(intervals), std::out_of_range);
+  EXPECT_THROW(view.control(-1), std::out_of_range);
+  try {
+    view.state(0, degree + 1);
+  } catch (const std::out_of_range& error) {
+    EXPECT_NE(std::string(error.what()).find("state(0, " + std::to_string(degree + 1) + ")"), std::string::npos) << error.what();
+  }
+  EXPECT_THROW(solver.view(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dockmpc

@@ -152,6 +152,30 @@ struct Sensitivity {
   int kkt_nonzeros = 0;
 };
 
+namespace internal {
+class NlpLayout;
+}
+
+// A solution's variables by name: X(k, j), the state of interval k at its point j (0 its start,
+// 1..d its collocation points; X(N, 0) the final state), and U(k), the control held over interval
+// k (docs/formulation.md). The way outside the solver to read SolveResult::primal, so that no
+// index formula lives outside the NLP's layout. Every index is checked (std::out_of_range names
+// it). A view of the vector it was made from: valid while that lives and keeps its size.
+class SolutionView {
+ public:
+  int intervals() const;  // N
+  int degree() const;     // d
+  Eigen::Map<const Eigen::VectorXd> state(int interval, int point) const;
+  Eigen::Map<const Eigen::VectorXd> final_state() const;  // X(N, 0)
+  Eigen::Map<const Eigen::VectorXd> control(int interval) const;
+
+ private:
+  friend class DockingSolver;
+  SolutionView(const internal::NlpLayout& layout, const Eigen::VectorXd& primal) : layout_(&layout), primal_(&primal) {}
+  const internal::NlpLayout* layout_;
+  const Eigen::VectorXd* primal_;
+};
+
 class DockingSolver {
  public:
   // Throws std::invalid_argument naming the field for a bad problem or options.
@@ -187,6 +211,10 @@ class DockingSolver {
   // The state of a solution at `time` [s] from its start (its collocation polynomials; the
   // final state beyond the horizon), written into `state` (state_size() entries, not resized).
   void state_at(const SolveResult& solution, double time, Eigen::Ref<Eigen::VectorXd> state) const;
+
+  // `primal` (a SolveResult's or a guess's) by name; std::invalid_argument when it is not of
+  // this solver's size.
+  SolutionView view(const Eigen::VectorXd& primal) const;
 
   NlpSize size() const;
   int state_size() const;

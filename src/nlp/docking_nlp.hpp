@@ -83,11 +83,11 @@ class DockingNlp {
   const ConvexRegion& region() const { return region_; }
   // Rows per spatial node and S_b vertex: the problem's region_faces, or its region's face count.
   int face_capacity() const { return face_capacity_; }
-  // Spatial node n = k * spatial_nodes_per_interval + s (layout's spatial_node(k, s)).
-  int spatial_node_count() const { return layout_.intervals() * layout_.spatial_nodes_per_interval(); }
+  // Spatial nodes in time order (NlpLayout::spatial_node_number).
+  int spatial_node_count() const { return layout_.spatial_node_count(); }
   // [s] from the start of the horizon, on `grid` (this NLP's with some first interval).
   double spatial_node_time(int node, const TimeGrid& grid) const {
-    const int k = node / layout_.spatial_nodes_per_interval(), s = node % layout_.spatial_nodes_per_interval();
+    const auto [k, s] = layout_.spatial_slot(node);
     const Node at = layout_.spatial_node(k, s);
     return at.point == 0 ? grid.start(at.interval) : grid.start(k) + scheme_.point(at.point) * grid.length(k);
   }
@@ -458,10 +458,10 @@ class DockingNlp {
     return {z + layout_.control(k), layout_.control_size()};
   }
   Eigen::Vector2d face_normal(int k, int s, int face) const {
-    return node_normals_.row((k * layout_.spatial_nodes_per_interval() + s) * face_capacity_ + face).transpose();
+    return node_normals_.row(layout_.spatial_node_number(k, s) * face_capacity_ + face).transpose();
   }
   double face_offset(int k, int s, int face) const {
-    return node_offsets_((k * layout_.spatial_nodes_per_interval() + s) * face_capacity_ + face);
+    return node_offsets_(layout_.spatial_node_number(k, s) * face_capacity_ + face);
   }
   static int checked_face_capacity(int requested, const ConvexRegion& region) {
     if (region.face_count() > kMaxFaces)
@@ -478,14 +478,12 @@ class DockingNlp {
   // The time of spatial node s of interval k on this NLP's grid, and the wider of its gaps to the
   // spatial nodes before and after it (before the first: t = 0, where the state is the measured
   // one; after the last: none): the spacing its motion margin covers on either side.
-  double node_time(int k, int s) const { return spatial_node_time(k * layout_.spatial_nodes_per_interval() + s, grid_); }
+  double node_time(int k, int s) const { return spatial_node_time(layout_.spatial_node_number(k, s), grid_); }
   double node_spacing(int k, int s) const {
-    const int per_interval = layout_.spatial_nodes_per_interval();
-    const int node = k * per_interval + s;
-    const double here = node_time(k, s);
-    double widest = here - (node == 0 ? 0.0 : node_time((node - 1) / per_interval, (node - 1) % per_interval));
-    if (node + 1 < spatial_node_count())
-      widest = std::max(widest, node_time((node + 1) / per_interval, (node + 1) % per_interval) - here);
+    const int node = layout_.spatial_node_number(k, s);
+    const double here = spatial_node_time(node, grid_);
+    double widest = here - (node == 0 ? 0.0 : spatial_node_time(node - 1, grid_));
+    if (node + 1 < spatial_node_count()) widest = std::max(widest, spatial_node_time(node + 1, grid_) - here);
     return widest;
   }
 

@@ -26,6 +26,12 @@ struct Node {
   int point;
 };
 
+// A spatial node by its interval and its place s among that interval's spatial nodes.
+struct SpatialSlot {
+  int interval;
+  int s;
+};
+
 class NlpLayout {
  public:
   NlpLayout(int intervals, int degree, int state_size, int control_size, int hull_vertices,
@@ -124,6 +130,19 @@ class NlpLayout {
     if (s == spatial_nodes_per_interval_ - 1) return {interval + 1, 0};
     return {interval, s + 1};
   }
+  // Spatial nodes numbered in time order over the horizon: n = k * spatial_nodes_per_interval() + s.
+  int spatial_node_count() const { return intervals_ * spatial_nodes_per_interval_; }
+  int spatial_node_number(int interval, int s) const {
+    assert(interval >= 0 && interval < intervals_ && s >= 0 && s < spatial_nodes_per_interval_);
+    return interval * spatial_nodes_per_interval_ + s;
+  }
+  // The interval k and place s of spatial node n (spatial_node_number's inverse).
+  SpatialSlot spatial_slot(int node) const {
+    assert(node >= 0 && node < spatial_node_count());
+    return {node / spatial_nodes_per_interval_, node % spatial_nodes_per_interval_};
+  }
+  // The state nodes in time order, X(0,0) .. X(N-1,d) then X(N,0): a solution's trajectory samples.
+  int state_node_count() const { return intervals_ * (degree_ + 1) + 1; }
   int spatial(int interval, int s, int vertex, int face) const {
     assert(interval >= 0 && interval < intervals_);
     return interval_constraints(interval) + (degree_ + 1) * state_size_ + s * spatial_rows_per_node_ +
