@@ -218,7 +218,7 @@ struct Controller::Implementation {
 
   // Solves from `state` at `time`, warm-started from the current plan as the options say.
   SolveResult solve_from(double time, const Eigen::VectorXd& state) {
-    const bool warm = has_plan && options.warm_start != WarmStart::kCold;
+    const bool warm = has_plan() && options.warm_start != WarmStart::kCold;
     const bool with_duals = warm && (options.warm_start == WarmStart::kShiftedPrimalDual ||
                                      options.warm_start == WarmStart::kFixedGrid ||
                                      options.warm_start == WarmStart::kPreviousPrimalDual);
@@ -232,7 +232,7 @@ struct Controller::Implementation {
     configure(warm, guess);
     // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
-    regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan ? &plan : nullptr, time - plan_time, stuck});
+    regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan() ? &plan : nullptr, time - plan_time, stuck});
     stall_recovery = false;
     left_region_recovery = false;
     plan_rejected = false;
@@ -260,7 +260,7 @@ struct Controller::Implementation {
     // This failure would give up (the safe stop): the other guesses first, at most once per
     // replan_wait (channel water run 113: every warm solve hit the iteration limit from 60 s to
     // 355 s, and the thrusters idled for 289 steps).
-    if (!result.succeeded() && (!has_plan || consecutive_failures >= options.max_consecutive_failures) &&
+    if (!result.succeeded() && (!has_plan() || consecutive_failures >= options.max_consecutive_failures) &&
         time >= failure_retry_after) {
       failure_recovery = true;
       failure_retry_after = time + options.replan_wait;
@@ -424,7 +424,7 @@ struct Controller::Implementation {
   // it drove the Trondheim approach past its speed limit into a run of failed solves.)
   void fail(ControllerStatus status, double time, ControllerOutput& output, const Eigen::VectorXd* measured = nullptr) {
     ++consecutive_failures;
-    const bool give_up = !has_plan || consecutive_failures > options.max_consecutive_failures;
+    const bool give_up = !has_plan() || consecutive_failures > options.max_consecutive_failures;
     output.status = give_up && status == ControllerStatus::kFallback ? ControllerStatus::kSafeStop : status;
     if (give_up) {
       output.command = zero_command;
@@ -452,7 +452,7 @@ struct Controller::Implementation {
     }
     output.status = solved_status(result);
     plan = std::move(result);
-    has_plan = true;
+    phase = PlanPhase::kFlying;
     plan_time = time;
     consecutive_failures = 0;
     check_reach(time, measured);
@@ -494,18 +494,25 @@ struct Controller::Implementation {
   Command zero_command;
   SolveResult plan;
   Sensitivity plan_gain;
-  bool has_plan = false, plan_gain_valid = false;
+  // The plan's life. kNone: no plan (at the start, or forgotten), the next feedback solves at
+  // its measurement. kFlying: `plan` is flown. With the advanced step, kAwaitingPreparation: a
+  // feedback flew `plan` and prepare() is to solve for the next sample; kPrepared: `prepared` was
+  // solved for prepared_time and waits for that sample's measurement. A feedback that cannot use
+  // the prepared plan (it comes early or late) discards it: the next prepare() starts from that
+  // newer measurement.
+  enum class PlanPhase { kNone, kFlying, kAwaitingPreparation, kPrepared };
+  PlanPhase phase = PlanPhase::kNone;
+  bool has_plan() const { return phase != PlanPhase::kNone; }
+  bool plan_gain_valid = false;
   double plan_time = 0.0;
   // Advanced step: the plan solved for the predicted state at prepared_time, and its gain.
   SolveResult prepared;
   Sensitivity prepared_gain;
-  bool has_prepared = false, prepared_gain_valid = false;
+  bool prepared_gain_valid = false;
   double prepared_time = 0.0;
   void forget_plan() {
-    has_plan = false;
-    has_prepared = false;
+    phase = PlanPhase::kNone;
     plan_gain_valid = false;
-    awaiting_preparation = false;
   }
   // feedback() without sending: the command for a measurement, written into `output` (its
   // storage kept; Controller::feedback records the command).
@@ -518,7 +525,6 @@ struct Controller::Implementation {
   // The latest measurement time used: an older one is stale (out of order) and refused.
   double measurement_time = 0.0;
   bool has_measurement_time = false;
-  bool awaiting_preparation = false;
   int consecutive_failures = 0;
   bool iteration_limit_override = false;
   bool injected_failure = false;
@@ -586,8 +592,7 @@ ControllerOutput Controller::step(double time, const Eigen::VectorXd& measured_s
 
 void Controller::step(double time, const Eigen::VectorXd& measured_state, ControllerOutput& output) noexcept {
   feedback(time, measured_state, output);
-  if (implementation_->options.feedback != FeedbackScheme::kAdvancedStep || !implementation_->awaiting_preparation)
-    return;
+  if (implementation_->phase != Implementation::PlanPhase::kAwaitingPreparation) return;
   const ControllerOutput preparation = prepare();
   output.solver_status = preparation.solver_status;
   output.iterations = preparation.iterations;
@@ -618,29 +623,29 @@ void Controller::Implementation::respond(double time, const Eigen::VectorXd& mea
   const auto start = std::chrono::steady_clock::now();
   reset_keeping_storage(output);
   try {
-    im.awaiting_preparation = false;
+    if (im.phase == PlanPhase::kAwaitingPreparation) im.phase = PlanPhase::kFlying;  // prepare() was not called
     if (measurement.size() != im.model.state_size() || !measurement.allFinite() || !std::isfinite(time))
       return im.fail(ControllerStatus::kInvalidMeasurement, time, output);
     if (im.has_measurement_time && time < im.measurement_time - 1e-9)  // older than one already used
       return im.fail(ControllerStatus::kInvalidMeasurement, im.measurement_time, output);
     // A plan that ended before now (the loop stalled, or the clock jumped) says nothing about
     // the present: start cold rather than warm from it or fly its last control.
-    if (im.has_plan && time - im.plan_time > im.horizon) im.forget_plan();
+    if (im.has_plan() && time - im.plan_time > im.horizon) im.forget_plan();
     im.measurement_time = time;
     im.has_measurement_time = true;
     const Eigen::VectorXd& measured_state = im.estimate(time, measurement);
 
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
-    if (!advanced || !im.has_plan) {
+    if (!advanced || !im.has_plan()) {
       // Solving at the measurement: always without the advanced step, and to get under way with it.
       im.solve_at_measurement(time, measured_state, start, output);
-    } else if (im.has_prepared && std::abs(time - im.prepared_time) <= 0.25 * im.options.sample_period) {
+    } else if (im.phase == PlanPhase::kPrepared && std::abs(time - im.prepared_time) <= 0.25 * im.options.sample_period) {
       // The prepared plan becomes the plan; the measurement only corrects its first control.
       std::swap(im.plan, im.prepared);
       std::swap(im.plan_gain, im.prepared_gain);
       im.plan_gain_valid = im.prepared_gain_valid;
       im.plan_time = im.prepared_time;
-      im.has_prepared = false;
+      im.phase = PlanPhase::kFlying;
       im.consecutive_failures = 0;
       output.status = Implementation::solved_status(im.plan);
       output.sensitivity_corrected = im.law.apply(im.solver, im.plan, time - im.plan_time,
@@ -653,14 +658,14 @@ void Controller::Implementation::respond(double time, const Eigen::VectorXd& mea
       im.fail(ControllerStatus::kFallback, time, output, &measured_state);
       output.feedback_latency_s = seconds_since(start);
     }
-    if (advanced) {
+    if (advanced && im.has_plan()) {
       im.last_measurement = measured_state;
       im.last_time = time;
-      im.awaiting_preparation = true;
+      im.phase = PlanPhase::kAwaitingPreparation;
     }
     output.disturbance_estimate = im.solver.disturbance();
     output.holding = im.holding;
-    if (im.has_plan && output.status != ControllerStatus::kSafeStop) output.plan_slack_m = im.plan.spatial_slack_m;
+    if (im.has_plan() && output.status != ControllerStatus::kSafeStop) output.plan_slack_m = im.plan.spatial_slack_m;
     if (im.options.regions.source == RegionSource::kCorridor && im.regions.corridor()) output.region_stage = im.regions.stage();
     if (im.regions.route()) output.route_progress_m = im.regions.route_progress();
   } catch (...) {
@@ -687,12 +692,11 @@ ControllerOutput Controller::feedback(double time, const Eigen::VectorXd& measur
 
 ControllerOutput Controller::prepare() noexcept {
   Implementation& im = *implementation_;
+  using PlanPhase = Implementation::PlanPhase;
   ControllerOutput output;
   try {
-    if (im.options.feedback != FeedbackScheme::kAdvancedStep || !im.awaiting_preparation || !im.has_plan)
-      return output;
-    im.awaiting_preparation = false;
-    im.has_prepared = false;
+    if (im.phase != PlanPhase::kAwaitingPreparation) return output;
+    im.phase = PlanPhase::kFlying;
     ControlVector<double> control(im.model.control_size());
     for (int i = 0; i < im.model.thruster_count(); ++i) control(im.model.force_control(i)) = im.sent_command.forces(i);
     for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.sent_command.azimuth_rates(a);
@@ -710,11 +714,11 @@ ControllerOutput Controller::prepare() noexcept {
     if (!result.succeeded()) return output;
     im.prepared = std::move(result);
     im.prepared_time = next_time;
-    im.has_prepared = true;
+    im.phase = PlanPhase::kPrepared;
     im.prepared_gain_valid = im.compute_gain(im.prepared, im.prepared_gain, output);
     return output;
   } catch (...) {
-    im.has_prepared = false;
+    if (im.phase == PlanPhase::kPrepared) im.phase = PlanPhase::kFlying;
     output.status = ControllerStatus::kFallback;
     return output;
   }

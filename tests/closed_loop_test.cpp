@@ -111,6 +111,57 @@ TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
               summary.feedback_latency_median_s);
 }
 
+// The advanced step's plan in its life (feedback, send, prepare): a prepared plan is used by the
+// measurement it was prepared for, with the sensitivity correction; one that comes early gets
+// the fallback and discards it, so a second feedback before prepare() gets the fallback too
+// rather than a plan from an older prediction, and the next prepare() starts from the newer
+// measurement. prepare() twice after one feedback, or after a failed solve with no plan, does
+// nothing, and step() then reports the feedback's own solve.
+TEST(Controller, AdvancedStepFliesAPreparedPlanOnlyAtItsSample) {
+  const Scenario s = testing::reference_scenario();
+  ControllerOptions options = s.controller;
+  options.feedback = FeedbackScheme::kAdvancedStep;
+  const double period = options.sample_period;
+  auto solved = [](const ControllerOutput& output) {
+    return output.status == ControllerStatus::kSolved || output.status == ControllerStatus::kSolvedAcceptably;
+  };
+  {
+    Controller controller(s.problem, s.solver, options);
+    controller.inject_solver_failure(true);
+    const ControllerOutput failed = controller.step(0.0, s.initial_state);
+    EXPECT_EQ(failed.status, ControllerStatus::kSafeStop);
+    EXPECT_EQ(failed.solver_status, "Injected_Failure");
+    EXPECT_TRUE(controller.prepare().solver_status.empty());
+  }
+  Controller controller(s.problem, s.solver, options);
+  PlantSimulator plant(s.problem.vessel, {}, s.simulation.max_substep);
+  plant.reset(s.initial_state);
+  ControllerOutput output = controller.feedback(plant.time(), plant.state());
+  ASSERT_TRUE(solved(output)) << to_string(output.status);
+  EXPECT_FALSE(output.sensitivity_corrected);  // solved at the measurement
+  plant.advance(output.command, period);
+  ASSERT_TRUE(solved(controller.prepare()));
+  EXPECT_TRUE(controller.prepare().solver_status.empty());  // nothing awaited any more
+
+  output = controller.feedback(plant.time(), plant.state());  // at the prepared time
+  EXPECT_TRUE(solved(output)) << to_string(output.status);
+  EXPECT_TRUE(output.sensitivity_corrected);
+  plant.advance(output.command, 0.5 * period);
+  ASSERT_TRUE(solved(controller.prepare()));
+
+  output = controller.feedback(plant.time(), plant.state());  // half a sample early
+  EXPECT_EQ(output.status, ControllerStatus::kFallback);
+  plant.advance(output.command, 0.5 * period);
+  output = controller.feedback(plant.time(), plant.state());  // the prepared time, no prepare() since
+  EXPECT_EQ(output.status, ControllerStatus::kFallback);
+  plant.advance(output.command, period);
+  // The newer measurement, predicted one sample on: the next feedback flies its plan.
+  ASSERT_TRUE(solved(controller.prepare()));
+  output = controller.feedback(plant.time(), plant.state());
+  EXPECT_TRUE(solved(output)) << to_string(output.status);
+  EXPECT_TRUE(output.sensitivity_corrected);
+}
+
 TEST(Controller, InvalidMeasurementGivesAStatusAndASafeCommand) {
   const Scenario s = testing::reference_scenario();
   Controller controller(s.problem, s.solver, s.controller);

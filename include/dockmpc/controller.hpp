@@ -209,7 +209,10 @@ class Controller {
   // prepare() solves for the state predicted one sample_period after that measurement under
   // that command and fills the output's solver fields. The prepared plan is used by a
   // measurement within a quarter of sample_period of the predicted time; a measurement further
-  // off (or after a failed preparation) gets the fallback, so the loop must run at sample_period.
+  // off (or after a failed preparation) gets the fallback, so the loop must run at sample_period;
+  // it also discards the prepared plan (a second feedback() before prepare() gets the fallback
+  // too), and prepare() then solves from that newer measurement. prepare() without a plan (its
+  // feedback's solve failed) or twice after one feedback() does nothing.
   ControllerOutput feedback(double time, const Eigen::VectorXd& measured_state) noexcept;
   void feedback(double time, const Eigen::VectorXd& measured_state, ControllerOutput& output) noexcept;
   ControllerOutput prepare() noexcept;
