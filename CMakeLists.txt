@@ -106,6 +106,34 @@ set_target_properties(dockmpc_cli PROPERTIES OUTPUT_NAME dockmpc)
 
 add_subdirectory(examples)
 
+# The Python module (python/, docs/python.md), by default wherever Python's headers and pybind11
+# are found. Debian's /usr/bin/python3 is the interpreter with numpy and pytest; another python3
+# first on PATH may lack them, so it is the default (-DPython_EXECUTABLE=... chooses another).
+# Not with the sanitizers: an instrumented module does not load into an uninstrumented interpreter.
+option(DOCKMPC_BUILD_PYTHON "Build the Python module where python3-dev and pybind11-dev are found" ON)
+if(DOCKMPC_BUILD_PYTHON AND NOT DOCKMPC_SANITIZE)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG QUIET)
+  if(Python_FOUND AND pybind11_FOUND)
+    set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    pybind11_add_module(dockmpc_python python/dockmpc_module.cpp)
+    target_link_libraries(dockmpc_python PRIVATE dockmpc)
+    set_target_properties(dockmpc_python PROPERTIES OUTPUT_NAME dockmpc
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
+    configure_file(python/dockmpc.pyi ${CMAKE_CURRENT_BINARY_DIR}/python/dockmpc.pyi COPYONLY)
+    # Under the install prefix where Debian's interpreter looks (/usr/local/lib/python3.11/dist-packages).
+    set(DOCKMPC_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where cmake --install puts the Python module, relative to the prefix")
+    install(TARGETS dockmpc_python LIBRARY DESTINATION ${DOCKMPC_PYTHON_INSTALL_DIR})
+    install(FILES python/dockmpc.pyi DESTINATION ${DOCKMPC_PYTHON_INSTALL_DIR})
+  else()
+    message(STATUS "dockmpc: no Python module (python3-dev or pybind11-dev not found)")
+  endif()
+endif()
+
 if(DOCKMPC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

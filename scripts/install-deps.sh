@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev libsuitesparse-dev
   libgtest-dev libbenchmark-dev nlohmann-json3-dev libproj-dev
   python3-matplotlib python3-numpy python3-pil
+  python3-dev pybind11-dev python3-pytest
   parallel clang libclang-rt-14-dev
 )
 missing=()

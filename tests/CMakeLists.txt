@@ -80,3 +80,11 @@ set_tests_properties(Cli.EveryPathWritesWhatItSays PROPERTIES TIMEOUT 300 LABELS
 add_test(NAME Cli.BadInputIsRefusedBeforeAnyWork
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input_test.sh $<TARGET_FILE:dockmpc_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(Cli.BadInputIsRefusedBeforeAnyWork PROPERTIES TIMEOUT 300 LABELS cli COST 5)
+
+# The Python module's suite (tests/python, pytest), where the module is built.
+if(TARGET dockmpc_python)
+  add_test(NAME Python.ModuleMatchesTheLibraryAndTheCli
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.ModuleMatchesTheLibraryAndTheCli PROPERTIES TIMEOUT 600 LABELS python COST 40
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;DOCKMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};DOCKMPC_CLI=$<TARGET_FILE:dockmpc_cli>")
+endif()
