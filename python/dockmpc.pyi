@@ -45,11 +45,37 @@ class Scenario:
     @property
     def time_limit_s(self) -> float: ...
 
-def load_scenario(path: str) -> Scenario:
-    """Reads a scenario file; ValueError names the file, the field and the value."""
+def load_scenario(path: str, overrides: Optional[dict[str, Any]] = None) -> Scenario:
+    """Reads a scenario file, with fields replaced by `overrides` (a dict merged into the file, RFC 7386);
+    ValueError names the file, the field and the value."""
 
 def scenario_from_dict(document: dict[str, Any]) -> Scenario:
     """A scenario from a dict with the file's fields; ValueError names "<dict>", the field and the value."""
+
+class CampaignSpec:
+    """A campaign spec (docs/campaigns.md) and its runs."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def runs(self) -> int: ...
+    @property
+    def document(self) -> dict[str, Any]: ...
+    def draw(self, index: int) -> tuple[Scenario, dict[str, Any]]:
+        """Run `index` (a pure function of the spec and the index): its Scenario, and what was drawn."""
+
+def load_campaign_spec(path: str) -> CampaignSpec:
+    """Reads a campaign spec; ValueError names the file, the field and the value."""
+
+def campaign_report(folder: str) -> dict[str, Any]:
+    """The summary `dockmpc report FOLDER --json` prints, as a dict (no figures drawn)."""
+
+class RangeScan:
+    """One sweep of the range sensor: origin (NED), bearings [rad], ranges [m]."""
+    origin: Vector
+    bearings: list[float]
+    ranges: list[float]
+    max_range: float
+    def __init__(self) -> None: ...
 
 class SolveResult:
     """One solve: status, statistics, and the plan as arrays that view this result (read-only)."""
@@ -105,7 +131,12 @@ class Controller:
     """The receding-horizon controller of a scenario; step() never raises for a numerical failure."""
     def __init__(self, scenario: Scenario) -> None: ...
     def step(self, time: float, measurement: Vector) -> ControllerOutput: ...
+    def feedback(self, time: float, measurement: Vector) -> ControllerOutput:
+        """Advanced step: the command for a measurement from the prepared plan (microseconds)."""
+    def prepare(self) -> ControllerOutput:
+        """Advanced step: solves for the state predicted one sample ahead."""
     def set_thruster_status(self, thruster: int, status: ThrusterStatus) -> bool: ...
+    def set_range_scan(self, scan: RangeScan) -> None: ...
 
 class PlantSimulator:
     """The simulated vessel (RK4 sub-steps) with the scenario's disturbances."""
@@ -113,6 +144,8 @@ class PlantSimulator:
     def reset(self, state: Vector, time: float = 0.0) -> None: ...
     def advance(self, command: Command, duration: float) -> None: ...
     def measure(self) -> Vector: ...
+    def scan(self, scenario: Scenario) -> RangeScan:
+        """The range sensor's sweep of the scenario's land from where the plant is."""
     def set_thruster_status(self, thruster: int, status: ThrusterStatus) -> None: ...
     @property
     def time(self) -> float: ...

@@ -8,10 +8,15 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli/campaign.hpp"
+#include "cli/output_files.hpp"
+#include "cli/report.hpp"
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
+#include "dockmpc/range_sensor.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/simulator.hpp"
 #include "dockmpc/solver.hpp"
@@ -21,12 +26,44 @@ using namespace dockmpc;
 
 namespace {
 
+nlohmann::json to_json(const py::object& value) {
+  return nlohmann::json::parse(py::module_::import("json").attr("dumps")(value).cast<std::string>());
+}
+py::object to_python(const nlohmann::json& value) { return py::module_::import("json").attr("loads")(value.dump()); }
+
 // A dict (or anything json.dumps takes) through the scenario reader: its messages name "<dict>"
 // and the field.
-Scenario scenario_from_dict(const py::object& document) {
-  const std::string text = py::module_::import("json").attr("dumps")(document).cast<std::string>();
-  return parse_scenario(text, "<dict>");
+Scenario scenario_from_dict(const py::object& document) { return parse_scenario(to_json(document).dump(), "<dict>"); }
+
+// A scenario file with some of its fields replaced (RFC 7386 merge patch: a dict merges into the
+// file's object of that name, None deletes, anything else replaces), read as the file: messages
+// name the file and the field, relative paths are the file's.
+Scenario load_scenario_with(const std::string& path, const py::object& overrides) {
+  if (overrides.is_none()) return load_scenario(path);
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(cli::read_file(path));
+  } catch (const nlohmann::json::exception& error) {
+    throw ScenarioError(path + ": not JSON (" + error.what() + ")");
+  } catch (const std::runtime_error& error) {
+    throw ScenarioError(error.what());
+  }
+  document.merge_patch(to_json(overrides));
+  return parse_scenario(document.dump(), path);
 }
+
+// A campaign spec as read (cli::CampaignSpec), and its runs drawn as scenarios.
+struct PyCampaignSpec {
+  cli::CampaignSpec spec;
+  std::string name() const { return spec.name; }
+  int runs() const { return spec.runs; }
+  py::object document() const { return to_python(spec.document); }
+  // Run `index`: the scenario it flies (as `dockmpc dock` replays it) and what was drawn.
+  py::tuple draw(int index) const {
+    const cli::DrawnRun run = cli::draw_run(spec, index);
+    return py::make_tuple(parse_scenario(run.scenario.dump(), spec.base_path), to_python(run.inputs));
+  }
+};
 
 // The closed loop's samples as columns: one numpy array per field, one row per sample.
 py::dict log_columns(const ClosedLoopRun& run) {
@@ -110,19 +147,35 @@ class PyController {
         measurement_(scenario.initial_state.size()) {}
 
   ControllerOutput step(double time, const Eigen::Ref<const Eigen::VectorXd>& measurement) {
-    if (measurement.size() != measurement_.size())
-      throw py::value_error("Controller.step: a measurement of " + std::to_string(measurement_.size()) +
-                            " states, got " + std::to_string(measurement.size()));
-    measurement_ = measurement;
+    take(measurement);
     py::gil_scoped_release release;
     controller_.step(time, measurement_, output_);
     return output_;
   }
+  // The advanced step's halves (closed_loop.feedback "advanced_step"): the command for a
+  // measurement from the prepared plan, then the solve for the next sample.
+  ControllerOutput feedback(double time, const Eigen::Ref<const Eigen::VectorXd>& measurement) {
+    take(measurement);
+    py::gil_scoped_release release;
+    controller_.feedback(time, measurement_, output_);
+    return output_;
+  }
+  ControllerOutput prepare() {
+    py::gil_scoped_release release;
+    return controller_.prepare();
+  }
   bool set_thruster_status(int thruster, ThrusterStatus status) {
     return controller_.set_thruster_status(thruster, status);
   }
+  void set_range_scan(const RangeScan& scan) { controller_.set_range_scan(scan); }
 
  private:
+  void take(const Eigen::Ref<const Eigen::VectorXd>& measurement) {
+    if (measurement.size() != measurement_.size())
+      throw py::value_error("Controller: a measurement of " + std::to_string(measurement_.size()) + " states, got " +
+                            std::to_string(measurement.size()));
+    measurement_ = measurement;
+  }
   Controller controller_;
   Eigen::VectorXd measurement_;
   ControllerOutput output_;
@@ -166,10 +219,23 @@ PYBIND11_MODULE(dockmpc, m) {
                              "closed_loop.sample_period_s: the controller's step [s]")
       .def_property_readonly("time_limit_s", [](const Scenario& s) { return s.simulation.time_limit; },
                              "closed_loop.time_limit_s: by when the docking criterion must be met [s]");
-  m.def("load_scenario", &load_scenario, py::arg("path"),
-        "Reads a scenario file; ValueError names the file, the field and the value.");
   m.def("scenario_from_dict", &scenario_from_dict, py::arg("document"),
         "A scenario from a dict with the file's fields; ValueError names \"<dict>\", the field and the value.");
+  m.def("load_scenario", &load_scenario_with, py::arg("path"), py::arg("overrides") = py::none(),
+        "Reads a scenario file, with fields replaced by `overrides` (a dict merged into the file, RFC 7386); "
+        "ValueError names the file, the field and the value.");
+
+  py::class_<PyCampaignSpec>(m, "CampaignSpec", "A campaign spec (docs/campaigns.md) and its runs.")
+      .def_property_readonly("name", &PyCampaignSpec::name)
+      .def_property_readonly("runs", &PyCampaignSpec::runs)
+      .def_property_readonly("document", &PyCampaignSpec::document, "the spec as written, a dict")
+      .def("draw", &PyCampaignSpec::draw, py::arg("index"),
+           "Run `index` (a pure function of the spec and the index): (its Scenario, what was drawn as a dict).");
+  m.def("load_campaign_spec", [](const std::string& path) { return PyCampaignSpec{cli::load_campaign_spec(path)}; },
+        py::arg("path"), "Reads a campaign spec; ValueError names the file, the field and the value.");
+  m.def("campaign_report", [](const std::string& folder) {
+        return to_python(cli::summarise(cli::read_campaign_results(folder), folder));
+      }, py::arg("folder"), "The summary `dockmpc report FOLDER --json` prints, as a dict (no figures drawn).");
 
   py::class_<SolveResult>(m, "SolveResult", "One solve: status, statistics and the plan (arrays view this result).")
       .def_readonly("status", &SolveResult::status)
@@ -238,7 +304,19 @@ PYBIND11_MODULE(dockmpc, m) {
       .def(py::init<const Scenario&>(), py::arg("scenario"))
       .def("step", &PyController::step, py::arg("time"), py::arg("measurement"),
            "The command for a measurement at `time` [s]: solves, and returns status and a safe command.")
-      .def("set_thruster_status", &PyController::set_thruster_status, py::arg("thruster"), py::arg("status"));
+      .def("feedback", &PyController::feedback, py::arg("time"), py::arg("measurement"),
+           "Advanced step: the command for a measurement from the prepared plan (microseconds).")
+      .def("prepare", &PyController::prepare, "Advanced step: solves for the state predicted one sample ahead.")
+      .def("set_thruster_status", &PyController::set_thruster_status, py::arg("thruster"), py::arg("status"))
+      .def("set_range_scan", &PyController::set_range_scan, py::arg("scan"),
+           "The range scan the next step computes its region from (regions.source \"sensed\").");
+
+  py::class_<RangeScan>(m, "RangeScan", "One sweep of the range sensor: origin (NED), bearings [rad], ranges [m].")
+      .def(py::init<>())
+      .def_readwrite("origin", &RangeScan::origin)
+      .def_readwrite("bearings", &RangeScan::bearings)
+      .def_readwrite("ranges", &RangeScan::ranges)
+      .def_readwrite("max_range", &RangeScan::max_range);
 
   py::class_<PlantSimulator>(m, "PlantSimulator", "The simulated vessel (RK4 sub-steps) with the scenario's disturbances.")
       .def(py::init([](const Scenario& s) {
@@ -249,6 +327,14 @@ PYBIND11_MODULE(dockmpc, m) {
       .def("advance", [](PlantSimulator& plant, const Command& command, double duration) { plant.advance(command, duration); },
            py::arg("command"), py::arg("duration"))
       .def("measure", &PlantSimulator::measure)
+      .def(
+          "scan",
+          [](const PlantSimulator& plant, const Scenario& s) {
+            RangeScan scan;
+            plant.scan(s.problem.land, s.simulation.sensor, scan);
+            return scan;
+          },
+          py::arg("scenario"), "The range sensor's sweep of the scenario's land from where the plant is.")
       .def("set_thruster_status", &PlantSimulator::set_thruster_status, py::arg("thruster"), py::arg("status"))
       .def_property_readonly("time", &PlantSimulator::time)
       .def_property_readonly("state", [](const PlantSimulator& p) { return p.state(); });

@@ -135,3 +135,72 @@ def test_the_stub_names_every_binding():
             if issubclass(type(getattr(dockmpc, name)), type) and hasattr(getattr(dockmpc, name), "__members__"):
                 public = set(getattr(dockmpc, name).__members__)  # an enum: its values
             assert public == members - {"__init__"}, name
+
+
+def test_a_file_with_overrides_is_read_as_the_patched_file(tmp_path):
+    longer = dockmpc.load_scenario(REFERENCE, {"closed_loop": {"sample_period_s": 2.0}})
+    assert longer.sample_period_s == 2.0 and longer.name == "reference"
+    with pytest.raises(ValueError, match=r"reference\.json: transcription\.intervals: .*got 0"):
+        dockmpc.load_scenario(REFERENCE, {"transcription": {"intervals": 0}})
+    # The same optimum as the file written with the patch.
+    with open(REFERENCE) as f:
+        document = json.load(f)
+    document["weights"]["berth_weight"] = 3.0
+    patched = tmp_path / "patched.json"
+    patched.write_text(json.dumps(document))
+    from_file = dockmpc.load_scenario(str(patched))
+    from_overrides = dockmpc.load_scenario(REFERENCE, {"weights": {"berth_weight": 3.0}})
+    a = dockmpc.DockingSolver(from_file).solve(from_file.initial_state)
+    b = dockmpc.DockingSolver(from_overrides).solve(from_overrides.initial_state)
+    assert a.succeeded() and a.objective == b.objective and a.iterations == b.iterations
+
+
+def test_a_campaign_run_drawn_in_python_is_the_clis(tmp_path):
+    spec_path = os.path.join(SOURCE, "tests", "data", "small_campaign.json")
+    spec = dockmpc.load_campaign_spec(spec_path)
+    assert spec.name == "small" and spec.runs == 4 and spec.document["seed"] == 4
+    out = tmp_path / "campaign"
+    subprocess.run([CLI, "campaign", spec_path, "--out", str(out), "--runs", "1", "--quiet"], check=True)
+    with open(next((out / "results").glob("*.jsonl"))) as f:
+        cli_run = json.loads(f.readline())
+    scenario, inputs = spec.draw(0)
+    assert inputs == cli_run["inputs"]
+    _, summary = dockmpc.run_closed_loop(scenario)
+    assert summary["docked"] == cli_run["docked"]
+    assert summary["min_boundary_distance_m"] == cli_run["boundary_clearance_m"]
+    assert summary["min_hull_distance_m"] == cli_run["hull_clearance_m"]
+    report = dockmpc.campaign_report(str(out))
+    assert report["runs"] == 1 and report["docked"] == int(cli_run["docked"]) and report["name"] == "small"
+    with pytest.raises(RuntimeError, match="campaign.json"):
+        dockmpc.campaign_report(str(tmp_path / "nothing"))
+    with pytest.raises(ValueError, match="nonexistent_spec.json"):
+        dockmpc.load_campaign_spec(str(tmp_path / "nonexistent_spec.json"))
+
+
+def test_the_advanced_step_from_python(reference):
+    controller = dockmpc.Controller(dockmpc.load_scenario(REFERENCE, {"closed_loop": {"feedback": "advanced_step"}}))
+    plant = dockmpc.PlantSimulator(reference)
+    plant.reset(reference.initial_state)
+    output = controller.feedback(0.0, plant.measure())  # no plan yet: solved at the measurement
+    assert output.status == dockmpc.ControllerStatus.SOLVED
+    plant.advance(output.command, reference.sample_period_s)
+    assert controller.prepare().status == dockmpc.ControllerStatus.SOLVED
+    output = controller.feedback(plant.time, plant.measure())
+    assert output.status == dockmpc.ControllerStatus.SOLVED and output.solver_status == ""
+
+
+def test_the_sweep_and_campaign_examples_run(tmp_path):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    examples = os.path.join(SOURCE, "examples", "python")
+    sweep = subprocess.run([sys.executable, os.path.join(examples, "sweep_berth_weight.py"), str(tmp_path), "1", "10"],
+                           env=env, capture_output=True, text=True)
+    assert sweep.returncode == 0, sweep.stderr
+    assert sweep.stdout.count("docked True") == 2
+    assert (tmp_path / "berth_weight_sweep.png").stat().st_size > 10000
+    spec = os.path.join(SOURCE, "tests", "data", "small_campaign.json")
+    out = tmp_path / "campaign"
+    subprocess.run([CLI, "campaign", spec, "--out", str(out), "--runs", "1", "--quiet"], check=True)
+    campaign = subprocess.run([sys.executable, os.path.join(examples, "small_campaign.py"), spec, "1", str(out)],
+                              env=env, capture_output=True, text=True)
+    assert campaign.returncode == 0, campaign.stderr
+    assert "small: 1 of 1 docked" in campaign.stdout and "1 of 1 succeeded" in campaign.stdout and "0 hull violations" in campaign.stdout
