@@ -88,6 +88,7 @@ include(GNUInstallDirs)
 add_library(dockmpc_cli_core STATIC
   src/cli/campaign.cpp
   src/cli/command_line.cpp
+  src/cli/log_files.cpp
   src/cli/output_files.cpp
   src/cli/plotting.cpp
   src/cli/report.cpp

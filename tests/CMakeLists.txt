@@ -52,6 +52,8 @@ dockmpc_test(allocation_test fast)
 dockmpc_test(hostile_input_test fast)
 dockmpc_test(campaign_spec_test fast)
 target_link_libraries(campaign_spec_test PRIVATE dockmpc_cli_core)
+dockmpc_test(log_files_test fast)
+target_link_libraries(log_files_test PRIVATE dockmpc_cli_core)
 
 add_subdirectory(fuzz)
 

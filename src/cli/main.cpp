@@ -20,41 +20,16 @@
 #include "dockmpc/controller.hpp"
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
+#include "cli/log_files.hpp"
 #include "statistics.hpp"
 
 namespace {
 
 using dockmpc::cli::CommandLine;
 using dockmpc::cli::UsageError;
+using dockmpc::cli::closed_loop_csv;
+using dockmpc::cli::trajectory_csv;
 using dockmpc::cli::write_atomically;
-
-// Header names generalise the Northern Clipper's: one alpha per azimuth, one f per thruster.
-std::string trajectory_header(const dockmpc::VesselModel& model) {
-  std::string header = "t,x,y,psi,u,v,r";
-  for (int a = 0; a < model.azimuth_count(); ++a) header += ",alpha" + std::to_string(a + 1);
-  for (int i = 0; i < model.thruster_count(); ++i) header += ",f" + std::to_string(i + 1);
-  for (int a = 0; a < model.azimuth_count(); ++a) header += ",omega" + std::to_string(a + 1);
-  return header;
-}
-
-std::string trajectory_csv(const dockmpc::VesselModel& model, const dockmpc::Trajectory& t) {
-  std::string csv = trajectory_header(model) + "\n";
-  char number[40];
-  for (int row = 0; row < t.time.size(); ++row) {
-    std::snprintf(number, sizeof number, "%.10g", t.time(row));
-    csv += number;
-    for (int c = 0; c < t.states.cols(); ++c) {
-      std::snprintf(number, sizeof number, ",%.12g", t.states(row, c));
-      csv += number;
-    }
-    for (int c = 0; c < t.controls.cols(); ++c) {
-      std::snprintf(number, sizeof number, ",%.12g", t.controls(row, c));
-      csv += number;
-    }
-    csv += '\n';
-  }
-  return csv;
-}
 
 // The backend's own word for how a solve ended, in brackets, where it says more than the status.
 std::string detail_text(const dockmpc::SolveResult& result) {
@@ -102,40 +77,6 @@ int run_solve(const CommandLine& line) {
     if (!trajectory_path.empty()) std::printf("trajectory   %s\n", trajectory_path.c_str());
   }
   return result.succeeded() ? 0 : 1;
-}
-
-std::string closed_loop_csv(const dockmpc::VesselModel& model, const dockmpc::ClosedLoopRun& run) {
-  std::string csv = trajectory_header(model) +
-                    ",status,iterations,solve_time_s,feedback_latency_s,plan_slack_m,region_stage,route_progress_m,"
-                    "bias_north_n,bias_east_n,bias_moment_nm,true_bias_north_n,true_bias_east_n,true_bias_moment_nm\n";
-  char number[48];
-  for (const dockmpc::Sample& sample : run.samples) {
-    std::snprintf(number, sizeof number, "%.6f", sample.time);
-    csv += number;
-    for (int i = 0; i < sample.state.size(); ++i) {
-      std::snprintf(number, sizeof number, ",%.10g", sample.state(i));
-      csv += number;
-    }
-    for (int i = 0; i < sample.command.forces.size(); ++i) {
-      std::snprintf(number, sizeof number, ",%.10g", sample.command.forces(i));
-      csv += number;
-    }
-    for (int i = 0; i < sample.command.azimuth_rates.size(); ++i) {
-      std::snprintf(number, sizeof number, ",%.10g", sample.command.azimuth_rates(i));
-      csv += number;
-    }
-    std::snprintf(number, sizeof number, ",%s,%d,%.6f,%.9f,%.4f,%d,%.3f", dockmpc::to_string(sample.status),
-                  sample.iterations, sample.solve_time_s, sample.feedback_latency_s, sample.plan_slack_m,
-                  sample.region_stage, sample.route_progress_m);
-    csv += number;
-    for (const Eigen::Vector3d* bias : {&sample.disturbance_estimate, &sample.disturbance_true})
-      for (int i = 0; i < 3; ++i) {
-        std::snprintf(number, sizeof number, ",%.6g", (*bias)(i));
-        csv += number;
-      }
-    csv += "\n";
-  }
-  return csv;
 }
 
 nlohmann::json points_json(const std::vector<Eigen::Vector2d>& points) {
