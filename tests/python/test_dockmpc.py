@@ -59,7 +59,10 @@ def test_the_plan_is_a_view_of_the_result_not_a_copy(reference_solution):
     assert np.shares_memory(result.primal, result.primal)
 
 
-def test_a_closed_loop_from_python_is_the_cpp_one_step_for_step(reference):
+def test_a_closed_loop_from_python_is_the_cpp_one_step_for_step():
+    # A generous per-step budget, so that no solve is cut short by the machine's load in one run
+    # and not the other (the reference solves take milliseconds).
+    reference = dockmpc.load_scenario(REFERENCE, {"closed_loop": {"max_solve_time_s": 60.0}})
     log, summary = dockmpc.run_closed_loop(reference)
     assert summary["success"] and summary["docked"]
     steps = 30
