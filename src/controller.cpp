@@ -8,6 +8,7 @@
 
 #include "command_limits.hpp"
 #include "dockmpc/geometry.hpp"
+#include "dockmpc/land.hpp"
 #include "dockmpc/model/field_error.hpp"
 #include "prediction.hpp"
 #include "regions/geometry.hpp"
@@ -271,13 +272,27 @@ struct Controller::Implementation {
   }
 
   // A solved plan more than max_plan_slack out of its regions beyond what the vessel's own S_b
-  // needs is a failed solve (ControllerOptions::max_plan_slack).
+  // needs is a failed solve (ControllerOptions::max_plan_slack), unless the land is charted and
+  // the plan keeps S_b off it at every node while the vessel's own S_b is clear: the regions are
+  // convex pieces of the water, not its edge (marina water run 18 turned 10 m out of its region
+  // with S_b 3 m clear of the land and docked; refused, it stopped 116 m off).
   void reject_if_far_out(const Eigen::VectorXd& state, SolveResult& result) {
     if (!result.succeeded() || options.max_plan_slack <= 0.0) return;
     if (result.spatial_slack_m <= own_slack(state) + options.max_plan_slack) return;
+    if (const std::vector<LandPolygon>* land = regions.charted_land(); land && clear_of_land(*land, state, result)) return;
     plan_rejected = true;
     result.status = SolveStatus::kFailed;
     result.detail = "Plan_Leaves_Region";
+  }
+
+  // Whether S_b is off the land now and at every node of the plan.
+  bool clear_of_land(const std::vector<LandPolygon>& land, const Eigen::VectorXd& state, const SolveResult& result) const {
+    const std::vector<Eigen::Vector2d>& boundary = model.safety_boundary();
+    if (touches_land(land, placed(boundary, state.head<3>()))) return false;
+    const Eigen::MatrixXd& states = result.trajectory.states;
+    for (Eigen::Index row = 0; row < states.rows(); ++row)
+      if (touches_land(land, placed(boundary, states.row(row).head<3>().transpose()))) return false;
+    return true;
   }
 
   // The slack the vessel's own S_b needs now [m]: how far it lies beyond the region it is in,

@@ -156,6 +156,26 @@ TEST(SternFirst, TheMarinaFromAcrossTheSlipsMouthDocksBowFirst) {
   EXPECT_GE(summary.min_hull_distance_m, 0.0);
 }
 
+// The marina water campaign's run 18: at rest 116 m from the berth at 374 s, the stall recovery's
+// cheapest plan turns S_b up to 10 m out of its region in its first 10 s, 3 m clear of the land.
+// Refused as "far out" (max_plan_slack 5 m, session 15's code), every later solve failed and the
+// vessel stopped there (safe stop from 384 s, 116 m off at 1800 s); with the land charted, a plan
+// that keeps S_b off it is flown, and the run docks as it did before the check (measured: 481.8 s,
+// no plan refused, the hull 3.99 m from land).
+TEST(PlanSlack, APlanOutOfItsRegionButClearOfTheChartedLandIsFlown) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/marina_water_run18.json");
+  ASSERT_EQ(s.controller.regions.source, RegionSource::kCorridor);
+  ASSERT_GT(s.controller.max_plan_slack, 0.0);
+  const ClosedLoopSummary summary = fly(s).summary;
+  std::printf("docked %d at %.1f s, %d plans not flown, largest slack flown %.2f m, hull %.3f m from land\n",
+              summary.docked, summary.time_to_dock_s, summary.rejected_plans, summary.max_plan_slack_m,
+              summary.min_hull_distance_m);
+  ASSERT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 560.0);  // 481.8 s measured; refused, it never docks
+  EXPECT_GT(summary.max_plan_slack_m, s.controller.max_plan_slack);  // the plan refused before was flown
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);                    // S_b off the land throughout
+}
+
 // The marina water campaign's run 35: the vessel starts in the slip's band 276 m north of the
 // berth, bow away from it. The slip's region held it already, so the corridor was that one
 // region, 48 m across, where an 84 m S_b cannot turn, and the plan backed the whole way in: it

@@ -61,6 +61,10 @@ void RegionPlanner::set_scan(const RangeScan& scan) {
   has_scan_ = true;
 }
 
+const std::vector<LandPolygon>* RegionPlanner::charted_land() const {
+  return options_.source == RegionSource::kCorridor ? &land_ : nullptr;
+}
+
 const ConvexRegion* RegionPlanner::current() const {
   if (options_.source == RegionSource::kCorridor && corridor_) return &corridor_->stage(stage_);
   if (options_.source == RegionSource::kCorridor && hold_) return &*hold_;

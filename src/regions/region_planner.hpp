@@ -65,6 +65,9 @@ class RegionPlanner {
   // The region the vessel is in (the corridor stage it has reached, or the sensed region); null before the first assign.
   const ConvexRegion* current() const;
   int stage() const { return stage_; }
+  // The land the regions are planned from (RegionSource::kCorridor); null where the controller
+  // knows only a given region or its range scans.
+  const std::vector<LandPolygon>* charted_land() const;
 
   // The NLP's rows per node and S_b vertex that these options need, and a placeholder region
   // for building the NLP when the problem has none (never planned in: assign() comes first).
