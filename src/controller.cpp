@@ -56,6 +56,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.hold_distance_m: must be finite and > 0, got " + format_number(hold_distance));
   if (!(hold_heading > 0.0) || !std::isfinite(hold_heading))
     return fail("closed_loop.hold_heading_deg: must be finite and > 0, got " + format_number(hold_heading * 180.0 / std::numbers::pi));
+  if (!(hold_progress > 0.0) || !std::isfinite(hold_progress))
+    return fail("closed_loop.hold_progress_m: must be finite and > 0, got " + format_number(hold_progress));
   std::string region_error;
   if (regions.source == RegionSource::kCorridor && !regions.corridor.IsValid(&region_error))
     return fail("regions.corridor." + region_error);
@@ -397,7 +399,7 @@ struct Controller::Implementation {
     const bool failure = std::any_of(thruster_status.begin(), thruster_status.end(),
                                      [](ThrusterStatus t) { return t != ThrusterStatus::kWorking; });
     if (!failure || holding) return;
-    unreachable_plans = reaches_berth(plan) ? 0 : unreachable_plans + 1;
+    unreachable_plans = reaches_or_makes_way(state, plan) ? 0 : unreachable_plans + 1;
     if (unreachable_plans < options.hold_after_plans) return;
     // Before holding, the berth is tried from the other guesses (at most once per replan_wait):
     // a plan stuck in a local minimum, not the thrust that is left, may be what does not reach
@@ -406,7 +408,7 @@ struct Controller::Implementation {
       reach_retry_after = time + options.replan_wait;
       SolveResult best = plan_from_other_guesses(state, plan);
       reach_recovery = true;
-      if (reaches_berth(best)) {
+      if (reaches_or_makes_way(state, best)) {
         plan = std::move(best);
         unreachable_plans = 0;
         return;
@@ -414,6 +416,19 @@ struct Controller::Implementation {
     }
     holding = true;
     solver.set_dock_pose(state.head<3>());
+  }
+
+  // Whether the plan ends at the berth, or hold_progress nearer to it than the vessel is now.
+  bool reaches_or_makes_way(const Eigen::VectorXd& state, const SolveResult& result) const {
+    if (reaches_berth(result)) return true;
+    const Eigen::Vector2d end = result.trajectory.states.bottomRows<1>().leftCols<2>().transpose();
+    return distance_to_go(end) <= distance_to_go(state.head<2>()) - options.hold_progress;
+  }
+
+  // [m] from `point` to the berth: along the route ahead of the vessel's progress, or straight.
+  double distance_to_go(const Eigen::Vector2d& point) const {
+    if (const Route* route = regions.route()) return route->length() - route->arc_of(point, regions.route_progress());
+    return (point - problem_dock_pose.head<2>()).norm();
   }
 
   bool reaches_berth(const SolveResult& result) const {

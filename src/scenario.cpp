@@ -353,6 +353,7 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
   co.hold_after_plans = c.integer("hold_after_plans", co.hold_after_plans);
   co.hold_distance = c.number("hold_distance_m", co.hold_distance);
   co.hold_heading = c.number("hold_heading_deg", co.hold_heading / kDegree) * kDegree;
+  co.hold_progress = c.number("hold_progress_m", co.hold_progress);
   co.berth_pull_time_constant = c.number("berth_pull_time_constant_s", co.berth_pull_time_constant);
   optional_object(c, "stall", [&](ObjectReader& st) {
     co.stall.enabled = st.boolean("enabled", co.stall.enabled);

@@ -502,11 +502,14 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return failure_name(info.param); });
 
 // Both azimuths lost before getting under way: the tunnel thruster alone cannot bring the vessel
-// to the berth, so the controller says so and holds it where it is, inside the region.
+// to the berth. It makes way towards it as long as its plans do (ControllerOptions::hold_progress),
+// then the controller says the berth is out of reach and holds it where it is, inside the region
+// (measured: from 380.8 m to 95.6 m, held from 577 s, S_b at least 21.7 m inside; before
+// making way counted, it held at the start).
 TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   const Scenario s = testing::reference_scenario();
   SimulationSettings settings = s.simulation;
-  settings.time_limit = 200.0;
+  settings.time_limit = 900.0;
   settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
   ControllerOptions options = testing::generous_budget(s.controller);
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
@@ -520,14 +523,48 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   for (int i = 0; i < static_cast<int>(run.samples.size()); ++i)
     if (run.samples[i].holding && first_hold < 0) first_hold = i;
   ASSERT_GE(first_hold, 0);
-  EXPECT_LE(first_hold, options.hold_after_plans) << "it gives up after hold_after_plans plans that do not reach";
-  const Eigen::VectorXd& start = run.samples[first_hold].state;
+  for (int i = first_hold; i < static_cast<int>(run.samples.size()); ++i) EXPECT_TRUE(run.samples[i].holding);
+  const Eigen::VectorXd& start = run.samples.front().state;
+  const Eigen::VectorXd& held = run.samples[first_hold].state;
   const Eigen::VectorXd& end = run.samples.back().state;
-  std::printf("held from t = %.0f s: moved %.2f m, heading %.2f deg, in %.0f s\n", run.samples[first_hold].time,
-              std::hypot(end(0) - start(0), end(1) - start(1)), (end(2) - start(2)) * 180 / kPi,
-              end.size() ? run.samples.back().time : 0.0);
-  EXPECT_LT(std::hypot(end(0) - start(0), end(1) - start(1)), 5.0);
+  const double start_distance = std::hypot(start(0), start(1));  // the berth is at the origin
+  const double held_distance = std::hypot(held(0), held(1));
+  std::printf("held from t = %.0f s, %.1f m from the berth (%.1f m at the start): moved %.2f m, heading %.2f deg, in %.0f s\n",
+              run.samples[first_hold].time, held_distance, start_distance,
+              std::hypot(end(0) - held(0), end(1) - held(1)), (end(2) - held(2)) * 180 / kPi,
+              run.samples.back().time - run.samples[first_hold].time);
+  EXPECT_LT(held_distance, start_distance - 100.0);  // it made way first: 285.6 m measured
+  EXPECT_LT(std::hypot(end(0) - held(0), end(1) - held(1)), 5.0);
   EXPECT_LT(std::hypot(end(3), end(4)), 0.05);
+}
+
+// A berth beyond the horizon is not out of reach: with a 60 s horizon the reference plans cannot
+// end at the berth 381 m away, and after azimuth 1 is lost at 5 s the plans that only had to end
+// at the berth made the controller hold the vessel at its start (measured: 379.8 m off at 400 s);
+// plans that make way towards it (ControllerOptions::hold_progress) count, and it docks (measured:
+// 101.1 s, S_b 24.4 m inside).
+TEST(ThrusterFailures, AFarBerthBeyondTheHorizonIsNotOutOfReach) {
+  Scenario s = testing::reference_scenario();
+  s.problem.transcription.horizon = 60.0;
+  s.problem.transcription.intervals = 6;
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 250.0;
+  settings.faults = {{0, 5.0, ThrusterStatus::kLost}};
+  ControllerOptions options = testing::generous_budget(s.controller);
+  ASSERT_GT(options.hold_progress, 0.0);
+  const ClosedLoopSummary summary = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state).summary;
+  std::printf("making way counts: docked %d at %.1f s, held %d, S_b %.3f m inside\n", summary.docked,
+              summary.time_to_dock_s, summary.held, summary.min_boundary_distance_m);
+  EXPECT_FALSE(summary.held);
+  EXPECT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 200.0);  // 101.1 s measured
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  options.hold_progress = 1e9;  // only a plan that ends at the berth reaches it
+  const ClosedLoopSummary ends_only = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state).summary;
+  std::printf("only plans that end at the berth: held %d, %.1f m off at the end\n", ends_only.held,
+              ends_only.final_position_error_m);
+  EXPECT_TRUE(ends_only.held);
+  EXPECT_FALSE(ends_only.docked);
 }
 
 // The reference fault campaign's run 16 with the fault envelope: the plans came to rest in a

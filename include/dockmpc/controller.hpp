@@ -125,13 +125,17 @@ struct ControllerOptions {
   // gives the bare previous plan. Always on with kAdvancedStep, which has the gain anyway. Off
   // by default: measured, it did not make the closed loop better on the whole (docs/benchmarks.md).
   bool sensitivity_fallback = false;
-  // After a thruster failure: when this many successive plans in a row end farther than
-  // hold_distance from the berth (or hold_heading off its heading), and a plan from the stall
-  // recovery's guesses does not either, the berth is out of reach with the remaining thrust
-  // within the horizon, and the controller holds the vessel where it is.
+  // After a thruster failure: when this many successive plans in a row neither end within
+  // hold_distance of the berth (and hold_heading of its heading) nor make way towards it (end at
+  // least hold_progress [m] nearer to it than the vessel is now: along the route where there is
+  // one, straight otherwise), and a plan from the stall recovery's guesses does neither, the
+  // berth is out of reach with the remaining thrust, and the controller holds the vessel where
+  // it is. Making way counts because a far berth is beyond any one horizon: measured on
+  // data/campaigns/trondheim_faults.json (docs/benchmarks.md, "Session 17").
   int hold_after_plans = 3;
   double hold_distance = 5.0;      // [m]
   double hold_heading = 0.1745;    // [rad] 10 deg
+  double hold_progress = 10.0;     // [m]
   // The berth pull (CostWeights::berth_weight) the controller plans with when the problem has
   // none: w_b = 2 max(Q_u, Q_v) / tau^2, radius 1 m, so that within a metre of the berth the
   // pull against the velocity weights closes the gap with a time constant of about tau [s]
