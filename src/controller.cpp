@@ -287,13 +287,17 @@ struct Controller::Implementation {
     result.detail = "Plan_Leaves_Region";
   }
 
-  // Whether S_b is off the land now and at every node of the plan.
+  // Whether S_b is off the land now, and at every node of the plan keeps the spatial back-off
+  // from it as the plan's rows keep it inside a region (marina water run 165 flew plans 0.22 m
+  // from the land at their nodes, and S_b went 0.25 m onto it between them).
   bool clear_of_land(const std::vector<LandPolygon>& land, const Eigen::VectorXd& state, const SolveResult& result) const {
     const std::vector<Eigen::Vector2d>& boundary = model.safety_boundary();
     if (touches_land(land, placed(boundary, state.head<3>()))) return false;
     const Eigen::MatrixXd& states = result.trajectory.states;
-    for (Eigen::Index row = 0; row < states.rows(); ++row)
-      if (touches_land(land, placed(boundary, states.row(row).head<3>().transpose()))) return false;
+    for (Eigen::Index row = 0; row < states.rows(); ++row) {
+      const std::vector<Eigen::Vector2d> node = placed(boundary, states.row(row).head<3>().transpose());
+      if (touches_land(land, node) || land_distance(land, node) < options.spatial_backoff) return false;
+    }
     return true;
   }
 

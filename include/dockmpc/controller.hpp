@@ -110,8 +110,8 @@ struct ControllerOptions {
   // the vessel's own S_b is out of its region now is not flown: the step is a fallback (measured:
   // basin water run 190 flew a plan that turned its 84 m S_b in a 70 m channel, slack 71 m, and
   // the hull went 20.7 m onto the bank). With regions from a corridor (the land charted), a plan
-  // that keeps S_b off the land at every node is flown all the same, while the vessel's own S_b
-  // is clear of it: its regions are convex pieces of the water, not the water's edge (marina
+  // that keeps S_b spatial_backoff from the land at every node is flown all the same, while the
+  // vessel's own S_b is clear of it: its regions are convex pieces of the water, not the water's edge (marina
   // water run 18 turned 10 m out of its region, S_b 3 m clear of land, and docked). 0 turns it off.
   double max_plan_slack = 5.0;
   // Replaces the problem's transcription.spatial_backoff [m]: the plan keeps the hull this far
