@@ -156,11 +156,12 @@ TEST(SternFirst, TheMarinaFromAcrossTheSlipsMouthDocksBowFirst) {
   EXPECT_GE(summary.min_hull_distance_m, 0.0);
 }
 
-// The marina water campaign's run 18: at rest 116 m from the berth at 374 s, the stall recovery's
-// cheapest plan turns S_b up to 10 m out of its region in its first 10 s, 3 m clear of the land.
+// The marina water campaign's run 18: at rest 116 m from the berth at 374 s, a plan that left its
+// region is planned again from the other guesses, and the cheapest turns S_b up to 10 m out of
+// its region in its first 10 s, 3 m clear of the land.
 // Refused as "far out" (max_plan_slack 5 m, session 15's code), every later solve failed and the
 // vessel stopped there (safe stop from 384 s, 116 m off at 1800 s); with the land charted, a plan
-// that keeps S_b off it is flown, and the run docks as it did before the check (measured: 481.8 s,
+// that keeps S_b spatial_backoff from it is flown, and the run docks as it did before the check (measured: 481.8 s,
 // no plan refused, the hull 3.99 m from land).
 TEST(PlanSlack, APlanOutOfItsRegionButClearOfTheChartedLandIsFlown) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/marina_water_run18.json");
