@@ -109,15 +109,12 @@ def small_table(medians):
         if name.startswith("BM_ColdSolveReference/"):
             continue
         fields = medians[name]
-        parts = name.split("/")
-        backend = BACKENDS.get(parts[1], "") if len(parts) > 1 and parts[0] != "BM_AdvancedStepFeedbackReference" else ""
-        if name.startswith("BM_AdvancedStepFeedbackReference"):
-            backend = "riccati"
+        backend = fields["label"] or "riccati"  # each benchmark labels its backend; the feedback's is the default
         # "iterations" is the solver's only where the benchmark counts it (the warm step);
         # elsewhere it is Google Benchmark's own repetition count.
         keys = ("iterations",) if name.startswith("BM_WarmStep") else ("factor_ms", "solve_ms", "corrected_share")
         extra = ", ".join("%s %.4g" % (k, fields[k]) for k in keys if k in fields)
-        lines.append("| %s | %s | %.4f | %s |" % (parts[0][3:], backend, milliseconds(fields), extra))
+        lines.append("| %s | %s | %.4f | %s |" % (name.split("/")[0][3:], backend, milliseconds(fields), extra))
     return lines
 
 
@@ -176,9 +173,10 @@ def main():
         table, ratios = closed_loops(args.cli or os.path.join(build, "dockmpc"), args.smoke, folder)
     out += ["## Closed loop, the CLI's timing summary (`dockmpc dock SCENARIO --json`, default budget)", ""] + table + [""]
     out += ["Warm-step median, Ipopt / Riccati in this run: " + ", ".join(ratios) + ".", ""]
+    # A benchmark filter that no longer matches would print empty tables (the closed loops exit
+    # above on any failure).
     missing = [what for what, found in (("cold solves", any(n.startswith("BM_ColdSolveReference/") for n in medians)),
-                                        ("warm steps", any(n.startswith("BM_WarmStep") for n in medians)),
-                                        ("closed loops", len(table) == 2 + 2 * len(SCENARIOS))) if not found]
+                                        ("warm steps", any(n.startswith("BM_WarmStep") for n in medians))) if not found]
     if missing:
         sys.exit("benchmarks.py: no rows for " + ", ".join(missing))
     text = "\n".join(out)

@@ -275,7 +275,8 @@ struct Controller::Implementation {
 
   // A solved plan more than max_plan_slack out of its regions beyond what the vessel's own S_b
   // needs is a failed solve (ControllerOptions::max_plan_slack), unless the land is charted and
-  // the plan keeps S_b off it at every node while the vessel's own S_b is clear: the regions are
+  // the plan keeps S_b spatial_backoff from it at every node while the vessel's own S_b is clear
+  // of it (clear_of_land): the regions are
   // convex pieces of the water, not its edge (marina water run 18 turned 10 m out of its region
   // with S_b 3 m clear of the land and docked; refused, it stopped 116 m off).
   void reject_if_far_out(const Eigen::VectorXd& state, SolveResult& result) {
