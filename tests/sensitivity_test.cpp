@@ -533,8 +533,21 @@ TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpackAtAKinkedSolution) 
     const double kink = (ahead - behind).norm() / sensitivity.gain.col(kNorth).norm();
     std::cout << "braking envelope: one-sided differences " << kink << " gains apart (step " << step << " m)\n";
     EXPECT_GT(kink, 1.0);  // measured: 3.06 and 3.07
+    // The kink is azimuth 2's thrust leaving its lower bound (0 N): on it at this state and a
+    // step north (0.069 and 0.017 N, the barrier's distance), off it a step south (2438 N at
+    // 1 cm; 244 N at 1 mm, so the switch is within 1 mm of this state). The barrier's tangent
+    // at a weakly active bound lies between the two branches' slopes, as it must: no gain can
+    // equal both one-sided derivatives.
+    constexpr int kAzimuth2Force = 1;
+    EXPECT_LT(nominal.trajectory.controls(0, kAzimuth2Force), 1.0);
+    EXPECT_LT(up.trajectory.controls(0, kAzimuth2Force), 1.0);
+    EXPECT_GT(down.trajectory.controls(0, kAzimuth2Force), 1000.0 * step / 0.01);
+    const double gain = sensitivity.gain(kAzimuth2Force, kNorth);
+    EXPECT_LT(gain, ahead(kAzimuth2Force));   // measured: -73566 N/m against -5.2
+    EXPECT_GT(gain, behind(kAzimuth2Force));  // and -243755 (1 cm)
   }
 }
 
 }  // namespace
 }  // namespace dockmpc
+
