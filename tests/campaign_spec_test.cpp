@@ -58,8 +58,21 @@ TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
       const DrawnRun run = draw_run(spec, i);
       const double x = run.inputs["x_m"], y = run.inputs["y_m"], heading = run.inputs["heading_deg"];
       const double c = std::cos(heading * M_PI / 180), s = std::sin(heading * M_PI / 180);
-      for (const Eigen::Vector2d& v : model.safety_boundary())
-        EXPECT_LE(region.margin({x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y()}), -spec.clearance_m) << name << " run " << i;
+      // Each vertex also keeps the distance its start velocity carries it towards each face in
+      // the stopping time (body velocity nu + r (-l_y, l_x), turned into the world frame).
+      const double surge = run.inputs["surge_m_s"], sway = run.inputs["sway_m_s"];
+      const double yaw_rate = run.inputs["yaw_rate_deg_s"].get<double>() * M_PI / 180;
+      for (const Eigen::Vector2d& v : model.safety_boundary()) {
+        const Eigen::Vector2d vertex(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y());
+        EXPECT_LE(region.margin(vertex), -spec.clearance_m) << name << " run " << i;
+        const double bu = surge - yaw_rate * v.y(), bv = sway + yaw_rate * v.x();
+        const Eigen::Vector2d travel = spec.stopping_time_s * Eigen::Vector2d(c * bu - s * bv, s * bu + c * bv);
+        for (int f = 0; f < region.face_count(); ++f) {
+          const Eigen::Vector2d normal = region.normals().row(f).transpose();
+          EXPECT_LE(normal.dot(vertex) - region.offsets()(f), -spec.clearance_m - std::max(0.0, normal.dot(travel)) + 1e-9)
+              << name << " run " << i << " face " << f;
+        }
+      }
       lowest_heading = std::min(lowest_heading, heading);
       highest_heading = std::max(highest_heading, heading);
       EXPECT_EQ(run.inputs["current_speed_m_s"].get<double>(), 0.0);
@@ -71,7 +84,8 @@ TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
 
 // Starts in the water: never on or near land. Each drawn start's S_b is judged against the land
 // by the independent polygon check (no overlap) and by its vertices' and the land's distances
-// (at least the spec's clearance); the starts spread over the harbour: in the breakwater's
+// (at least the spec's clearance, along each vertex's path at the start velocity over the
+// stopping time too); the starts spread over the harbour: in the breakwater's
 // basin (inside, south of its north arm and east of its west arm) and outside it alike.
 TEST(Campaign, WaterStartsNeverOnOrNearLand) {
   for (const char* name : {"breakwater_water", "channel_water", "marina_water", "basin_water"}) {
@@ -83,18 +97,33 @@ TEST(Campaign, WaterStartsNeverOnOrNearLand) {
     for (int i = 0; i < 60; ++i) {
       const DrawnRun run = draw_run(spec, i);
       const Eigen::Vector3d pose(run.inputs["x_m"], run.inputs["y_m"], run.inputs["heading_deg"].get<double>() * M_PI / 180);
-      std::vector<Eigen::Vector2d> boundary;
-      for (const Eigen::Vector2d& v : model.safety_boundary())
+      std::vector<Eigen::Vector2d> boundary, path;
+      // And every vertex's straight path at the start velocity over the stopping time, sampled.
+      const double yaw_rate = run.inputs["yaw_rate_deg_s"].get<double>() * M_PI / 180;
+      for (const Eigen::Vector2d& v : model.safety_boundary()) {
         boundary.push_back(pose.head<2>() + Eigen::Rotation2Dd(pose(2)) * v);
+        const Eigen::Vector2d body(run.inputs["surge_m_s"].get<double>() - yaw_rate * v.y(),
+                                   run.inputs["sway_m_s"].get<double>() + yaw_rate * v.x());
+        for (int k = 1; k <= 10; ++k)
+          path.push_back(boundary.back() + 0.1 * k * spec.stopping_time_s * (Eigen::Rotation2Dd(pose(2)) * body));
+      }
+      const double clearance = spec.clearance_m;
       for (const LandPolygon& land : base.problem.land) {
+        for (const Eigen::Vector2d& p : path) {
+          const std::vector<Eigen::Vector2d> dot = {p, p + Eigen::Vector2d(1e-3, 0), p + Eigen::Vector2d(0, 1e-3)};
+          EXPECT_FALSE(testing::polygons_overlap(land.vertices, dot)) << name << " run " << i;
+          for (std::size_t k = 0; k < land.vertices.size(); ++k)
+            EXPECT_GE(distance_to_segment(p, land.vertices[k], land.vertices[(k + 1) % land.vertices.size()]),
+                      clearance - 1e-9) << name << " run " << i;
+        }
         ASSERT_FALSE(testing::polygons_overlap(land.vertices, boundary)) << name << " run " << i << " on " << land.name;
         for (const Eigen::Vector2d& p : boundary)
           for (std::size_t k = 0; k < land.vertices.size(); ++k)
             EXPECT_GE(distance_to_segment(p, land.vertices[k], land.vertices[(k + 1) % land.vertices.size()]),
-                      spec.clearance_m - 1e-9) << name << " run " << i;
+                      clearance - 1e-9) << name << " run " << i;
         for (const Eigen::Vector2d& q : land.vertices)
           for (std::size_t k = 0; k < boundary.size(); ++k)
-            EXPECT_GE(distance_to_segment(q, boundary[k], boundary[(k + 1) % boundary.size()]), spec.clearance_m - 1e-9)
+            EXPECT_GE(distance_to_segment(q, boundary[k], boundary[(k + 1) % boundary.size()]), clearance - 1e-9)
                 << name << " run " << i;
       }
       if (std::string(name) == "breakwater_water") (pose(0) < 305 && pose(1) > 15 && pose(1) < 380 ? inside_basin : outside)++;
@@ -156,6 +185,8 @@ TEST(Campaign, BadSpecsNameTheFileTheFieldAndTheValue) {
   expect_error(R"({"base": "reference.json", "faults": {"probability": 2}})", "spec.json: faults.probability: must lie within [0, 1], got 2");
   expect_error(R"({"base": "reference.json", "faults": {"modes": ["broken"]}})", "spec.json: faults.modes[0]: must be \"lost\" or \"stuck\", got \"broken\"");
   expect_error(R"({"base": "reference.json", "runs": 0})", "spec.json: runs: must be >= 1, got 0");
+  expect_error(R"({"base": "reference.json", "start": {"stopping_time_s": -1}})",
+               "spec.json: start.stopping_time_s: must lie within [0, 3600], got -1");
   expect_error(R"({"base": "reference.json", "start": {"x": "near"}})", "spec.json: start.x: must be a number or [low, high], got \"near\"");
   expect_error(R"({"base": "reference.json", "seed": 1e999})", "spec.json: seed: number overflow");
   expect_error(R"({"base": "reference.json", "start": {"position": "water"}})",
@@ -170,6 +201,26 @@ TEST(Campaign, BadSpecsNameTheFileTheFieldAndTheValue) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("spec.json: start: no position found for run 0"), std::string::npos) << e.what();
   }
+}
+
+// Reference calm run 955 (session 17's thousand) started with S_b's bow 0.25 m from a face,
+// heading for it at 0.49 m/s with the azimuths pushing ahead: no plan kept S_b inside (4.3 mm
+// out). The stopping time (Northern Clipper's azimuths turn half round in 15 s) moves such a
+// start off the face; without it (0) the start is session 17's.
+TEST(Campaign, AStartHeadingForAFaceKeepsTheDistanceItsVelocityCarriesItInTheStoppingTime) {
+  const CampaignSpec spec = load_campaign_spec(kData + "/campaigns/reference_calm.json");
+  EXPECT_NEAR(spec.stopping_time_s, 15.0, 1e-9);
+  CampaignSpec position_only = spec;
+  position_only.stopping_time_s = 0.0;
+  const DrawnRun old_start = draw_run(position_only, 955), new_start = draw_run(spec, 955);
+  EXPECT_NEAR(old_start.inputs["x_m"].get<double>(), 26.7844776585423, 1e-9);
+  EXPECT_NEAR(old_start.inputs["y_m"].get<double>(), -208.89793272851426, 1e-9);
+  EXPECT_EQ(old_start.inputs["heading_deg"], new_start.inputs["heading_deg"]);  // each quantity its own stream
+  EXPECT_EQ(old_start.inputs["surge_m_s"], new_start.inputs["surge_m_s"]);
+  EXPECT_NE(old_start.inputs["x_m"], new_start.inputs["x_m"]);
+  // A start whose velocity is not towards any face within the stopping distance is unchanged.
+  const DrawnRun kept = draw_run(spec, 17), kept_before = draw_run(position_only, 17);
+  EXPECT_EQ(kept.inputs["x_m"], kept_before.inputs["x_m"]);
 }
 
 TEST(Campaign, WilsonIntervalMatchesItsFormula) {

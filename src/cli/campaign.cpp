@@ -21,6 +21,7 @@
 #include "dockmpc/region.hpp"
 #include "dockmpc/vessel.hpp"
 #include "io/json_reader.hpp"
+#include "regions/geometry.hpp"
 #include "regions/region_planner.hpp"
 
 extern char** environ;
@@ -114,6 +115,9 @@ CampaignSpec parse_campaign_spec(const std::string& text, const std::string& sou
     }
     spec.base_scenario = parse_scenario(spec.base.dump(), spec.base_path);
     spec.clearance_m = spec.base_scenario.controller.spatial_backoff;
+    for (const Thruster& t : spec.base_scenario.problem.vessel.thrusters)
+      if (t.kind == ThrusterKind::kAzimuth && t.max_rate > 0.0)
+        spec.stopping_time_s = std::max(spec.stopping_time_s, std::numbers::pi / t.max_rate);
 
     constexpr double kAny = 1e12;
     Range empty{1.0, 0.0};
@@ -136,6 +140,9 @@ CampaignSpec parse_campaign_spec(const std::string& text, const std::string& sou
       spec.yaw_rate_deg_s = read_range(s, "yaw_rate_deg_s", spec.yaw_rate_deg_s, -10.0, 10.0);
       spec.clearance_m = s.number("clearance_m", spec.clearance_m);
       if (!(spec.clearance_m >= 0.0)) throw_field_error("start.clearance_m", "must be >= 0, got " + format_number(spec.clearance_m));
+      spec.stopping_time_s = s.number("stopping_time_s", spec.stopping_time_s);
+      if (!(spec.stopping_time_s >= 0.0 && spec.stopping_time_s <= 3600.0))
+        throw_field_error("start.stopping_time_s", "must lie within [0, 3600], got " + format_number(spec.stopping_time_s));
       s.finish();
     } else {
       r.mark_used("start");
@@ -227,7 +234,20 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
     if (x_range.low > x_range.high) x_range = {low.x(), high.x()};
     if (y_range.low > y_range.high) y_range = {low.y(), high.y()};
   }
-  // Rejection: uniform over where the whole safety boundary fits with the clearance.
+  // Each stream is its own, so drawing the velocity first changes no value.
+  Stream velocity_stream(spec.seed, index, Quantity::kVelocity);
+  const double surge = velocity_stream.uniform(spec.surge_m_s), sway = velocity_stream.uniform(spec.sway_m_s);
+  const double yaw_rate_deg = velocity_stream.uniform(spec.yaw_rate_deg_s);
+  // How far each S_b vertex moves in the stopping time at the start velocity, in the world frame
+  // (translation and the turn: a vertex at l moves at nu + r (-l_y, l_x) in the body frame).
+  const double c = std::cos(heading), s = std::sin(heading), yaw_rate = yaw_rate_deg * kDegree;
+  std::vector<Eigen::Vector2d> travel;
+  for (const Eigen::Vector2d& l : model.safety_boundary()) {
+    const Eigen::Vector2d body(surge - yaw_rate * l.y(), sway + yaw_rate * l.x());
+    travel.push_back(spec.stopping_time_s * Eigen::Vector2d(c * body.x() - s * body.y(), s * body.x() + c * body.y()));
+  }
+  // Rejection: uniform over where the whole safety boundary fits with the clearance, and with
+  // the distance the start velocity carries each vertex towards a face (any land, in the water).
   Stream position_stream(spec.seed, index, Quantity::kStartPosition);
   Eigen::Vector2d start;
   bool found = false;
@@ -235,24 +255,29 @@ DrawnRun draw_run(const CampaignSpec& spec, int index) {
   for (int attempt = 0; attempt < kAttempts && !found; ++attempt) {
     start = {position_stream.uniform(x_range), position_stream.uniform(y_range)};
     if (spec.start_in_water) {
-      const std::vector<Eigen::Vector2d> placed_boundary = placed(model.safety_boundary(), {start.x(), start.y(), heading});
-      found = !touches_land(base.problem.land, placed_boundary) &&
-              land_distance(base.problem.land, placed_boundary) >= spec.clearance_m;
+      // S_b swept along each vertex's travel: the hull of where the vertices start and end.
+      std::vector<Eigen::Vector2d> swept = placed(model.safety_boundary(), {start.x(), start.y(), heading});
+      for (std::size_t v = 0; v < travel.size(); ++v) swept.push_back(swept[v] + travel[v]);
+      swept = internal::convex_hull(std::move(swept));
+      found = !touches_land(base.problem.land, swept) && land_distance(base.problem.land, swept) >= spec.clearance_m;
       continue;
     }
-    found = std::all_of(model.safety_boundary().begin(), model.safety_boundary().end(), [&](const Eigen::Vector2d& v) {
-      return region.margin(placed(v, {start.x(), start.y(), heading})) <= -spec.clearance_m;
-    });
+    found = true;
+    for (std::size_t v = 0; v < travel.size() && found; ++v) {
+      const Eigen::Vector2d vertex = placed(model.safety_boundary()[v], {start.x(), start.y(), heading});
+      for (int f = 0; f < region.face_count() && found; ++f) {
+        const Eigen::Vector2d normal = region.normals().row(f).transpose();
+        found = normal.dot(vertex) - region.offsets()(f) <= -spec.clearance_m - std::max(0.0, normal.dot(travel[v]));
+      }
+    }
   }
   if (!found)
     throw std::invalid_argument(spec.source + ": start: no position found for run " + std::to_string(index) +
                                 " (heading " + format_number(heading_deg) + " deg) where the safety boundary fits in the " +
                                 (spec.start_in_water ? "water" : "region") + " with " +
-                                format_number(spec.clearance_m) + " m clearance");
+                                format_number(spec.clearance_m) + " m clearance and the start velocity's " +
+                                format_number(spec.stopping_time_s) + " s travel to spare");
 
-  Stream velocity_stream(spec.seed, index, Quantity::kVelocity);
-  const double surge = velocity_stream.uniform(spec.surge_m_s), sway = velocity_stream.uniform(spec.sway_m_s);
-  const double yaw_rate_deg = velocity_stream.uniform(spec.yaw_rate_deg_s);
   Stream current_stream(spec.seed, index, Quantity::kCurrent);
   const double current_speed = current_stream.uniform(spec.current_speed_m_s);
   const double current_direction = current_stream.uniform(spec.current_direction_deg);

@@ -41,6 +41,11 @@ struct CampaignSpec {
   Range heading_deg{-180.0, 180.0};
   Range surge_m_s, sway_m_s, yaw_rate_deg_s;
   double clearance_m = 0.0;
+  // A start must be one the vessel can keep S_b inside from: each S_b vertex starts farther from
+  // each face (from the land, in the water) than `clearance` plus its speed towards it times
+  // this, the time the start velocity is assumed to last (default: the slowest azimuth's half
+  // turn, pi / max_rate, as its thrust may point the wrong way). 0: position alone.
+  double stopping_time_s = 0.0;
   Range current_speed_m_s, current_direction_deg{0.0, 360.0};  // direction the water flows towards
   Range wind_force_n, wind_direction_deg{0.0, 360.0};
   Range mass_scale{1.0, 1.0}, damping_scale{1.0, 1.0};
