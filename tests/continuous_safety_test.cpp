@@ -16,6 +16,8 @@
 namespace dockmpc {
 namespace {
 
+constexpr double kDegree = 3.14159265358979323846 / 180.0;
+
 struct Clearance {
   double nodes = std::numeric_limits<double>::infinity();  // over the plan's nodes
   double dense = std::numeric_limits<double>::infinity();  // over 50 points per interval
@@ -122,6 +124,40 @@ TEST(BrakingEnvelope, ThePlanCanStopTowardsEveryFaceWithWhatAFaultLeaves) {
               plan.objective, free_plan.objective);
   EXPECT_GE(room, 0.0);
   EXPECT_LT(free_room, -3.0);
+}
+
+// The envelope guards against the first failure only. Reference fault run 29 with the envelope
+// (session 18's thousand): running astern at 3.3 m/s when azimuth 2 was lost at 56 s, the NLP
+// kept the braking distance for a further failure, with the reference case's hard spatial rows
+// no plan met it (both backends: Infeasible_Problem_Detected), and the safe stop let the vessel
+// coast. Once a thruster has failed the plan is what stops the vessel, with what is left: the
+// NLP is then the one without the envelope (same optimum).
+TEST(BrakingEnvelope, AfterAFaultTheEnvelopeStandsAside) {
+  Scenario s = testing::reference_scenario();
+  Eigen::VectorXd state(8);
+  state << 72.11292978, -18.27473052, 18.32630801520762 * kDegree, -3.155746486, 1.153144585, 0.05720179986,
+      123.09784200001366 * kDegree, -30.388014146555033 * kDegree;
+  DockingSolver without(s.problem, s.solver);
+  ASSERT_TRUE(without.set_thruster_status(1, ThrusterStatus::kLost));
+  const SolveResult free_plan = without.solve(state);
+  ASSERT_TRUE(free_plan.succeeded()) << free_plan.detail;
+  s.problem.transcription.braking_deceleration = 0.15;
+  s.problem.transcription.braking_reaction_time = 14.2;
+  DockingSolver with(s.problem, s.solver);
+  ASSERT_TRUE(with.set_thruster_status(1, ThrusterStatus::kLost));
+  const SolveResult plan = with.solve(state);
+  ASSERT_TRUE(plan.succeeded()) << plan.detail;  // before: Infeasible_Problem_Detected
+  EXPECT_NEAR(plan.objective, free_plan.objective, 1e-6 * free_plan.objective);
+  EXPECT_LT((plan.trajectory.states - free_plan.trajectory.states).cwiseAbs().maxCoeff(), 1e-4);
+  // Before the fault the envelope acts: the same state's plan differs.
+  DockingSolver intact(s.problem, s.solver);
+  const SolveResult intact_plan = intact.solve(state);
+  DockingSolver intact_without(testing::reference_scenario().problem, s.solver);
+  const SolveResult intact_free = intact_without.solve(state);
+  std::printf("intact: with the envelope %s %.6g, without %s %.6g; after the fault %.6g and %.6g\n", intact_plan.detail.c_str(),
+              intact_plan.objective, intact_free.detail.c_str(), intact_free.objective, plan.objective, free_plan.objective);
+  EXPECT_GT(std::abs(intact_plan.objective - intact_free.objective), 1e-3 * intact_free.objective)
+      << intact_plan.detail << " " << intact_free.detail;
 }
 
 // With the envelope the reference NLP has (at least) two local optima, 0.9 % apart in cost: the

@@ -250,7 +250,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"braking_envelope", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0, 1.0,
                            Eigen::Vector3d::Zero(), -1, true, false, true, 0.37, -1.0, true},
                       Case{"braking_envelope_alone_interval_ends", SpatialPlacement::kIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
-                           Eigen::Vector3d::Zero(), -1, false, false, false, NAN, -1.0, true}),
+                           Eigen::Vector3d::Zero(), -1, false, false, false, NAN, -1.0, true},
+                      // After a fault the envelope stands aside: its pattern stays, its terms are zero.
+                      Case{"braking_envelope_after_a_fault", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN,
+                           1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), 1, true, false, true, 0.37, -1.0, true}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The pose term of each cost node is drawn to that node's own target: the objective's gradient

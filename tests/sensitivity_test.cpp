@@ -551,3 +551,4 @@ TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpackAtAKinkedSolution) 
 }  // namespace
 }  // namespace dockmpc
 
+

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -130,6 +131,14 @@ class DockingNlp {
     cost_.set_thruster_lost(thruster, status == ThrusterStatus::kLost);
   }
   ThrusterStatus thruster_status(int thruster) const { return thruster_status_[thruster]; }
+  // The fault envelope guards against the first failure: once a thruster has failed, the plans
+  // use what is left and stop with it (the single-failure criterion has been spent), and the
+  // envelope's distance for a further failure can make the NLP infeasible (docs/formulation.md).
+  // Its rows' pattern stays; their braking terms are zero.
+  bool envelope_acting() const {
+    return envelope_.enabled() && std::all_of(thruster_status_.begin(), thruster_status_.end(),
+                                               [](ThrusterStatus t) { return t == ThrusterStatus::kWorking; });
+  }
   // The pose the cost drives towards (the problem's dock pose unless changed, e.g. to hold);
   // every cost node's target again (forgets targets set node by node).
   void set_dock_pose(const Eigen::Vector3d& pose) {
@@ -387,7 +396,7 @@ class DockingNlp {
         // The braking distance's gradient in (psi, u, v), per face (the same for every vertex).
         std::array<Eigen::Vector3d, kMaxFaces> braking;
         for (int f = 0; f < face_capacity_; ++f)
-          braking[f] = envelope_.enabled() ? braking_derivatives(envelope_, face_normal(k, s, f), z[x + kHeading],
+          braking[f] = envelope_acting() ? braking_derivatives(envelope_, face_normal(k, s, f), z[x + kHeading],
                                                                  z[x + kSurge], z[x + kSway]).gradient
                                            : Eigen::Vector3d::Zero();
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
@@ -507,7 +516,7 @@ class DockingNlp {
   void for_each_row_value(int k, int s, const Scalar* x, Visit&& visit) const {
     std::array<Scalar, kMaxFaces> braking;
     for (int f = 0; f < face_capacity_; ++f)
-      braking[f] = envelope_.enabled() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
+      braking[f] = envelope_acting() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
                                        : Scalar(0.0);
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Scalar motion = vertex_motion_margin(k, s, v, x);
@@ -570,7 +579,7 @@ class DockingNlp {
             vertex_sum * motion_margin_derivatives(spacing, vertex, x[kSurge], x[kSway], x[kYawRate]).hessian;
     }
     hxx(kHeading, kHeading) += sum;
-    if (!envelope_.enabled()) return;
+    if (!envelope_acting()) return;
     static_assert(kSurge == kHeading + 1 && kSway == kHeading + 2);
     for (int f = 0; f < face_capacity_; ++f)
       if (face_sum[f] != 0.0)
