@@ -128,9 +128,9 @@ TEST(BrakingEnvelope, ThePlanCanStopTowardsEveryFaceWithWhatAFaultLeaves) {
 
 // The envelope guards against the first failure only. Reference fault run 29 with the envelope
 // (session 18's thousand): running astern at 3.3 m/s when azimuth 2 was lost at 56 s, the NLP
-// kept the braking distance for a further failure, with the reference case's hard spatial rows
-// no plan met it (both backends: Infeasible_Problem_Detected), and the safe stop let the vessel
-// coast. Once a thruster has failed the plan is what stops the vessel, with what is left: the
+// kept the braking distance for a further failure; every closed-loop solve then failed and the
+// safe stop let the vessel coast out of its region. From the state at 57 s with the reference
+// problem's hard rows, both backends reported Infeasible_Problem_Detected. Once a thruster has failed the plan is what stops the vessel, with what is left: the
 // NLP is then the one without the envelope (same optimum).
 TEST(BrakingEnvelope, AfterAFaultTheEnvelopeStandsAside) {
   Scenario s = testing::reference_scenario();
