@@ -550,5 +550,3 @@ TEST(Sensitivity, BrakingEnvelopeGainRiccatiAgreesWithUmfpackAtAKinkedSolution) 
 
 }  // namespace
 }  // namespace dockmpc
-
-
