@@ -202,6 +202,7 @@ PYBIND11_MODULE(dockmpc, m) {
   py::enum_<ControllerStatus>(m, "ControllerStatus")
       .value("SOLVED", ControllerStatus::kSolved)
       .value("SOLVED_ACCEPTABLY", ControllerStatus::kSolvedAcceptably)
+      .value("REAL_TIME_ITERATE", ControllerStatus::kRealTimeIterate)
       .value("FALLBACK", ControllerStatus::kFallback)
       .value("SAFE_STOP", ControllerStatus::kSafeStop)
       .value("INVALID_MEASUREMENT", ControllerStatus::kInvalidMeasurement);

@@ -131,7 +131,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     solve_times.push_back(output.solve_time_s);
     latencies.push_back(output.feedback_latency_s);
     iterations.push_back(output.iterations);
-    if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably)
+    if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably &&
+        output.status != ControllerStatus::kRealTimeIterate)
       ++summary.fallbacks;
     if (output.status == ControllerStatus::kSafeStop) ++summary.safe_stops;
     if (output.solve_time_s > controller_options.sample_period) ++summary.budget_misses;

@@ -20,6 +20,7 @@ const char* to_string(ControllerStatus status) {
   switch (status) {
     case ControllerStatus::kSolved: return "solved";
     case ControllerStatus::kSolvedAcceptably: return "solved_acceptably";
+    case ControllerStatus::kRealTimeIterate: return "real_time_iterate";
     case ControllerStatus::kFallback: return "fallback";
     case ControllerStatus::kSafeStop: return "safe_stop";
     case ControllerStatus::kInvalidMeasurement: return "invalid_measurement";
@@ -40,6 +41,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("closed_loop.cold_solve_time_s: must be finite and > 0, got " + format_number(cold_solve_time));
   if (cold_iterations < 1) return fail("closed_loop.cold_iterations: must be >= 1, got " + std::to_string(cold_iterations));
   if (max_iterations < 1) return fail("closed_loop.max_iterations: must be >= 1, got " + std::to_string(max_iterations));
+  if (real_time_iterations < 0 || real_time_iterations > 100)
+    return fail("closed_loop.real_time_iterations: must lie within [0, 100], got " + std::to_string(real_time_iterations));
   if (max_consecutive_failures < 0)
     return fail("closed_loop.max_consecutive_failures: must be >= 0, got " + std::to_string(max_consecutive_failures));
   if (!(speed_slack_penalty >= 0.0) || !std::isfinite(speed_slack_penalty))
@@ -213,8 +216,8 @@ struct Controller::Implementation {
   // The budget of a warm or a cold solve, and where its start lies (a warm start's barrier; the
   // backend translates it, DockingSolver::solve).
   void configure(bool warm, InitialGuess& guess) {
-    const int iterations = iteration_limit_override ? iteration_limit
-                                                    : (warm ? options.max_iterations : options.cold_iterations);
+    const int warm_iterations = options.real_time_iterations > 0 ? options.real_time_iterations : options.max_iterations;
+    const int iterations = iteration_limit_override ? iteration_limit : (warm ? warm_iterations : options.cold_iterations);
     solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
     guess.barrier = warm ? options.warm_start_barrier : 0.0;
   }
@@ -248,7 +251,7 @@ struct Controller::Implementation {
     }
     SolveResult result = solver.solve(state, guess);
     if (holding) return result;
-    if (result.succeeded()) {
+    if (usable(result)) {
       if (options.stall.enabled && stalled(time, state, result)) {
         stall_recovery = true;
         result = plan_from_other_guesses(state, std::move(result));
@@ -263,7 +266,7 @@ struct Controller::Implementation {
     // This failure would give up (the safe stop): the other guesses first, at most once per
     // replan_wait (channel water run 113: every warm solve hit the iteration limit from 60 s to
     // 355 s, and the thrusters idled for 289 steps).
-    if (!result.succeeded() && (!has_plan() || consecutive_failures >= options.max_consecutive_failures) &&
+    if (!usable(result) && (!has_plan() || consecutive_failures >= options.max_consecutive_failures) &&
         time >= failure_retry_after) {
       failure_recovery = true;
       failure_retry_after = time + options.replan_wait;
@@ -280,7 +283,7 @@ struct Controller::Implementation {
   // convex pieces of the water, not its edge (marina water run 18 turned 10 m out of its region
   // with S_b 3 m clear of the land and docked; refused, it stopped 116 m off).
   void reject_if_far_out(const Eigen::VectorXd& state, SolveResult& result) {
-    if (!result.succeeded() || options.max_plan_slack <= 0.0) return;
+    if (!usable(result) || options.max_plan_slack <= 0.0) return;
     if (result.spatial_slack_m <= own_slack(state) + options.max_plan_slack) return;
     if (const std::vector<LandPolygon>* land = regions.charted_land(); land && clear_of_land(*land, state, result)) return;
     plan_rejected = true;
@@ -395,7 +398,16 @@ struct Controller::Implementation {
     output.solve_time_s = result.solve_time_s;
   }
   static ControllerStatus solved_status(const SolveResult& result) {
+    if (result.status == SolveStatus::kMaximumIterations) return ControllerStatus::kRealTimeIterate;
     return result.status == SolveStatus::kSolved ? ControllerStatus::kSolved : ControllerStatus::kSolvedAcceptably;
+  }
+
+  // A plan to fly: a solved one, or with real-time iterations a warm solve's iterate that ran
+  // out of its steps (finite: the solver's last accepted point).
+  bool usable(const SolveResult& result) const {
+    if (result.succeeded()) return true;
+    return options.real_time_iterations > 0 && result.status == SolveStatus::kMaximumIterations &&
+           result.primal.size() > 0 && result.primal.allFinite();
   }
 
   // After a failure: whether the plan still reaches the berth by the end of its horizon; after
@@ -480,7 +492,7 @@ struct Controller::Implementation {
     output.plan_rejected = plan_rejected;
     output.failure_recovery = failure_recovery;
     reach_recovery = false;
-    if (!result.succeeded()) {
+    if (!usable(result)) {
       fail(ControllerStatus::kFallback, time, output, &measured);
       output.feedback_latency_s = seconds_since(start);
       return;
@@ -745,8 +757,8 @@ ControllerOutput Controller::prepare() noexcept {
     output.left_region_recovery = im.left_region_recovery;
     output.plan_rejected = im.plan_rejected;
     output.failure_recovery = im.failure_recovery;
-    output.status = result.succeeded() ? Implementation::solved_status(result) : ControllerStatus::kFallback;
-    if (!result.succeeded()) return output;
+    output.status = im.usable(result) ? Implementation::solved_status(result) : ControllerStatus::kFallback;
+    if (!im.usable(result)) return output;
     im.prepared = std::move(result);
     im.prepared_time = next_time;
     im.phase = PlanPhase::kPrepared;

@@ -153,7 +153,8 @@ bool DockingSolver::sensitivity(const SolveResult& solution, Sensitivity& sensit
   internal::ScaledNlp& nlp = im.nlp;
   const internal::NlpLayout& layout = nlp.nlp().layout();
   const int n = layout.variable_count(), m = layout.constraint_count();
-  if (!solution.succeeded() || solution.primal.size() != n || solution.constraint_multipliers.size() != m ||
+  const bool iterate = solution.status == SolveStatus::kMaximumIterations;  // a real-time iterate's linearisation
+  if (!(solution.succeeded() || iterate) || solution.primal.size() != n || solution.constraint_multipliers.size() != m ||
       solution.lower_bound_multipliers.size() != n || solution.upper_bound_multipliers.size() != n)
     return false;
   im.scaled_primal.resize(n);

@@ -44,7 +44,9 @@
 
 namespace dockmpc {
 
-enum class ControllerStatus { kSolved, kSolvedAcceptably, kFallback, kSafeStop, kInvalidMeasurement };
+// kRealTimeIterate: the plan is a warm solve's iterate after real_time_iterations Newton steps,
+// flown unconverged by design (ControllerOptions::real_time_iterations).
+enum class ControllerStatus { kSolved, kSolvedAcceptably, kFallback, kSafeStop, kInvalidMeasurement, kRealTimeIterate };
 const char* to_string(ControllerStatus status);
 
 enum class WarmStart {
@@ -80,6 +82,12 @@ struct ControllerOptions {
   double sample_period = 1.0;      // [s], for the first warm start; later ones use the real time step
   double max_solve_time = 1.0;     // [s] time limit of a warm-started step's solve (either backend)
   int max_iterations = 200;        // iteration limit of a warm-started step's solve
+  // Real-time iterations (acados' RTI, on the barrier problem): > 0 caps every warm solve at this
+  // many Newton steps and flies its iterate, converged or not (the next solve continues from
+  // it); with feedback kAdvancedStep the steps are the preparation and the measurement is taken
+  // in by the iterate's sensitivity, the feedback half. A cold solve (the first, after a reset,
+  // the recoveries' other guesses) still converges. 0 (the default): every solve converges.
+  int real_time_iterations = 0;
   // Budget of a cold solve (the first step, or after reset): planning before getting under way.
   double cold_solve_time = 20.0;   // [s]
   int cold_iterations = 1000;

@@ -202,8 +202,9 @@ class DockingSolver {
   // otherwise the new grid is uniform and the plan is re-sampled on it.
   InitialGuess shifted_guess(const SolveResult& previous, double delta, const Eigen::VectorXd& initial_state,
                              bool with_duals, bool fixed_grid = false) const;
-  // Fills `sensitivity` for `solution`, a result of this solver's last successful solve() (the
-  // KKT matrix is evaluated at its primal-dual point). Returns false, leaving the gain as it
+  // Fills `sensitivity` for `solution`, a result of this solver's last successful solve() or
+  // one that ran out of iterations (a real-time iterate: the KKT matrix is evaluated at its
+  // primal-dual point, converged or not). Returns false, leaving the gain as it
   // was, when the solution does not fit this solver or the KKT matrix cannot be factored.
   // The gain's storage is allocated on the first call only.
   bool sensitivity(const SolveResult& solution, Sensitivity& sensitivity);
