@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
@@ -109,6 +111,45 @@ TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
               "feedback latency median %.2e s\n",
               summary.time_to_dock_s, summary.fallbacks, summary.steps, summary.solve_time_median_s,
               summary.feedback_latency_median_s);
+}
+
+// Real-time iterations: each warm step is n Newton steps from the shifted plan, its iterate
+// flown (status real_time_iterate), at the measurement or, with the advanced step, as the
+// preparation whose sensitivity takes in the measurement. Measured on the reference case
+// (Riccati, session 18): one step per sample docks at 90.4 s, 0.38 m and 0.70 deg off at the
+// dwell's end (converged: 88.4 s, 0.024 m, 0.52 deg); two steps 88.4 s and 0.019 m. Ipopt's
+// one-step iterates dock at 99.0-99.1 s (its two steps, 91-94 s, are left to the Riccati run:
+// Ipopt's 30 ms per step make this the slow half).
+TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
+  const Scenario s = scenario();
+  const std::vector<int> step_counts = GetParam() == SolverBackend::kIpopt ? std::vector<int>{1} : std::vector<int>{1, 2};
+  for (const FeedbackScheme feedback : {FeedbackScheme::kSolveAtMeasurement, FeedbackScheme::kAdvancedStep}) {
+    for (const int steps : step_counts) {
+      ControllerOptions options = s.controller;
+      options.feedback = feedback;
+      options.real_time_iterations = steps;
+      const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, s.simulation, s.initial_state);
+      const ClosedLoopSummary& summary = run.summary;
+      const std::string what = std::string(feedback == FeedbackScheme::kAdvancedStep ? "advanced step" : "at the measurement") +
+                               ", " + std::to_string(steps) + " step(s)";
+      EXPECT_TRUE(summary.docked && summary.settled && summary.success) << what;
+      EXPECT_GE(summary.min_boundary_distance_m, 0.0) << what;
+      EXPECT_EQ(summary.fallbacks, 0) << what;
+      // The dwell's end: the criterion's order (an iterate's offset, 0.38 m measured with one step).
+      EXPECT_LT(summary.final_position_error_m, 1.0) << what;
+      EXPECT_LT(summary.time_to_dock_s, 120.0) << what;  // measured 88.3-99.1 s; converged 88.4 s
+      int iterates = 0, over = 0;
+      for (std::size_t i = 1; i < run.samples.size(); ++i) {
+        iterates += run.samples[i].status == ControllerStatus::kRealTimeIterate;
+        over += run.samples[i].iterations > steps;
+        expect_within_limits(s.problem.vessel, run.samples[i]);
+      }
+      EXPECT_EQ(over, 0) << what;  // no warm step beyond its n (no recovery solve in this run)
+      EXPECT_GT(iterates, summary.steps / 2) << what;
+      std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, solve median %.4f s\n", what.c_str(),
+                  summary.time_to_dock_s, summary.final_position_error_m, iterates, summary.steps, summary.solve_time_median_s);
+    }
+  }
 }
 
 // The advanced step's plan in its life (feedback, send, prepare): a prepared plan is used by the
