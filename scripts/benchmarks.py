@@ -3,7 +3,8 @@
 
 Runs the Google Benchmark binary (cold solves at N = 15, 30, 60, 120, the warm step, the
 sensitivity, the advanced step's feedback) and the CLI's closed loops (reference, Trondheim,
-Lundevagen, each with the Riccati and the Ipopt backend), one after the other, and prints the
+Lundevagen, each with the Riccati and the Ipopt backend converged and with the Riccati backend's
+real-time iterations), one after the other, and prints the
 tables as Markdown with the machine they ran on. Ratios are taken within this run only.
 
     scripts/benchmarks.py [--build DIR | --cli PATH --benchmarks PATH] [--repetitions R] [--out FILE] [--smoke]
@@ -118,33 +119,41 @@ def small_table(medians):
     return lines
 
 
+# The closed-loop rows: each backend converged, and the Riccati backend's real-time iterations
+# (two Newton steps per sample as the advanced step's preparation, docs/formulation.md).
+VARIANTS = [("riccati", "riccati", {}), ("ipopt", "ipopt", {}),
+            ("riccati, real-time iterations 2, advanced step", "riccati",
+             {"real_time_iterations": 2, "feedback": "advanced_step"})]
+
+
 def closed_loops(cli, smoke, folder):
     if not os.access(cli, os.X_OK):
         sys.exit("benchmarks.py: %s: no such program (build the project first)" % cli)
-    lines = ["| scenario | backend | time to dock [s] | solve median / p95 / max [ms] | iterations median / max | fallbacks | steps | clearance [m] |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | backend | time to dock [s] | solve median / p95 / max [ms] | iterations median / max | fallbacks | steps | feedback latency median [ms] | clearance [m] |",
+             "|---|---|---|---|---|---|---|---|---|"]
     medians = {}
     for scenario in SCENARIOS:
         with open(os.path.join(SOURCE, "data", scenario + ".json")) as f:
             base = json.load(f)
-        for backend in ("riccati", "ipopt"):
+        for number, (label, backend, closed_loop) in enumerate(VARIANTS):
             case = json.loads(json.dumps(base))
             case.setdefault("solver", {})["backend"] = backend
+            case.setdefault("closed_loop", {}).update(closed_loop)
             if smoke:
-                case.setdefault("closed_loop", {})["time_limit_s"] = 15
-            path = os.path.join(folder, "%s_%s.json" % (scenario, backend))
+                case["closed_loop"]["time_limit_s"] = 15
+            path = os.path.join(folder, "%s_%d.json" % (scenario, number))
             with open(path, "w") as f:
                 json.dump(case, f)
             done = subprocess.run([cli, "dock", path, "--json"], capture_output=True, text=True)
             if done.returncode not in (0, 1):  # 1: ran, but did not dock (a smoke run is cut short)
                 sys.exit("benchmarks.py: dockmpc dock %s failed (exit %d):\n%s" % (path, done.returncode, done.stderr[-2000:]))
             s = json.loads(done.stdout)
-            medians[(scenario, backend)] = s["solve_time_median_s"]
+            medians[(scenario, label)] = s["solve_time_median_s"]
             docked = "%.1f" % s["time_to_dock_s"] if s.get("time_to_dock_s") is not None else "not docked"
-            lines.append("| %s | %s | %s | %.1f / %.1f / %.0f | %g / %d | %d | %d | %.2f |" % (
-                scenario, backend, docked, 1e3 * s["solve_time_median_s"], 1e3 * s["solve_time_p95_s"],
+            lines.append("| %s | %s | %s | %.1f / %.1f / %.0f | %g / %d | %d | %d | %.3f | %.2f |" % (
+                scenario, label, docked, 1e3 * s["solve_time_median_s"], 1e3 * s["solve_time_p95_s"],
                 1e3 * s["solve_time_max_s"], s["iterations_median"], s["iterations_max"], s["fallbacks"], s["steps"],
-                s["min_boundary_distance_m"]))
+                1e3 * s["feedback_latency_median_s"], s["min_boundary_distance_m"]))
     ratios = ["%s %.1fx" % (scenario, medians[(scenario, "ipopt")] / medians[(scenario, "riccati")])
               for scenario in SCENARIOS if medians[(scenario, "riccati")] > 0]
     return lines, ratios
