@@ -28,6 +28,7 @@ class ControllerStatus(Enum):
     FALLBACK: int
     SAFE_STOP: int
     INVALID_MEASUREMENT: int
+    REAL_TIME_ITERATE: int
 
 class ThrusterStatus(Enum):
     WORKING: int
