@@ -119,6 +119,7 @@ py::dict summary_dict(const ClosedLoopSummary& s) {
   d["final_speed_m_s"] = s.final_speed_m_s;
   d["min_boundary_distance_m"] = s.min_boundary_distance_m;
   d["min_hull_distance_m"] = s.min_hull_distance_m;
+  d["closed_loop_cost"] = s.closed_loop_cost;
   d["solve_time_median_s"] = s.solve_time_median_s;
   d["solve_time_p95_s"] = s.solve_time_p95_s;
   d["solve_time_max_s"] = s.solve_time_max_s;

@@ -6,6 +6,7 @@
 
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/region.hpp"
+#include "nlp/stage_cost.hpp"
 #include "regions/geometry.hpp"
 #include "regions/region_planner.hpp"
 #include "statistics.hpp"
@@ -58,6 +59,9 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   summary.min_boundary_distance_m = clearance_of(boundary, initial_state);
   summary.min_hull_distance_m = clearance_of(hull, initial_state);
   RangeScan scan;
+  internal::StageCost stage_cost(plant.model(), resolved_weights(problem.weights, problem.vessel));
+  stage_cost.set_berth(problem.dock_pose.head<2>());
+  Eigen::VectorXd control(plant.model().control_size());
   auto docked = [&](const Eigen::VectorXd& x) {
     return std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.position &&
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
@@ -96,8 +100,10 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.time = time;
     sample.state = plant.state();
     // The drives' alarms arrive with the measurement.
-    for (; reported < faults.size() && faults[reported].time <= time + 1e-9; ++reported)
+    for (; reported < faults.size() && faults[reported].time <= time + 1e-9; ++reported) {
       controller.set_thruster_status(faults[reported].thruster, faults[reported].mode);
+      if (faults[reported].mode == ThrusterStatus::kLost) stage_cost.set_thruster_lost(faults[reported].thruster, true);
+    }
     if (controller_options.regions.source == RegionSource::kSensed) {
       plant.scan(problem.land, settings.sensor, scan);
       controller.set_range_scan(scan);
@@ -163,6 +169,11 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
       ++summary.faults;
     }
     plant.advance(output.command, next - plant.time(), observe);
+    for (int i = 0; i < plant.model().thruster_count(); ++i) control(plant.model().force_control(i)) = output.command.forces(i);
+    for (int a = 0; a < plant.model().azimuth_count(); ++a) control(plant.model().rate_control(a)) = output.command.azimuth_rates(a);
+    const Eigen::Vector3d target(problem.dock_pose(0), problem.dock_pose(1),
+                                 sample.state(kHeading) + heading_error(problem.dock_pose(2), sample.state(kHeading)));
+    summary.closed_loop_cost += stage_cost.value(sample.state, control, target) * (next - time);
   }
   if (controller.corridor()) run.corridor = *controller.corridor();
   if (controller.route()) run.route = controller.route()->points();

@@ -118,12 +118,17 @@ TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
 // preparation whose sensitivity takes in the measurement. Measured on the reference case
 // (Riccati, session 18): one step per sample docks at 90.4 s, 0.38 m and 0.70 deg off at the
 // dwell's end (converged: 88.4 s, 0.024 m, 0.52 deg); two steps 88.4 s and 0.019 m. Ipopt's
-// one-step iterates dock at 99.0-99.1 s (its two steps, 91-94 s, are left to the Riccati run:
-// Ipopt's 30 ms per step make this the slow half).
+// one-step iterates dock at 99.0-99.1 s (its two steps, 91-94 s, and its advanced step are left
+// to the Riccati run: Ipopt's 30 ms per step make this the slow half).
 TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
   const Scenario s = scenario();
   const std::vector<int> step_counts = GetParam() == SolverBackend::kIpopt ? std::vector<int>{1} : std::vector<int>{1, 2};
-  for (const FeedbackScheme feedback : {FeedbackScheme::kSolveAtMeasurement, FeedbackScheme::kAdvancedStep}) {
+  const double converged_cost =
+      run_closed_loop(s.problem, s.solver, s.controller, s.simulation, s.initial_state).summary.closed_loop_cost;
+  const std::vector<FeedbackScheme> feedbacks =
+      GetParam() == SolverBackend::kIpopt ? std::vector<FeedbackScheme>{FeedbackScheme::kSolveAtMeasurement}
+                                          : std::vector<FeedbackScheme>{FeedbackScheme::kSolveAtMeasurement, FeedbackScheme::kAdvancedStep};
+  for (const FeedbackScheme feedback : feedbacks) {
     for (const int steps : step_counts) {
       ControllerOptions options = s.controller;
       options.feedback = feedback;
@@ -138,6 +143,9 @@ TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
       // The dwell's end: the criterion's order (an iterate's offset, 0.38 m measured with one step).
       EXPECT_LT(summary.final_position_error_m, 1.0) << what;
       EXPECT_LT(summary.time_to_dock_s, 120.0) << what;  // measured 88.3-99.1 s; converged 88.4 s
+      // The stage cost along the flown path: measured 0.38 % below the converged loop's with one
+      // step (it docks later, so it pays its last metres more slowly), 0.02 % with two (Riccati).
+      EXPECT_NEAR(summary.closed_loop_cost, converged_cost, 0.04 * converged_cost) << what;
       int iterates = 0, over = 0;
       for (std::size_t i = 1; i < run.samples.size(); ++i) {
         iterates += run.samples[i].status == ControllerStatus::kRealTimeIterate;
@@ -146,8 +154,9 @@ TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
       }
       EXPECT_EQ(over, 0) << what;  // no warm step beyond its n (no recovery solve in this run)
       EXPECT_GT(iterates, summary.steps / 2) << what;
-      std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, solve median %.4f s\n", what.c_str(),
-                  summary.time_to_dock_s, summary.final_position_error_m, iterates, summary.steps, summary.solve_time_median_s);
+      std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, solve median %.4f s, cost %.6g "
+                  "(converged %.6g)\n", what.c_str(), summary.time_to_dock_s, summary.final_position_error_m, iterates,
+                  summary.steps, summary.solve_time_median_s, summary.closed_loop_cost, converged_cost);
     }
   }
 }

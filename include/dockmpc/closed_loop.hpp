@@ -96,6 +96,10 @@ struct ClosedLoopSummary {
   // land: S_b's distance to the land, < 0 when it touches land (minus the deepest vertex's depth).
   double min_boundary_distance_m = 0.0;
   double min_hull_distance_m = 0.0;       // the same for the hull S_v itself (< 0: the hull left the region / touched land)
+  // The plan's stage cost (PROBLEM.md section 2, the berth pull included; towards the dock pose,
+  // not a route's targets) along the flown path: at each sample's state and command, times the
+  // time to the next sample. For comparing controllers on one scenario.
+  double closed_loop_cost = 0.0;
   double solve_time_median_s = 0.0, solve_time_p95_s = 0.0, solve_time_max_s = 0.0;
   double feedback_latency_median_s = 0.0, feedback_latency_p95_s = 0.0, feedback_latency_max_s = 0.0;
   int sensitivity_corrected = 0;          // steps whose command includes the sensitivity correction

@@ -369,6 +369,7 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"final_speed_m_s", s.final_speed_m_s},
           {"boundary_clearance_m", s.min_boundary_distance_m},
           {"hull_clearance_m", s.min_hull_distance_m},
+          {"closed_loop_cost", s.closed_loop_cost},
           {"solve_time_median_s", s.solve_time_median_s},
           {"solve_time_p95_s", s.solve_time_p95_s},
           {"solve_time_max_s", s.solve_time_max_s},

@@ -199,6 +199,7 @@ int run_dock(const CommandLine& line) {
                           {"final_speed_m_s", s.final_speed_m_s},
                           {"min_boundary_distance_m", s.min_boundary_distance_m},
                           {"min_hull_distance_m", s.min_hull_distance_m},
+                          {"closed_loop_cost", s.closed_loop_cost},
                           {"regions", dockmpc::to_string(region_source)},
                           {"corridor_regions", run.corridor.regions.size()},
                           {"corridor_error", run.corridor_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.corridor_error)},
@@ -265,6 +266,7 @@ int run_dock(const CommandLine& line) {
       std::printf("closest to land     S_b %.3f m, hull %.3f m%s\n", s.min_boundary_distance_m, s.min_hull_distance_m,
                   s.min_boundary_distance_m < 0 ? " (VIOLATION)" : "");
     }
+    std::printf("closed-loop cost    %.6g (the stage cost along the flown path)\n", s.closed_loop_cost);
     std::printf("solve time          median %.4f s, p95 %.4f s, max %.4f s\n", s.solve_time_median_s,
                 s.solve_time_p95_s, s.solve_time_max_s);
     std::printf("feedback latency    median %.6f s, p95 %.6f s, max %.6f s (measurement to command)\n",
