@@ -125,6 +125,8 @@ py::dict summary_dict(const ClosedLoopSummary& s) {
   d["solve_time_max_s"] = s.solve_time_max_s;
   d["iterations_median"] = s.iterations_median;
   d["iterations_max"] = s.iterations_max;
+  d["warm_iterations_max"] = s.warm_iterations_max;
+  d["warm_solve_time_max_s"] = s.warm_solve_time_max_s;
   d["fallbacks"] = s.fallbacks;
   d["safe_stops"] = s.safe_stops;
   d["budget_misses"] = s.budget_misses;

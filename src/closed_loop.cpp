@@ -194,6 +194,10 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   summary.feedback_latency_max_s = latencies.empty() ? 0.0 : *std::max_element(latencies.begin(), latencies.end());
   summary.iterations_median = internal::quantile(iterations, 0.5);
   summary.iterations_max = iterations.empty() ? 0 : static_cast<int>(*std::max_element(iterations.begin(), iterations.end()));
+  if (iterations.size() > 1) {
+    summary.warm_iterations_max = static_cast<int>(*std::max_element(iterations.begin() + 1, iterations.end()));
+    summary.warm_solve_time_max_s = *std::max_element(solve_times.begin() + 1, solve_times.end());
+  }
   summary.success = summary.settled && summary.min_boundary_distance_m >= 0.0;
   return run;
 }

@@ -16,7 +16,7 @@ outcomes() {
 import json, sys
 for line in open(sys.argv[1]):
     run = json.loads(line)
-    for key in ["wall_time_s", "solve_time_median_s", "solve_time_p95_s", "solve_time_max_s", "budget_misses"]:
+    for key in ["wall_time_s", "solve_time_median_s", "solve_time_p95_s", "solve_time_max_s", "warm_solve_time_max_s", "budget_misses"]:
         run.pop(key, None)
     print(json.dumps(run, sort_keys=True))
 PY

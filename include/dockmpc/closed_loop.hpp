@@ -105,6 +105,9 @@ struct ClosedLoopSummary {
   int sensitivity_corrected = 0;          // steps whose command includes the sensitivity correction
   double iterations_median = 0.0;
   int iterations_max = 0;
+  // The same over the steps after the first (cold) one: warm steps, recoveries included.
+  int warm_iterations_max = 0;
+  double warm_solve_time_max_s = 0.0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
   int safe_stops = 0;                     // of those, steps that commanded the safe stop
   int budget_misses = 0;                  // steps whose solve took longer than the sample period

@@ -375,6 +375,8 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"solve_time_max_s", s.solve_time_max_s},
           {"budget_misses", s.budget_misses},
           {"iterations_max", s.iterations_max},
+          {"warm_iterations_max", s.warm_iterations_max},
+          {"warm_solve_time_max_s", s.warm_solve_time_max_s},
           {"fallbacks", s.fallbacks},
           {"safe_stops", s.safe_stops},
           {"held", s.held},

@@ -212,6 +212,8 @@ int run_dock(const CommandLine& line) {
                           {"feedback_latency_max_s", s.feedback_latency_max_s},
                           {"iterations_median", s.iterations_median},
                           {"iterations_max", s.iterations_max},
+                          {"warm_iterations_max", s.warm_iterations_max},
+                          {"warm_solve_time_max_s", s.warm_solve_time_max_s},
                           {"fallbacks", s.fallbacks},
                           {"safe_stops", s.safe_stops},
                           {"budget_misses", s.budget_misses},
@@ -271,7 +273,8 @@ int run_dock(const CommandLine& line) {
                 s.solve_time_p95_s, s.solve_time_max_s);
     std::printf("feedback latency    median %.6f s, p95 %.6f s, max %.6f s (measurement to command)\n",
                 s.feedback_latency_median_s, s.feedback_latency_p95_s, s.feedback_latency_max_s);
-    std::printf("iterations          median %.0f, max %d\n", s.iterations_median, s.iterations_max);
+    std::printf("iterations          median %.0f, max %d (after the first step: %d)\n", s.iterations_median, s.iterations_max,
+                s.warm_iterations_max);
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);

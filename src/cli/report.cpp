@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 
 // A run's result without what depends on the machine (timings), for comparing runs across shards.
 json outcome(json result) {
-  for (const char* key : {"wall_time_s", "solve_time_median_s", "solve_time_p95_s", "solve_time_max_s", "budget_misses"})
+  for (const char* key :
+       {"wall_time_s", "solve_time_median_s", "solve_time_p95_s", "solve_time_max_s", "warm_solve_time_max_s", "budget_misses"})
     result.erase(key);
   return result;
 }
@@ -46,6 +47,7 @@ constexpr Measure kMeasures[] = {
     {"solve_time_median_s", "solve time, run median [s]", true},
     {"solve_time_p95_s", "solve time, run p95 [s]", true},
     {"solve_time_max_s", "solve time, run max [s]", true},
+    {"warm_iterations_max", "iterations after the first step, run max", true},
     {"wall_time_s", "wall time per run [s]", true},
 };
 
