@@ -7,6 +7,7 @@
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/region.hpp"
 #include "nlp/stage_cost.hpp"
+#include "prediction.hpp"
 #include "regions/geometry.hpp"
 #include "regions/region_planner.hpp"
 #include "statistics.hpp"
@@ -61,7 +62,6 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
   RangeScan scan;
   internal::StageCost stage_cost(plant.model(), resolved_weights(problem.weights, problem.vessel));
   stage_cost.set_berth(problem.dock_pose.head<2>());
-  Eigen::VectorXd control(plant.model().control_size());
   auto docked = [&](const Eigen::VectorXd& x) {
     return std::hypot(x(kNorth) - problem.dock_pose(0), x(kEast) - problem.dock_pose(1)) < tol.position &&
            std::abs(heading_error(x(kHeading), problem.dock_pose(2))) < tol.heading && std::abs(x(kSurge)) < tol.speed &&
@@ -169,8 +169,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
       ++summary.faults;
     }
     plant.advance(output.command, next - plant.time(), observe);
-    for (int i = 0; i < plant.model().thruster_count(); ++i) control(plant.model().force_control(i)) = output.command.forces(i);
-    for (int a = 0; a < plant.model().azimuth_count(); ++a) control(plant.model().rate_control(a)) = output.command.azimuth_rates(a);
+    const ControlVector<double> control = internal::control_of(plant.model(), output.command);
     const Eigen::Vector3d target(problem.dock_pose(0), problem.dock_pose(1),
                                  sample.state(kHeading) + heading_error(problem.dock_pose(2), sample.state(kHeading)));
     summary.closed_loop_cost += stage_cost.value(sample.state, control, target) * (next - time);

@@ -744,9 +744,7 @@ ControllerOutput Controller::prepare() noexcept {
   try {
     if (im.phase != PlanPhase::kAwaitingPreparation) return output;
     im.phase = PlanPhase::kFlying;
-    ControlVector<double> control(im.model.control_size());
-    for (int i = 0; i < im.model.thruster_count(); ++i) control(im.model.force_control(i)) = im.sent_command.forces(i);
-    for (int a = 0; a < im.model.azimuth_count(); ++a) control(im.model.rate_control(a)) = im.sent_command.azimuth_rates(a);
+    const ControlVector<double> control = internal::control_of(im.model, im.sent_command);
     const double next_time = im.last_time + im.options.sample_period;
     const Eigen::VectorXd predicted =
         internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period,

@@ -5,10 +5,19 @@
 #include <Eigen/Core>
 #include <algorithm>
 
+#include "dockmpc/command.hpp"
 #include "dockmpc/vessel.hpp"
 #include "rk4.hpp"
 
 namespace dockmpc::internal {
+
+// A command as the model's control vector u = [forces | azimuth rates] (the model's order).
+inline ControlVector<double> control_of(const VesselModel& model, const Command& command) {
+  ControlVector<double> control(model.control_size());
+  for (int i = 0; i < model.thruster_count(); ++i) control(model.force_control(i)) = command.forces(i);
+  for (int a = 0; a < model.azimuth_count(); ++a) control(model.rate_control(a)) = command.azimuth_rates(a);
+  return control;
+}
 
 // RK4 on sub-steps of at most `max_substep` seconds with the control held (zero-order hold);
 // azimuth angles stop at their limits, as the plant's do. Fixed-capacity vectors: no heap.
