@@ -28,7 +28,8 @@ python3 - "$work/solve.json" "$work/solve.txt" "$work/t.csv" <<'PY'
 import csv, json, sys
 result = json.load(open(sys.argv[1]))
 assert result["status"] == "Solve_Succeeded", result["status"]
-for key in ("objective", "iterations", "solve_time_s", "variables", "constraints", "jacobian_nonzeros", "hessian_nonzeros"):
+assert result["backend"] == "riccati" and result["handed_over"] is False, (result["backend"], result["handed_over"])
+for key in ("backend", "handed_over", "objective", "iterations", "solve_time_s", "variables", "constraints", "jacobian_nonzeros", "hessian_nonzeros"):
     assert key in result, key
 text = {line.split()[0]: line.split()[1] for line in open(sys.argv[2]) if line.strip()}
 assert abs(float(text["objective"]) - result["objective"]) <= 0.01, (text["objective"], result["objective"])

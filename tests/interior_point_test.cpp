@@ -103,16 +103,17 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"reference_d1", "reference", 0, 1}, Case{"reference_d2", "reference", 0, 2},
                       Case{"reference_d5", "reference", 0, 5}, Case{"reference_soft", "reference", 0, 0, 1e5},
                       Case{"trondheim", "trondheim"},
-                      // With the motion margin the Riccati backend's line search stalls on Lundevagen
-                      // and hands over to Ipopt after 603 iterations (measured; the next work in
-                      // docs/benchmarks.md, "Safe at every instant"); without it, it converges alone.
-                      Case{"lundevagen", "lundevagen", 0, 0, -1.0, false}),
+                      // With the motion margin the Riccati backend's line search fails on Lundevagen
+                      // after 208 iterations; before the damped steps (InteriorPointSolver::recover)
+                      // it handed over to Ipopt there (603 iterations in all), now it converges alone.
+                      Case{"lundevagen", "lundevagen"},
+                      Case{"lundevagen_no_margin", "lundevagen", 0, 0, -1.0, false}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // A guess far from anything sensible (tens of metres of noise on every position, 1 m/s and 1 rad on the rest): the Riccati backend either
 // converges or hands over to Ipopt, and the result says which.
 // From a guess scrambled by up to 50 in the poses, the Riccati backend gives up and hands the
-// same guess to Ipopt, which solves it (measured: handed over, 1066 iterations in all). The
+// same guess to Ipopt, which solves it (measured: handed over, 1091 iterations in all). The
 // hand-over is the path this test exists for, so it asserts that it ran.
 TEST(InteriorPoint, BadGuessIsHandedOverToIpoptAndSolved) {
   const Scenario s = testing::reference_scenario();

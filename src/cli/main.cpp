@@ -52,6 +52,8 @@ int run_solve(const CommandLine& line) {
     nlohmann::json out = {{"scenario", scenario.name},
                           {"status", dockmpc::to_string(result.status)},
                           {"detail", result.detail},
+                          {"backend", dockmpc::to_string(result.backend)},
+                          {"handed_over", result.handed_over},
                           {"iterations", result.iterations},
                           {"objective", result.objective},
                           {"solve_time_s", result.solve_time_s},
@@ -64,9 +66,11 @@ int run_solve(const CommandLine& line) {
   } else {
     std::printf("scenario     %s\n", scenario.name.c_str());
     std::printf("status       %s%s\n", dockmpc::to_string(result.status), detail_text(result).c_str());
+    std::printf("backend      %s%s\n", dockmpc::to_string(result.backend),
+                result.handed_over ? " (the Riccati backend handed over to Ipopt)" : "");
     std::printf("iterations   %d\n", result.iterations);
     std::printf("objective    %.9g\n", result.objective);
-    std::printf("solve time   %.4f s (%.4f s in dockmpc callbacks, %.4f s in Ipopt)\n", result.solve_time_s,
+    std::printf("solve time   %.4f s (%.4f s in dockmpc callbacks, %.4f s in the solver)\n", result.solve_time_s,
                 result.callback_time_s, result.solve_time_s - result.callback_time_s);
     std::printf("NLP          %d variables, %d constraints, %d Jacobian and %d Hessian nonzeros\n", size.variables,
                 size.constraints, size.jacobian_nonzeros, size.hessian_nonzeros);

@@ -162,10 +162,10 @@ bool InteriorPointSolver::compute_step(double mu) {
     return kkt_.factor(hessian_.data(), jacobian_.data(), sigma_x_.data(), sigma_rows_.data(), delta) ==
            RiccatiKkt::Factorisation::kOk;
   };
-  bool ok = factor_with(0.0);
-  delta_w_ = 0.0;
+  bool ok = factor_with(recovery_damping_);
+  delta_w_ = recovery_damping_;
   if (!ok) {
-    delta_w_ = last_delta_w_ == 0.0 ? kFirstDelta : std::max(kMinDelta, kDeltaDecrease * last_delta_w_);
+    delta_w_ = std::max(recovery_damping_, last_delta_w_ == 0.0 ? kFirstDelta : std::max(kMinDelta, kDeltaDecrease * last_delta_w_));
     while (!(ok = factor_with(delta_w_))) {
       ++inertia_corrections_;
       delta_w_ *= last_delta_w_ == 0.0 ? kDeltaFirstIncrease : kDeltaIncrease;
@@ -256,6 +256,8 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   iterations_ = inertia_corrections_ = 0;
   evaluation_time_s_ = linear_algebra_time_s_ = 0.0;
   last_delta_w_ = 0.0;
+  recovery_damping_ = 0.0;
+  recoveries_ = 0;
   relax_bounds(options);
   std::copy(start.primal, start.primal + n_, x_.begin());
   push_into_bounds(options);
@@ -292,10 +294,11 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     }
     const double tau = std::max(kTauMin, 1.0 - mu_);
     const double alpha_max = fraction_to_boundary(tau);
-    const double alpha_dual = dual_fraction_to_boundary(tau);
+    double alpha_dual = dual_fraction_to_boundary(tau);
     double alpha = alpha_max;
     bool f_type = false;
-    if (!line_search(tau, envelope, alpha, f_type)) return InteriorPointStatus::kRestorationNeeded;
+    if (!line_search(tau, envelope, alpha, f_type) && !recover(tau, envelope, alpha, alpha_dual, f_type))
+      return InteriorPointStatus::kRestorationNeeded;
     if (options.print_level > 1)
       std::fprintf(stderr, "      alpha %.3e (max %.3e) dual %.3e %s\n", alpha, alpha_max, alpha_dual, f_type ? "f" : "h");
     take_step(alpha, alpha_dual);
@@ -446,6 +449,29 @@ bool InteriorPointSolver::line_search(double tau, const FilterEnvelope& envelope
   if (!accepted) return false;
   if (!f_type) filter_.emplace_back((1.0 - kGammaTheta) * theta, phi - kGammaPhi * theta);
   return true;
+}
+
+// When the line search finds no acceptable step, the same iteration is tried again with the
+// Hessian damped (delta I added, growing by kRecoveryDampingIncrease up to kRecoveryDampingMax):
+// a damped step is shorter and turns towards steepest descent of the barrier function while it
+// keeps the constraints' linearisation, so the filter often accepts it where the Newton step
+// was rejected. Only when every damping fails does the solver stop with kRestorationNeeded.
+bool InteriorPointSolver::recover(double tau, const FilterEnvelope& envelope, double& alpha, double& alpha_dual,
+                                  bool& f_type) {
+  bool recovered = false;
+  for (double damping = std::max(kFirstDelta, kRecoveryDampingIncrease * delta_w_);
+       damping <= kRecoveryDampingMax && !recovered; damping *= kRecoveryDampingIncrease) {
+    recovery_damping_ = damping;
+    if (!compute_step(mu_)) break;
+    alpha = fraction_to_boundary(tau);
+    alpha_dual = dual_fraction_to_boundary(tau);
+    recovered = line_search(tau, envelope, alpha, f_type);
+    if (options_.print_level > 0)
+      std::fprintf(stderr, "      damped step (delta %.1e): %s\n", damping, recovered ? "accepted" : "rejected");
+  }
+  recovery_damping_ = 0.0;
+  if (recovered) ++recoveries_;
+  return recovered;
 }
 
 // Accept the trial point: primal and lambda with the primal step length, bound multipliers with

@@ -8,8 +8,9 @@
 // probing rule that falls back to it) by Newton steps on the primal-dual equations, a
 // fraction-to-the-boundary rule, and Ipopt's filter line search with second-order corrections.
 // Inertia correction: delta_w grows as in Ipopt until the Riccati recursion finds every reduced
-// block positive definite. No feasibility restoration: when the line search cannot progress the
-// solver stops with kRestorationNeeded, and DockingSolver hands the problem to Ipopt.
+// block positive definite. No feasibility restoration: when the line search cannot progress,
+// the iteration is tried again with the Hessian damped (recover()), and only when that fails too
+// the solver stops with kRestorationNeeded and DockingSolver hands the problem to Ipopt.
 // Multipliers follow Ipopt's convention: L = f + lambda' g - zL'(z - z_L) - zU'(z_U - z), so an
 // active upper-bounded row has lambda >= 0. The convergence test is Ipopt's (tol on the scaled
 // overall error, with constr_viol_tol, dual_inf_tol and compl_inf_tol); bounds are relaxed by
@@ -85,6 +86,8 @@ class InteriorPointSolver {
   double linear_algebra_time_s() const { return linear_algebra_time_s_; }
   // Regularised factorisations over the last solve (inertia corrections).
   int inertia_corrections() const { return inertia_corrections_; }
+  // Iterations whose step came from recover() (the line search had rejected the Newton step).
+  int recoveries() const { return recoveries_; }
 
   // The barrier KKT matrix at a primal-dual point (scaled z, Ipopt's multipliers), factored by
   // the Riccati recursion, with the slack distances taken from g(z) as the sensitivity does
@@ -129,6 +132,7 @@ class InteriorPointSolver {
   std::optional<InteriorPointStatus> termination(int& acceptable_count, double& overall) const;
   void update_barrier(BarrierMode& mode, double overall);
   bool line_search(double tau, const FilterEnvelope& envelope, double& alpha, bool& f_type);
+  bool recover(double tau, const FilterEnvelope& envelope, double& alpha, double& alpha_dual, bool& f_type);
   void take_step(double alpha, double alpha_dual);
   template <class Self, class Visit>
   static void for_each_bound(Self& self, Visit&& visit);
@@ -169,6 +173,8 @@ class InteriorPointSolver {
   std::vector<double> packed_distance_, packed_distance_affine_, packed_distance_centre_, packed_multiplier_,
       packed_multiplier_affine_, packed_multiplier_centre_;
   double delta_w_ = 0.0, last_delta_w_ = 0.0;
+  double recovery_damping_ = 0.0;  // the least delta_w of the factorisation (recover())
+  int recoveries_ = 0;
   double mu_ = 0.1;
   int iterations_ = 0, inertia_corrections_ = 0;
   double evaluation_time_s_ = 0.0, linear_algebra_time_s_ = 0.0;

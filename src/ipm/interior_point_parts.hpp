@@ -33,6 +33,9 @@ inline constexpr double kMaxDelta = 1e40;           // max_hessian_perturbation 
 inline constexpr double kDeltaDecrease = 1.0 / 3.0;  // perturb_dec_fact
 inline constexpr double kDeltaIncrease = 8.0;        // perturb_inc_fact
 inline constexpr double kDeltaFirstIncrease = 100.0;  // perturb_inc_fact_first
+// Ours (not Ipopt's): the damped steps tried when the line search fails (recover()).
+inline constexpr double kRecoveryDampingIncrease = 100.0;
+inline constexpr double kRecoveryDampingMax = 1e4;
 inline constexpr double kMonotoneInitFactor = 0.8;  // adaptive_mu_monotone_init_factor
 inline constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_fact
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace dockmpc::internal {
 namespace {
@@ -66,16 +67,56 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
   lambda_initial_.setZero(nx);
   lambda_initial_sum_.setZero(nx);
 
+  for (int i = 0; i < static_cast<int>(map_.jacobian().size()); ++i) {
+    const StageMap::JacobianPlace& j = map_.jacobian()[i];
+    switch (j.kind) {
+      case StageMap::RowKind::kInitial: jacobian_targets_.push_back({&initial_(j.row, j.local), i}); break;
+      case StageMap::RowKind::kCollocation: jacobian_targets_.push_back({&stages_[j.stage].G(j.row, j.local), i}); break;
+      case StageMap::RowKind::kContinuity:
+        jacobian_targets_.push_back(
+            {j.next ? &stages_[j.stage - 1].E(j.row, j.local) : &stages_[j.stage].F(j.row, j.local), i});
+        break;
+      case StageMap::RowKind::kInequality: break;
+    }
+  }
+  for (const StageMap::HessianPlace& h : map_.hessian()) {
+    Eigen::MatrixXd& H = stages_[h.stage].H;
+    hessian_targets_.push_back({&H(h.row, h.col), h.row != h.col ? &H(h.col, h.row) : nullptr});
+  }
+  for (int i = 0; i < variable_count_; ++i) {
+    const StageEntry place = map_.variable(i);
+    diagonal_targets_.push_back(&stages_[place.stage].H(place.local, place.local));
+  }
+  // Runs of consecutive inequality rows with the same stage and local columns (in pattern order).
   const int inequalities = static_cast<int>(map_.inequality_rows().size());
-  std::vector<int> count(inequalities, 0);
-  for (const StageMap::JacobianPlace& place : map_.jacobian())
-    if (place.kind == StageMap::RowKind::kInequality) ++count[place.row];
-  row_start_.assign(inequalities + 1, 0);
-  for (int i = 0; i < inequalities; ++i) row_start_[i + 1] = row_start_[i] + count[i];
-  row_entries_.resize(row_start_.back());
-  std::vector<int> next(row_start_.begin(), row_start_.end() - 1);
+  std::vector<std::vector<int>> entries_of(inequalities);
   for (int e = 0; e < static_cast<int>(map_.jacobian().size()); ++e)
-    if (map_.jacobian()[e].kind == StageMap::RowKind::kInequality) row_entries_[next[map_.jacobian()[e].row]++] = e;
+    if (map_.jacobian()[e].kind == StageMap::RowKind::kInequality) entries_of[map_.jacobian()[e].row].push_back(e);
+  auto key_of = [&](int i) {
+    std::vector<int> key{entries_of[i].empty() ? -1 : map_.jacobian()[entries_of[i].front()].stage};
+    for (int e : entries_of[i]) key.push_back(map_.jacobian()[e].local);
+    return key;
+  };
+  auto repeats_a_column = [](std::vector<int> key) {
+    std::sort(key.begin() + 1, key.end());
+    return std::adjacent_find(key.begin() + 1, key.end()) != key.end();
+  };
+  int largest = 0;
+  for (int i = 0; i < inequalities;) {
+    const std::vector<int> key = key_of(i);
+    int end = i + 1;
+    while (end < inequalities && key_of(end) == key) ++end;
+    const int columns = static_cast<int>(key.size()) - 1;
+    if (columns > 0) {
+      groups_.push_back({key.front(), static_cast<int>(group_columns_.size()), columns, i, end - i,
+                         static_cast<int>(group_entries_.size()), repeats_a_column(key)});
+      group_columns_.insert(group_columns_.end(), key.begin() + 1, key.end());
+      for (int r = i; r < end; ++r) group_entries_.insert(group_entries_.end(), entries_of[r].begin(), entries_of[r].end());
+      largest = std::max(largest, columns);
+    }
+    i = end;
+  }
+  group_block_.assign(static_cast<std::size_t>(largest) * largest, 0.0);
 
   // The structural entries of each stage Hessian: one assembly with positive values everywhere
   // (no cancellation) marks every entry an assembly can touch.
@@ -99,42 +140,46 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
   // zero from construction); H accumulates, so its structural entries are cleared first.
   for (Stage& st : stages_)
     for (int position : st.hessian_structure) st.H.data()[position] = 0.0;
-  const auto& hessian_places = map_.hessian();
-  for (std::size_t e = 0; e < hessian_places.size(); ++e) {
-    const StageMap::HessianPlace& h = hessian_places[e];
-    stages_[h.stage].H(h.row, h.col) += hessian[e];
-    if (h.row != h.col) stages_[h.stage].H(h.col, h.row) += hessian[e];
+  for (std::size_t e = 0; e < hessian_targets_.size(); ++e) {
+    *hessian_targets_[e].place += hessian[e];
+    if (hessian_targets_[e].mirror) *hessian_targets_[e].mirror += hessian[e];
   }
-  for (int i = 0; i < static_cast<int>(map_.jacobian().size()); ++i) {
-    const StageMap::JacobianPlace& j = map_.jacobian()[i];
-    switch (j.kind) {
-      case StageMap::RowKind::kInitial: initial_(j.row, j.local) = jacobian[i]; break;
-      case StageMap::RowKind::kCollocation: stages_[j.stage].G(j.row, j.local) = jacobian[i]; break;
-      case StageMap::RowKind::kContinuity:
-        if (j.next) stages_[j.stage - 1].E(j.row, j.local) = jacobian[i];
-        else stages_[j.stage].F(j.row, j.local) = jacobian[i];
-        break;
-      case StageMap::RowKind::kInequality: break;
-    }
-  }
+  for (const JacobianTarget& target : jacobian_targets_) *target.place = jacobian[target.entry];
   // Bound barrier and regularisation on the diagonal.
-  for (int i = 0; i < variable_count_; ++i) {
-    const StageEntry place = map_.variable(i);
-    stages_[place.stage].H(place.local, place.local) += sigma_z[i] + delta;
-  }
+  for (int i = 0; i < variable_count_; ++i) *diagonal_targets_[i] += sigma_z[i] + delta;
+  // J_I' diag(sigma_I) J_I, a run at a time: H's entries of the run's columns are read into a
+  // small dense block, every row's outer product is added there, and the block is written back.
+  // Each entry receives the same additions in the same order as row by row straight into H
+  // (the cold solve of this non-convex NLP follows rounding: docs/benchmarks.md).
   const std::vector<int>& rows = map_.inequality_rows();
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const double sigma = sigma_rows[rows[i]];
-    if (sigma == 0.0) continue;
-    for (int a = row_start_[i]; a < row_start_[i + 1]; ++a) {
-      const StageMap::JacobianPlace& pa = map_.jacobian()[row_entries_[a]];
-      Eigen::MatrixXd& H = stages_[pa.stage].H;
-      const double scaled = sigma * jacobian[row_entries_[a]];
-      for (int b = row_start_[i]; b < row_start_[i + 1]; ++b) {
-        const int eb = row_entries_[b];
-        H(pa.local, map_.jacobian()[eb].local) += scaled * jacobian[eb];
+  for (const CondensationGroup& group : groups_) {
+    const int c = group.columns;
+    const int* columns = group_columns_.data() + group.first_column;
+    Eigen::MatrixXd& H = stages_[group.stage].H;
+    double* block = group_block_.data();
+    if (group.repeats_a_column) {
+      for (int r = 0; r < group.rows; ++r) {
+        const double sigma = sigma_rows[rows[group.first_row + r]];
+        if (sigma == 0.0) continue;
+        const int* entries = group_entries_.data() + group.first_entry + r * c;
+        for (int a = 0; a < c; ++a)
+          for (int b = 0; b < c; ++b) H(columns[a], columns[b]) += sigma * jacobian[entries[a]] * jacobian[entries[b]];
+      }
+      continue;
+    }
+    for (int a = 0; a < c; ++a)
+      for (int b = 0; b < c; ++b) block[a * c + b] = H(columns[a], columns[b]);
+    for (int r = 0; r < group.rows; ++r) {
+      const double sigma = sigma_rows[rows[group.first_row + r]];
+      if (sigma == 0.0) continue;
+      const int* entries = group_entries_.data() + group.first_entry + r * c;
+      for (int a = 0; a < c; ++a) {
+        const double scaled = sigma * jacobian[entries[a]];
+        for (int b = 0; b < c; ++b) block[a * c + b] += scaled * jacobian[entries[b]];
       }
     }
+    for (int a = 0; a < c; ++a)
+      for (int b = 0; b < c; ++b) H(columns[a], columns[b]) = block[a * c + b];
   }
 }
 

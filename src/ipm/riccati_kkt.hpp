@@ -29,6 +29,9 @@ class RiccatiKkt {
   enum class Factorisation { kOk, kNotPositiveDefinite, kSingular };
 
   explicit RiccatiKkt(const ScaledNlp& nlp);
+  // assemble() writes through pointers into the stage blocks, so the object stays where it is built.
+  RiccatiKkt(const RiccatiKkt&) = delete;
+  RiccatiKkt& operator=(const RiccatiKkt&) = delete;
 
   const StageMap& map() const { return map_; }
 
@@ -80,8 +83,33 @@ class RiccatiKkt {
   Eigen::MatrixXd initial_;  // J_ic on s_0
   Eigen::PartialPivLU<Eigen::MatrixXd> initial_lu_;
   Eigen::VectorXd r_initial_, lambda_initial_, r_initial0_, lambda_initial_sum_;
-  // Inequality row i's Jacobian entries: jacobian indices [row_start_[i], row_start_[i+1]).
-  std::vector<int> row_start_, row_entries_;
+  // Where assemble() writes, recorded once from the stage map (the blocks never move): each
+  // equality Jacobian entry's place in J_ic, G, F or E; each Hessian entry's place in H and, off
+  // the diagonal, its mirror (nullptr on it); each variable's diagonal entry in H.
+  struct JacobianTarget {
+    double* place;
+    int entry;
+  };
+  struct HessianTarget {
+    double *place, *mirror;
+  };
+  std::vector<JacobianTarget> jacobian_targets_;
+  std::vector<HessianTarget> hessian_targets_;
+  std::vector<double*> diagonal_targets_;
+  // Runs of consecutive inequality rows that touch the same columns of one stage (a spatial
+  // node's rows: every vertex against every face), condensed together through a small dense
+  // block instead of row by row into the stage Hessian.
+  struct CondensationGroup {
+    int stage;
+    int first_column, columns;  // local columns: group_columns_[first_column + a]
+    int first_row, rows;        // inequality indices first_row .. first_row + rows - 1
+    // Row r's Jacobian entry for column a: group_entries_[first_entry + r * columns + a].
+    int first_entry;
+    bool repeats_a_column;  // a row with two entries in one column: added straight into H
+  };
+  std::vector<CondensationGroup> groups_;
+  std::vector<int> group_columns_, group_entries_;
+  std::vector<double> group_block_;  // scratch: the largest group's columns^2
 };
 
 }  // namespace dockmpc::internal
