@@ -143,8 +143,8 @@ double InteriorPointSolver::average_complementarity() const {
 }
 
 // Factors the Newton matrix at the current iterate, regularised as Ipopt does until its
-// inertia is right. The matrix does not depend on mu.
-bool InteriorPointSolver::compute_step(double mu) {
+// inertia is right, and (with_step) solves for the step at mu. The matrix does not depend on mu.
+bool InteriorPointSolver::compute_step(double mu, bool with_step) {
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < n_; ++i) {
     double sigma = 0.0;
@@ -177,7 +177,7 @@ bool InteriorPointSolver::compute_step(double mu) {
   linear_algebra_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!ok) return false;
   for (int r = 0; r < m_; ++r) c_[r] = is_inequality_[r] ? g_[r] - s_[r] : g_[r] - g_lower_[r];
-  solve_condensed(mu, c_.data());
+  if (with_step) solve_condensed(mu, c_.data());
   return true;
 }
 
@@ -280,7 +280,9 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     double overall = 0.0;
     if (const std::optional<InteriorPointStatus> status = termination(acceptable_count, overall)) return *status;
     update_barrier(barrier, overall);
-    if (!compute_step(mu_)) return InteriorPointStatus::kInertiaFailure;
+    // In free mode the oracle solves for its own steps (affine and centring), so the step at the
+    // old mu would be thrown away.
+    if (!compute_step(mu_, !barrier.free)) return InteriorPointStatus::kInertiaFailure;
     if (barrier.free) {
       double mu;
       if (options.barrier_oracle == BarrierOracle::kProbing) {

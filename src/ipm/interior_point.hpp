@@ -102,7 +102,7 @@ class InteriorPointSolver {
   double barrier_value(const std::vector<double>& x, const std::vector<double>& s, double f) const;
   double infeasibility(const std::vector<double>& g, const std::vector<double>& s) const;
   void errors(double mu, double& dual, double& primal, double& complementarity, double& overall) const;
-  bool compute_step(double mu);
+  bool compute_step(double mu, bool with_step = true);
   void solve_condensed(double mu, const double* soc_constraints);
   double fraction_to_boundary(double tau) const;
   double dual_fraction_to_boundary(double tau) const;
