@@ -1,6 +1,7 @@
 #include "ipm/riccati_kkt.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -18,6 +19,30 @@ void solve_transposed(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eige
   lu.matrixLU().triangularView<Eigen::Upper>().transpose().solveInPlace(scratch);
   lu.matrixLU().triangularView<Eigen::UnitLower>().transpose().solveInPlace(scratch);
   x.noalias() = lu.permutationP().transpose() * scratch;
+}
+
+// block += sum over the run's rows r of (sigma_r J_r,a) J_r,b, row after row: the run's kernel,
+// with the column count fixed at compile time where Columns > 0 (runtime `columns` otherwise).
+template <int Columns>
+void add_outer_products(int columns, int row_count, const int* entries, const int* row_numbers, const double* jacobian,
+                        const double* sigma_rows, double* block) {
+  const int c = Columns > 0 ? Columns : columns;
+  std::array<double, (Columns > 0 ? Columns : 1)> gathered;  // the row's values (fixed size only)
+  for (int r = 0; r < row_count; ++r, entries += c) {
+    const double sigma = sigma_rows[row_numbers[r]];
+    if (sigma == 0.0) continue;
+    if constexpr (Columns > 0)
+      for (int b = 0; b < Columns; ++b) gathered[b] = jacobian[entries[b]];
+    auto value = [&](int b) {
+      if constexpr (Columns > 0) return gathered[b];
+      else return jacobian[entries[b]];
+    };
+    for (int a = 0; a < c; ++a) {
+      const double scaled = sigma * jacobian[entries[a]];
+      double* out = block + a * c;
+      for (int b = 0; b < c; ++b) out[b] += scaled * value(b);
+    }
+  }
 }
 
 }  // namespace
@@ -169,14 +194,12 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
     }
     for (int a = 0; a < c; ++a)
       for (int b = 0; b < c; ++b) block[a * c + b] = H(columns[a], columns[b]);
-    for (int r = 0; r < group.rows; ++r) {
-      const double sigma = sigma_rows[rows[group.first_row + r]];
-      if (sigma == 0.0) continue;
-      const int* entries = group_entries_.data() + group.first_entry + r * c;
-      for (int a = 0; a < c; ++a) {
-        const double scaled = sigma * jacobian[entries[a]];
-        for (int b = 0; b < c; ++b) block[a * c + b] += scaled * jacobian[entries[b]];
-      }
+    const int* entries = group_entries_.data() + group.first_entry;
+    const int* row_numbers = rows.data() + group.first_row;
+    switch (c) {  // the spatial rows' sizes at compile time (the reference case's: 6)
+      case 6: add_outer_products<6>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
+      case 7: add_outer_products<7>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
+      default: add_outer_products<0>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
     }
     for (int a = 0; a < c; ++a)
       for (int b = 0; b < c; ++b) H(columns[a], columns[b]) = block[a * c + b];
