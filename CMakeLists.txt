@@ -47,6 +47,7 @@ target_compile_features(dockmpc_model INTERFACE cxx_std_20)
 
 add_library(dockmpc
   src/closed_loop.cpp
+  src/braking_stop.cpp
   src/controller.cpp
   src/problem.cpp
   src/region.cpp

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "braking_stop.hpp"
 #include "command_limits.hpp"
 #include "dockmpc/geometry.hpp"
 #include "dockmpc/land.hpp"
@@ -474,7 +475,9 @@ struct Controller::Implementation {
     const bool give_up = !has_plan() || consecutive_failures > options.max_consecutive_failures;
     output.status = give_up && status == ControllerStatus::kFallback ? ControllerStatus::kSafeStop : status;
     if (give_up) {
-      output.command = zero_command;
+      output.command = options.safe_stop == SafeStop::kBrake && measured != nullptr
+                           ? internal::braking_command(model, thruster_status, *measured)
+                           : zero_command;
     } else {
       const bool correct = uses_sensitivity() && plan_gain_valid && measured != nullptr;
       output.sensitivity_corrected =

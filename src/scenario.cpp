@@ -334,6 +334,7 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
   co.cold_solve_time = c.number("cold_solve_time_s", co.cold_solve_time);
   co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
   co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);
+  co.safe_stop = c.choice<SafeStop>("safe_stop", "brake", {{"brake", SafeStop::kBrake}, {"zero_thrust", SafeStop::kZeroThrust}});
   co.spatial_slack_penalty = c.number("spatial_slack_penalty", co.spatial_slack_penalty);
   co.speed_slack_penalty = c.number("speed_slack_penalty", co.speed_slack_penalty);
   co.replan_slack = c.number("replan_slack_m", co.replan_slack);

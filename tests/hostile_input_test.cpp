@@ -220,8 +220,13 @@ TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
     if (step <= failures) {
       EXPECT_EQ(output.status, ControllerStatus::kFallback) << step;
     } else {
+      // The braking safe stop (the default): the thrust pushes against the motion, never with it.
       EXPECT_EQ(output.status, ControllerStatus::kSafeStop) << step;
-      EXPECT_EQ(output.command.forces.norm(), 0.0);
+      const VesselModel model(s.problem.vessel);
+      Eigen::Vector3d thrust = Eigen::Vector3d::Zero();
+      for (int i = 0; i < model.thruster_count(); ++i)
+        thrust += output.command.forces(i) * model.thrust_column(i, model.thruster_angle(plant.state(), i));
+      EXPECT_LT(thrust.dot(plant.state().segment<3>(kSurge)), 0.0) << step;
     }
   }
   // From the very first step: no plan at all, the safe stop at once.

@@ -9,8 +9,9 @@
 // step() never throws. When the solver fails or runs out of its budget the command comes from the
 // previous plan at the current time (status kFallback), optionally corrected by the plan's
 // sensitivity gain for the deviation of the measured state from the plan's; after more than
-// max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop: every force and rate zero, so
-// the thrusters go idle and the vessel coasts to rest under its damping (status kSafeStop). A
+// max_consecutive_failures failures in a row, or with no plan at all, it is the safe stop (status kSafeStop): by default
+// the working thrusters brake against the measured motion (SafeStop::kBrake), or every force and rate is zero and the
+// vessel coasts to rest under its damping (SafeStop::kZeroThrust). A
 // measurement of the wrong size, with a non-finite value or a time earlier than one already
 // used (out of order) yields kInvalidMeasurement and the same fallback command. A measurement
 // later than the end of the plan's horizon (the loop stalled, the clock jumped) starts cold. After a thruster failure (set_thruster_status) it plans with what is
@@ -58,6 +59,12 @@ enum class WarmStart {
   kCold,               // the trivial guess every time
 };
 
+// The command when the controller gives up on planning (status kSafeStop).
+enum class SafeStop {
+  kBrake,       // the working thrusters push against the measured motion (src/braking_stop.hpp)
+  kZeroThrust,  // every force and rate zero: the vessel coasts to rest under its damping
+};
+
 enum class FeedbackScheme {
   kSolveAtMeasurement,  // solve from each measured state; the command waits for the solve
   kAdvancedStep,        // solve for the predicted state between samples; correct by the sensitivity at once
@@ -92,6 +99,9 @@ struct ControllerOptions {
   double cold_solve_time = 20.0;   // [s]
   int cold_iterations = 1000;
   int max_consecutive_failures = 10;
+  // What the safe stop commands. With kBrake and a measurement that is not usable (not finite,
+  // the wrong size) the command is the zero one all the same: nothing to brake against.
+  SafeStop safe_stop = SafeStop::kBrake;
   WarmStart warm_start = WarmStart::kFixedGrid;
   // Replaces the problem's transcription.spatial_slack_penalty; 0 makes the constraints hard.
   // 1e7: exact where the hard problem is feasible (measured on the reference calm campaign, with
