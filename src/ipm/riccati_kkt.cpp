@@ -45,6 +45,25 @@ void add_outer_products(int columns, int row_count, const int* entries, const in
   }
 }
 
+// out = M_y - M_e E_y over M_e's structural nonzeros only (M = [M_y | M_e], M_y the first ny
+// columns). Each entry is summed from zero in ascending e, as Eigen's blocked product sums it,
+// and products with M_e's zeros add nothing to such a sum: out is bit for bit the dense result.
+// `values`: room for the longest row's nonzeros.
+void subtract_coupling(const Eigen::MatrixXd& M, int ny, const std::vector<int>& start, const std::vector<int>& columns,
+                       const Eigen::MatrixXd& Ey, Eigen::MatrixXd& out, double* values) {
+  for (int r = 0; r < M.rows(); ++r) {
+    const int* e = columns.data() + start[r];
+    const int count = start[r + 1] - start[r];
+    for (int a = 0; a < count; ++a) values[a] = M(r, ny + e[a]);
+    for (int j = 0; j < ny; ++j) {
+      const double* column = Ey.data() + static_cast<std::ptrdiff_t>(j) * Ey.rows();
+      double sum = 0.0;
+      for (int a = 0; a < count; ++a) sum += values[a] * column[e[a]];
+      out(r, j) = M(r, j) - sum;
+    }
+  }
+}
+
 }  // namespace
 
 RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
@@ -151,6 +170,20 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
   for (Stage& st : stages_) {
     for (int position = 0; position < st.H.size(); ++position)
       if (st.H.data()[position] != 0.0) st.hessian_structure.push_back(position);
+    const int ny = st.dim.kept(), ne = st.dim.eliminated;
+    int longest = 0;
+    auto record = [&](const Eigen::MatrixXd& M, std::vector<int>& start, std::vector<int>& columns) {
+      start.assign(1, 0);
+      for (int r = 0; r < M.rows(); ++r) {
+        for (int e = 0; e < ne; ++e)
+          if (M(r, ny + e) != 0.0) columns.push_back(e);
+        start.push_back(static_cast<int>(columns.size()));
+        longest = std::max(longest, start[r + 1] - start[r]);
+      }
+    };
+    record(st.H, st.h_coupling_start, st.h_coupling_columns);
+    record(st.F, st.f_coupling_start, st.f_coupling_columns);
+    st.coupling_values.assign(std::max(1, longest), 0.0);
     st.H.setZero();
     st.G.setZero();
     st.F.setZero();
@@ -219,12 +252,10 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
       const int ny = nx + nv;
       st.collocation_lu.compute(st.G.rightCols(ne));
       st.Ey = st.collocation_lu.solve(st.G.leftCols(ny));
-      st.HT = st.H.leftCols(ny);
-      st.HT.noalias() -= st.H.rightCols(ne) * st.Ey;
+      subtract_coupling(st.H, ny, st.h_coupling_start, st.h_coupling_columns, st.Ey, st.HT, st.coupling_values.data());
       st.reduced = st.HT.topRows(ny);
       st.reduced.noalias() -= st.Ey.transpose() * st.HT.bottomRows(ne);
-      st.FT = st.F.leftCols(ny);
-      st.FT.noalias() -= st.F.rightCols(ne) * st.Ey;
+      subtract_coupling(st.F, ny, st.f_coupling_start, st.f_coupling_columns, st.Ey, st.FT, st.coupling_values.data());
       st.next_state_lu.compute(st.E);
       st.A = st.next_state_lu.solve(st.FT.leftCols(nx));
       st.A *= -1.0;

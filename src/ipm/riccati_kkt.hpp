@@ -55,6 +55,11 @@ class RiccatiKkt {
     StageDimensions dim;
     Eigen::MatrixXd H, G, F, E;   // stage Hessian; collocation rows; continuity rows; continuity on s_{k+1}
     std::vector<int> hessian_structure;  // positions in H that an assembly writes
+    // The structural nonzeros of H's and F's collocation-state columns, row by row (CSR: row r's
+    // columns e are [start[r], start[r+1]) of columns): H is about 15 % full (H_se = 0, H_ee
+    // block-diagonal), F holds one entry per collocation point and state.
+    std::vector<int> h_coupling_start, h_coupling_columns, f_coupling_start, f_coupling_columns;
+    std::vector<double> coupling_values;  // scratch: the longest such row's values
     Eigen::PartialPivLU<Eigen::MatrixXd> collocation_lu, next_state_lu;
     Eigen::MatrixXd Ey;           // G_e^-1 G_y
     Eigen::MatrixXd HT, FT;       // H T and F T, T = [I; -E_y]
