@@ -15,6 +15,7 @@ namespace {
 using Columns = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kBrakingMaxThrusters>;
 using Forces = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kBrakingMaxThrusters, 1>;
 using Stacked = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3 + kBrakingMaxThrusters, kBrakingMaxThrusters>;
+using StackedRight = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 + kBrakingMaxThrusters, 1>;
 
 // The angle of alpha* + 2 pi k (or the nearer limit) that the azimuth can reach nearest its angle.
 double reachable_target(double angle, double target, double lower, double upper) {
@@ -40,7 +41,7 @@ Command braking_command(const VesselModel& model, const std::vector<ThrusterStat
   double lever = 1.0;
   for (const Thruster& t : thrusters) lever = std::max({lever, std::abs(t.position_x), std::abs(t.position_y)});
   const Eigen::Vector3d weight(1.0, 1.0, 1.0 / lever);
-  const Eigen::Vector3d velocity = state.segment<3>(3);
+  const Eigen::Vector3d velocity = state.segment<3>(kSurge);  // (u, v, r)
   const double c = model.mass()(0, 0) / kBrakingTime;
   const Eigen::Vector3d target = -c * velocity.cwiseQuotient(weight.cwiseProduct(weight));
 
@@ -70,8 +71,7 @@ Command braking_command(const VesselModel& model, const std::vector<ThrusterStat
       for (int i = 0; i < n; ++i) residual -= weighted.col(i) * f(i);
       if (free_count > 0) {
         Stacked a = Stacked::Zero(3 + free_count, free_count);
-        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 + kBrakingMaxThrusters, 1> b =
-            Eigen::VectorXd::Zero(3 + free_count);
+        StackedRight b = StackedRight::Zero(3 + free_count);
         b.head<3>() = residual;
         for (int j = 0; j < free_count; ++j) {
           a.block<3, 1>(0, j) = weighted.col(free[j]);
