@@ -377,6 +377,7 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
   ipopt.handed_over = true;
   ipopt.first_interval_s = result.first_interval_s;
   ipopt.iterations += result.iterations;
+  ipopt.damped_steps = result.damped_steps;
   ipopt.solve_time_s += result.solve_time_s;
   ipopt.callback_time_s += result.callback_time_s;
   return ipopt;
@@ -389,6 +390,7 @@ SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver,
   result.status = end.status;
   result.detail = end.detail;
   result.iterations = end.iterations;
+  result.damped_steps = end.damped_steps;
   result.solve_time_s = end.solve_time_s;
   result.callback_time_s = end.callback_time_s;
   result.barrier = end.barrier;

@@ -75,6 +75,7 @@ TEST_P(SameOptimum, FromTheTrivialGuess) {
   ASSERT_TRUE(a.succeeded()) << a.detail;
   ASSERT_TRUE(b.succeeded()) << b.detail;
   EXPECT_FALSE(b.handed_over);
+  if (std::string(c.name) == "lundevagen") EXPECT_GE(b.damped_steps, 1);  // what kept it from the hand-over
   const double difference = std::abs(a.objective - b.objective) / std::abs(a.objective);
   std::printf("%s: ipopt %.8e (%d it, %.3f s), riccati %.8e (%d it, %.3f s), relative difference %.1e\n", c.name,
               a.objective, a.iterations, a.solve_time_s, b.objective, b.iterations, b.solve_time_s, difference);

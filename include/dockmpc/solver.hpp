@@ -120,6 +120,9 @@ struct SolveResult {
   SolverBackend backend = SolverBackend::kRiccati;  // the solver that produced this result
   bool handed_over = false;       // the Riccati backend gave up and Ipopt solved from the same guess
   int iterations = 0;             // of the solver that produced the result (both, with a hand-over)
+  // Riccati backend: iterations whose step was taken with the Hessian damped after the line
+  // search had found none (docs/formulation.md, "Barrier update, line search, convergence").
+  int damped_steps = 0;
   double objective = 0.0;         // the cost of PROBLEM.md section 2, physical units
   double spatial_slack_m = 0.0;   // the largest spatial slack [m]: how far the plan lets S_b out of its regions
   double solve_time_s = 0.0;      // wall time of the whole solve

@@ -27,6 +27,7 @@ struct BackendEnd {
   SolveStatus status = SolveStatus::kNotSolved;
   const char* detail = "Not_Solved";  // SolveResult::detail
   int iterations = 0;
+  int damped_steps = 0;  // SolveResult::damped_steps
   double solve_time_s = 0.0;
   double callback_time_s = 0.0;
   double barrier = 0.0;

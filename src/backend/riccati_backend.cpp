@@ -66,6 +66,7 @@ BackendEnd RiccatiBackend::solve(const BackendStart& start) {
   end.barrier = solver_.barrier();
   describe(status, end);
   end.iterations = solver_.iterations();
+  end.damped_steps = solver_.recoveries();
   end.primal = solver_.primal().data();
   end.constraint_multipliers = solver_.constraint_multipliers().data();
   end.lower_multipliers = solver_.lower_multipliers().data();

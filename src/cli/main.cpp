@@ -55,6 +55,7 @@ int run_solve(const CommandLine& line) {
                           {"backend", dockmpc::to_string(result.backend)},
                           {"handed_over", result.handed_over},
                           {"iterations", result.iterations},
+                          {"damped_steps", result.damped_steps},
                           {"objective", result.objective},
                           {"solve_time_s", result.solve_time_s},
                           {"callback_time_s", result.callback_time_s},
@@ -68,7 +69,8 @@ int run_solve(const CommandLine& line) {
     std::printf("status       %s%s\n", dockmpc::to_string(result.status), detail_text(result).c_str());
     std::printf("backend      %s%s\n", dockmpc::to_string(result.backend),
                 result.handed_over ? " (the Riccati backend handed over to Ipopt)" : "");
-    std::printf("iterations   %d\n", result.iterations);
+    std::printf("iterations   %d%s\n", result.iterations,
+                result.damped_steps > 0 ? (" (" + std::to_string(result.damped_steps) + " damped)").c_str() : "");
     std::printf("objective    %.9g\n", result.objective);
     std::printf("solve time   %.4f s (%.4f s in dockmpc callbacks, %.4f s in the solver)\n", result.solve_time_s,
                 result.callback_time_s, result.solve_time_s - result.callback_time_s);
