@@ -11,15 +11,13 @@
 #include "dockmpc/controller.hpp"
 #include "dockmpc/simulator.hpp"
 #include "nlp_fixtures.hpp"
+#include "prediction.hpp"
 
 namespace dockmpc {
 namespace {
 
 Eigen::Vector3d thrust_of(const VesselModel& model, const Eigen::VectorXd& state, const Command& command) {
-  Eigen::Vector3d tau = Eigen::Vector3d::Zero();
-  for (int i = 0; i < model.thruster_count(); ++i)
-    tau += command.forces(i) * model.thrust_column(i, model.thruster_angle(state, i));
-  return tau;
+  return model.thrust(state, internal::control_of(model, command));
 }
 
 // Over random states and every single fault: the forces and rates are within their limits

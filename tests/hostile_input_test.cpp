@@ -11,6 +11,7 @@
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/simulator.hpp"
 #include "nlp_fixtures.hpp"
+#include "prediction.hpp"
 
 namespace dockmpc {
 namespace {
@@ -223,9 +224,7 @@ TEST(HostileInput, IpoptFailingAtEveryStepFallsBackThenStopsSafely) {
       // The braking safe stop (the default): the thrust pushes against the motion, never with it.
       EXPECT_EQ(output.status, ControllerStatus::kSafeStop) << step;
       const VesselModel model(s.problem.vessel);
-      Eigen::Vector3d thrust = Eigen::Vector3d::Zero();
-      for (int i = 0; i < model.thruster_count(); ++i)
-        thrust += output.command.forces(i) * model.thrust_column(i, model.thruster_angle(plant.state(), i));
+      const Eigen::Vector3d thrust = model.thrust(plant.state(), internal::control_of(model, output.command));
       EXPECT_LT(thrust.dot(plant.state().segment<3>(kSurge)), 0.0) << step;
     }
   }
