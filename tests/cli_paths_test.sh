@@ -31,6 +31,8 @@ assert result["status"] == "Solve_Succeeded", result["status"]
 assert result["backend"] == "riccati" and result["handed_over"] is False, (result["backend"], result["handed_over"])
 for key in ("backend", "handed_over", "objective", "iterations", "solve_time_s", "variables", "constraints", "jacobian_nonzeros", "hessian_nonzeros"):
     assert key in result, key
+# The plan's S_b clearance: its least over the whole path is at most the nodes' (measured: 24.42 m both).
+assert 20.0 < result["plan_clearance_dense_m"] <= result["plan_clearance_nodes_m"], result
 text = {line.split()[0]: line.split()[1] for line in open(sys.argv[2]) if line.strip()}
 assert abs(float(text["objective"]) - result["objective"]) <= 0.01, (text["objective"], result["objective"])
 rows = list(csv.DictReader(open(sys.argv[3])))

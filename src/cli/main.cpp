@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,8 +20,11 @@
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
 #include "dockmpc/scenario.hpp"
+#include "dockmpc/region.hpp"
 #include "dockmpc/solver.hpp"
+#include "dockmpc/vessel.hpp"
 #include "cli/log_files.hpp"
+#include "regions/geometry.hpp"
 #include "statistics.hpp"
 
 namespace {
@@ -36,6 +40,36 @@ std::string detail_text(const dockmpc::SolveResult& result) {
   return result.detail == dockmpc::to_string(result.status) ? std::string() : " (" + result.detail + ")";
 }
 
+// How far the plan keeps S_b inside its scenario's region [m] (negative: outside), at the state
+// nodes and on the whole path (the nodes and the collocation polynomials sampled at 50 points per
+// interval): the plan judged in continuous time (docs/formulation.md, "Safe between the nodes"). Empty without a given region.
+struct PlanClearance {
+  bool known = false;
+  double nodes = 0.0, dense = 0.0;
+};
+
+PlanClearance plan_clearance(const dockmpc::Scenario& scenario, const dockmpc::DockingSolver& solver,
+                             const dockmpc::SolveResult& result) {
+  PlanClearance c;
+  if (scenario.problem.region.size() < 3 || result.trajectory.time.size() == 0) return c;
+  const dockmpc::ConvexRegion region = dockmpc::ConvexRegion::from_vertices(scenario.problem.region, "region");
+  const std::vector<Eigen::Vector2d> boundary = dockmpc::VesselModel(scenario.problem.vessel).safety_boundary();
+  auto inside = [&](const Eigen::VectorXd& x) { return dockmpc::internal::boundary_distance(region, boundary, x.head<3>()); };
+  c.known = true;
+  c.nodes = std::numeric_limits<double>::infinity();
+  for (int n = 0; n < result.trajectory.states.rows(); ++n) c.nodes = std::min(c.nodes, inside(result.trajectory.states.row(n).transpose()));
+  c.dense = c.nodes;  // the nodes are points of the path too
+  constexpr int kSamplesPerInterval = 50;
+  const dockmpc::Transcription& t = scenario.problem.transcription;
+  const int samples = kSamplesPerInterval * t.intervals;
+  Eigen::VectorXd x(solver.state_size());
+  for (int i = 0; i <= samples; ++i) {
+    solver.state_at(result, t.horizon * i / samples, x);
+    c.dense = std::min(c.dense, inside(x));
+  }
+  return c;
+}
+
 int run_solve(const CommandLine& line) {
   const std::string& trajectory_path = line.trajectory;
   const bool as_json = line.json;
@@ -44,6 +78,7 @@ int run_solve(const CommandLine& line) {
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
   const dockmpc::NlpSize size = solver.size();
+  const PlanClearance clearance = plan_clearance(scenario, solver, result);
 
   if (!trajectory_path.empty() && result.primal.size() > 0) {
     write_atomically(trajectory_path, trajectory_csv(dockmpc::VesselModel(scenario.problem.vessel), result.trajectory));
@@ -63,6 +98,10 @@ int run_solve(const CommandLine& line) {
                           {"constraints", size.constraints},
                           {"jacobian_nonzeros", size.jacobian_nonzeros},
                           {"hessian_nonzeros", size.hessian_nonzeros}};
+    if (clearance.known) {
+      out["plan_clearance_nodes_m"] = clearance.nodes;
+      out["plan_clearance_dense_m"] = clearance.dense;
+    }
     std::cout << out.dump(2) << "\n";
   } else {
     std::printf("scenario     %s\n", scenario.name.c_str());
@@ -80,6 +119,9 @@ int run_solve(const CommandLine& line) {
       const Eigen::RowVectorXd last = result.trajectory.states.bottomRows(1);
       std::printf("final pose   x %.3f m, y %.3f m, heading %.3f deg\n", last(0), last(1), last(2) * 180.0 / 3.14159265358979);
     }
+    if (clearance.known)
+      std::printf("S_b inside   %.3f m at the nodes, %.3f m on the whole path (50 points per interval)\n", clearance.nodes,
+                  clearance.dense);
     if (!trajectory_path.empty()) std::printf("trajectory   %s\n", trajectory_path.c_str());
   }
   return result.succeeded() ? 0 : 1;
