@@ -66,6 +66,10 @@ void validate(const Transcription& t) {
     throw_field_error("transcription.spatial_backoff_m", "must be finite and >= 0, got " + format_number(t.spatial_backoff));
   if (t.degree < 1 || t.degree > 9)
     throw_field_error("transcription.degree", "must be in 1..9, got " + std::to_string(t.degree));
+  if (t.path_margin && t.spatial != SpatialPlacement::kCollocationPointsAndIntervalEnds)
+    throw_field_error("transcription.path_margin",
+                      "needs the spatial rows at the collocation points (transcription.spatial "
+                      "\"collocation_points_and_interval_ends\"), got \"interval_ends\"");
 }
 
 }  // namespace dockmpc

@@ -270,6 +270,7 @@ void read_transcription(ObjectReader& t, Transcription& tr) {
   tr.speed_slack_penalty = t.number("speed_slack_penalty", tr.speed_slack_penalty);
   tr.spatial_backoff = t.number("spatial_backoff_m", tr.spatial_backoff);
   tr.motion_margin = t.boolean("motion_margin", tr.motion_margin);
+  tr.path_margin = t.boolean("path_margin", tr.path_margin);
   tr.braking_deceleration = t.number("braking_deceleration", tr.braking_deceleration);
   tr.braking_reaction_time = t.number("braking_reaction_time_s", tr.braking_reaction_time);
   tr.spatial = t.choice<SpatialPlacement>("spatial", "collocation_points_and_interval_ends",

@@ -34,6 +34,9 @@ sed 's/"intervals": 30/"intervals": 4294967326/' "$reference" > "$work/wide.json
 refuses "$work/wide.json: transcription.intervals: must be an integer within" solve "$work/wide.json"
 sed 's/"intervals": 30/"intervals": 30, "braking_deceleration": 1e-9/' "$reference" > "$work/slow_brake.json"
 refuses "$work/slow_brake.json: transcription.braking_deceleration: must be 0 (no envelope) or in [0.001, 10] m/s^2, got 1e-09" solve "$work/slow_brake.json"
+sed 's/"spatial": "collocation_points_and_interval_ends"/"spatial": "interval_ends", "path_margin": true/' "$reference" > "$work/path_margin.json"
+grep -q path_margin "$work/path_margin.json" || { echo "the test's scenario lacks its path margin"; exit 1; }
+refuses "$work/path_margin.json: transcription.path_margin: needs the spatial rows at the collocation points" solve "$work/path_margin.json"
 sed 's/"transcription": {/"solver": {"ipopt": {"no_such_option": "yes"}}, "transcription": {/' "$reference" > "$work/ipopt_option.json"
 grep -q no_such_option "$work/ipopt_option.json" || { echo "the test's scenario lacks its Ipopt option"; exit 1; }
 refuses "$work/ipopt_option.json: solver.ipopt.no_such_option: Ipopt has no such option or refuses the value \"yes\"" solve "$work/ipopt_option.json"

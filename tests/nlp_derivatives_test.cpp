@@ -104,6 +104,8 @@ struct Case {
   double first_interval = NAN;    // [s] the grid's first interval (a fixed-grid warm start's); NAN: T / N
   double speed_penalty = -1.0;    // >= 0: speed limits (3 m/s, 0.5 astern, 1 m/s sway, 3 deg/s), soft when > 0
   bool braking = false;           // the fault envelope (Transcription::braking_deceleration 0.15, 14.2 s)
+  bool path_margin = false;       // Transcription::path_margin (replaces the motion margin)
+  int degree = 0;                 // > 0: the collocation degree (else the small problem's)
 };
 
 // Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
@@ -129,6 +131,8 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.weights.berth_radius = c.berth_radius;
   if (c.per_node_regions) problem.region_faces = 7;
   problem.transcription.motion_margin = c.motion_margin;
+  problem.transcription.path_margin = c.path_margin;
+  if (c.degree > 0) problem.transcription.degree = c.degree;
   if (c.braking) {
     problem.transcription.braking_deceleration = 0.15;
     problem.transcription.braking_reaction_time = 14.2;
@@ -253,7 +257,20 @@ INSTANTIATE_TEST_SUITE_P(
                            Eigen::Vector3d::Zero(), -1, false, false, false, NAN, -1.0, true},
                       // After a fault the envelope stands aside: its pattern stays, its terms are zero.
                       Case{"braking_envelope_after_a_fault", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN,
-                           1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), 1, true, false, true, 0.37, -1.0, true}),
+                           1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), 1, true, false, true, 0.37, -1.0, true},
+                      // The path margin (every pose of an interval in its collocation points' rows,
+                      // one pose block per interval): hard; with soft rows, per-node regions with
+                      // absent faces, the envelope and a short first interval; at degrees 2 and 5 (at
+                      // degree 1 autodiff agrees too, but the 5 s one-sided gaps' curvature makes the
+                      // central differences' truncation 1e-4 of the entries).
+                      Case{"path_margin", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0, 1.0,
+                           Eigen::Vector3d::Zero(), -1, false, false, true, NAN, -1.0, false, true},
+                      Case{"path_margin_soft_regions_envelope", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN,
+                           1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), -1, true, false, true, 0.37, -1.0, true, true},
+                      Case{"path_margin_degree_2", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0,
+                           1.0, Eigen::Vector3d::Zero(), -1, false, false, true, NAN, -1.0, false, true, 2},
+                      Case{"path_margin_degree_5", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0,
+                           1.0, Eigen::Vector3d::Zero(), -1, false, false, true, NAN, -1.0, false, true, 5}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // The pose term of each cost node is drawn to that node's own target: the objective's gradient

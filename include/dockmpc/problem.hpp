@@ -59,6 +59,11 @@ struct Transcription {
   // can leave the chord to the neighbouring nodes at the node's own body velocity and yaw rate
   // (docs/formulation.md, "Safe between the nodes"). Off: the rows hold at the nodes only.
   bool motion_margin = true;
+  // Safe on the whole plan: every collocation point's rows tightened by a bound on how far the
+  // plan's own collocation polynomials can take an S_b vertex from the chords between the
+  // spatial nodes (docs/formulation.md, "Safe on the whole path"); replaces the motion margin.
+  // Needs the rows at the collocation points (SpatialPlacement::kCollocationPointsAndIntervalEnds).
+  bool path_margin = false;
   // A speed envelope that survives a lost thruster: each spatial row is also tightened by the
   // distance the vessel needs to stop its motion towards that face with what a single thruster
   // failure leaves, braking_reaction_time [s] before braking at braking_deceleration [m/s^2]

@@ -54,6 +54,7 @@ class DockingNlp {
         region_(ConvexRegion::from_vertices(problem.region, "region")),
         face_capacity_(checked_face_capacity(problem.region_faces, region_)),
         scheme_((validate(problem.transcription), problem.transcription.degree)),
+        path_scheme_(scheme_),
         transcription_(problem.transcription),
         envelope_{problem.transcription.braking_reaction_time, problem.transcription.braking_deceleration},
         cost_(model_, resolved_weights(problem.weights, problem.vessel)),
@@ -250,9 +251,8 @@ class DockingNlp {
     if (!layout_.soft_spatial()) return;
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
-        const double* x = z + layout_.state(layout_.spatial_node(k, s));
         double worst = 0.0;
-        for_each_row_value(k, s, x, [&](int, int, double row) { worst = std::max(worst, row); });
+        for_each_row_value(k, s, z, [&](int, int, double row) { worst = std::max(worst, row); });
         z[layout_.slack(k, s)] = worst;
       }
     }
@@ -324,8 +324,7 @@ class DockingNlp {
     }
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
-        const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
-        for_each_row_value(k, s, x, [&](int v, int f, Scalar margin) {
+        for_each_row_value(k, s, z, [&](int v, int f, Scalar margin) {
           if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
           g[layout_.spatial(k, s, v, f)] = margin;
         });
@@ -389,6 +388,13 @@ class DockingNlp {
         for (int r = 0; r <= layout_.degree(); ++r)
           sink(layout_.continuity(k) + i, layout_.state(k, r) + i, -scheme_.continuity(r));
       }
+      // The path margin's bound over interval k, shared by its collocation points' rows.
+      std::array<double, kMaxPoseVariables> pose;
+      PathCurvatureDerivatives curvature;
+      if (transcription_.path_margin) {
+        interval_poses(z, k, pose);
+        path_curvature_derivatives(path_scheme_, h, pose.data(), curvature);
+      }
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
@@ -402,15 +408,29 @@ class DockingNlp {
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
           const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
           Eigen::Vector3d motion = Eigen::Vector3d::Zero();
-          if (transcription_.motion_margin)
+          if (node_motion_margin())
             motion = motion_margin_derivatives(spacing, vertex, z[x + kSurge], z[x + kSway], z[x + kYawRate]).gradient;
           for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
             const Eigen::Vector2d normal = face_normal(k, s, f);
-            sink(row, x + kNorth, normal.x());
-            sink(row, x + kEast, normal.y());
-            sink(row, x + kHeading, spatial_derivatives(normal, vertex, z[x + kHeading]).heading + braking[f](0));
-            if (transcription_.motion_margin || envelope_.enabled())
+            const double heading = spatial_derivatives(normal, vertex, z[x + kHeading]).heading + braking[f](0);
+            if (path_row(s)) {
+              // Every pose of interval k: the bound's and the slope's, the face's own at its node.
+              const int j = s + 1;
+              PoseVector gradient = path_scheme_.curvature(j) * h * h *
+                                    (curvature.translation_gradient + vertex.norm() * curvature.rotation_gradient);
+              add_path_slope_derivatives(path_scheme_, h, j, normal, vertex, pose.data(), 1.0, gradient, nullptr);
+              gradient(pose_slot(j, 0)) += normal.x();
+              gradient(pose_slot(j, 1)) += normal.y();
+              gradient(pose_slot(j, 2)) += heading;
+              for (int r = 0; r <= layout_.degree(); ++r)
+                for (int c = 0; c < 3; ++c) sink(row, layout_.state(k, r) + c, gradient(pose_slot(r, c)));
+            } else {
+              sink(row, x + kNorth, normal.x());
+              sink(row, x + kEast, normal.y());
+              sink(row, x + kHeading, heading);
+            }
+            if (node_motion_margin() || envelope_.enabled())
               for (int i = 0; i < 3; ++i) sink(row, x + kSurge + i, motion(i) + (i < 2 ? braking[f](1 + i) : 0.0));
             if (layout_.soft_spatial()) sink(row, layout_.slack(k, s), -1.0);
           }
@@ -433,10 +453,24 @@ class DockingNlp {
     StateMatrix hxx;
     ControlByState hux;
     ControlMatrix huu;
+    // With the path margin every pose-pose entry of interval k's nodes is written from one block
+    // (lower triangle), X(k,0)'s (psi, psi) from interval k - 1's end rows carried into it.
+    const bool path = transcription_.path_margin;
+    const int poses = 3 * (layout_.degree() + 1);
+    std::array<double, kMaxPoseVariables> pose;
+    PathCurvatureDerivatives curvature;
+    PoseMatrix block;
+    double carried = 0.0;
     for (int k = 0; k < layout_.intervals(); ++k) {
       const double h = grid_.length(k);
       huu.setZero(nu, nu);
       const auto u = control_of(z, k);
+      if (path) {
+        interval_poses(z, k, pose);
+        path_curvature_derivatives(path_scheme_, h, pose.data(), curvature);
+        block.setZero(poses, poses);
+        block(pose_slot(0, 2), pose_slot(0, 2)) = carried;
+      }
       for (int j = 1; j <= layout_.degree(); ++j) {
         hxx.setZero(nx, nx);
         hux.setZero(nu, nx);
@@ -445,6 +479,11 @@ class DockingNlp {
         const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + layout_.collocation(k, j), nx);
         add_dynamics_hessian(model_, x, u, disturbance_, lambda, h, hxx, hux);
         if (spatial_at_collocation_points()) add_spatial_hessian(z, multipliers, k, j - 1, hxx);
+        if (path) {
+          for (int c = 0; c < 3; ++c)
+            for (int r = c; r < 3; ++r) block(pose_slot(j, r), pose_slot(j, c)) += hxx(r, c);
+          add_path_hessian(multipliers, k, j - 1, pose.data(), curvature, block);
+        }
         const int first = layout_.state(k, j);
         for (const auto& [r, c] : state_hessian_) sink(first + r, first + c, hxx(r, c));
         for (const auto& [r, c] : control_state_hessian_) sink(layout_.control(k) + r, first + c, hux(r, c));
@@ -454,7 +493,13 @@ class DockingNlp {
       add_spatial_hessian(z, multipliers, k, layout_.spatial_nodes_per_interval() - 1, hxx);
       const int end = layout_.state(k + 1, 0);
       for (const auto& [r, c] : interval_end_hessian_) sink(end + r, end + c, hxx(r, c));
+      if (path) {
+        carried = hxx(kHeading, kHeading);
+        for (int c = 0; c < poses; ++c)
+          for (int r = c; r < poses; ++r) sink(layout_.state(k, r / 3) + r % 3, layout_.state(k, c / 3) + c % 3, block(r, c));
+      }
     }
+    if (path) sink(layout_.final_state() + kHeading, layout_.final_state() + kHeading, carried);
   }
 
  private:
@@ -483,6 +528,16 @@ class DockingNlp {
     return requested;
   }
   bool spatial_at_collocation_points() const { return layout_.spatial_nodes_per_interval() > 1; }
+  // The node-local motion margin acts unless the path margin replaces it.
+  bool node_motion_margin() const { return transcription_.motion_margin && !transcription_.path_margin; }
+  // Spatial node s of interval k carries the path margin: a collocation point's (s < d).
+  bool path_row(int s) const { return transcription_.path_margin && s < layout_.degree(); }
+  // Interval k's node poses [x, y, psi] for r = 0..d, in PathMarginScheme's local order.
+  template <class Scalar>
+  void interval_poses(const Scalar* z, int k, std::array<Scalar, kMaxPoseVariables>& pose) const {
+    for (int r = 0; r <= layout_.degree(); ++r)
+      for (int c = 0; c < 3; ++c) pose[pose_slot(r, c)] = z[layout_.state(k, r) + c];
+  }
 
   // The time of spatial node s of interval k on this NLP's grid, and the wider of its gaps to the
   // spatial nodes before and after it (before the first: t = 0, where the state is the measured
@@ -506,21 +561,36 @@ class DockingNlp {
   }
   template <class Scalar>
   Scalar vertex_motion_margin(int k, int s, int v, const Scalar* x) const {
-    if (!transcription_.motion_margin) return Scalar(0.0);
+    if (!node_motion_margin()) return Scalar(0.0);
     return motion_margin(node_spacing(k, s), model_.safety_boundary()[v], x[kSurge], x[kSway], x[kYawRate]);
   }
-  // Visits every row (v, f) of spatial node (k, s) with its value at the node's state x (before
-  // the slack): face_row + vertex_motion_margin + the fault envelope's braking distance towards
-  // face f (zero without the envelope; the same in every vertex's row of a face).
+  // Visits every row (v, f) of spatial node (k, s) with its value at z (before the slack):
+  // face_row + vertex_motion_margin (or, at a collocation point with the path margin, the path
+  // margin of interval k's polynomials) + the fault envelope's braking distance towards face f
+  // (zero without the envelope; the same in every vertex's row of a face).
   template <class Scalar, class Visit>
-  void for_each_row_value(int k, int s, const Scalar* x, Visit&& visit) const {
+  void for_each_row_value(int k, int s, const Scalar* z, Visit&& visit) const {
+    const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
     std::array<Scalar, kMaxFaces> braking;
     for (int f = 0; f < face_capacity_; ++f)
       braking[f] = envelope_acting() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
                                        : Scalar(0.0);
+    const bool path = path_row(s);
+    std::array<Scalar, kMaxPoseVariables> pose;
+    Scalar translation(0.0), rotation(0.0);
+    if (path) {
+      interval_poses(z, k, pose);
+      path_curvature(path_scheme_, grid_.length(k), pose.data(), translation, rotation);
+    }
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+      const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
       const Scalar motion = vertex_motion_margin(k, s, v, x);
-      for (int f = 0; f < face_capacity_; ++f) visit(v, f, face_row(k, s, v, f, x) + motion + braking[f]);
+      for (int f = 0; f < face_capacity_; ++f) {
+        Scalar value = face_row(k, s, v, f, x) + motion + braking[f];
+        if (path)
+          value += path_margin(path_scheme_, grid_.length(k), s + 1, face_normal(k, s, f), vertex, pose.data(), translation, rotation);
+        visit(v, f, value);
+      }
     }
   }
 
@@ -562,7 +632,7 @@ class DockingNlp {
   // into the (u, v, r) block) of spatial node s of interval k.
   void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, StateMatrix& hxx) const {
     const double* x = z + layout_.state(layout_.spatial_node(k, s));
-    const double spacing = transcription_.motion_margin ? node_spacing(k, s) : 0.0;
+    const double spacing = node_motion_margin() ? node_spacing(k, s) : 0.0;
     double sum = 0.0;
     std::array<double, kMaxFaces> face_sum{};  // the braking distance is the same in every vertex's row of a face
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
@@ -574,7 +644,7 @@ class DockingNlp {
         vertex_sum += multiplier;
         face_sum[f] += multiplier;
       }
-      if (transcription_.motion_margin && vertex_sum != 0.0)
+      if (node_motion_margin() && vertex_sum != 0.0)
         hxx.block<3, 3>(kSurge, kSurge) +=
             vertex_sum * motion_margin_derivatives(spacing, vertex, x[kSurge], x[kSway], x[kYawRate]).hessian;
     }
@@ -587,6 +657,28 @@ class DockingNlp {
             face_sum[f] * braking_derivatives(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway]).hessian;
   }
 
+  // Adds sum_rows multiplier * the path margin's Hessian over interval k's poses, for the rows of
+  // its collocation point s + 1.
+  void add_path_hessian(const double* multipliers, int k, int s, const double* pose, const PathCurvatureDerivatives& curvature,
+                        PoseMatrix& block) const {
+    const int j = s + 1;
+    const double h = grid_.length(k);
+    double total = 0.0, radius_weighted = 0.0;
+    for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
+      const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
+      for (int f = 0; f < face_capacity_; ++f) {
+        const double multiplier = multipliers[layout_.spatial(k, s, v, f)];
+        if (multiplier == 0.0) continue;
+        total += multiplier;
+        radius_weighted += multiplier * vertex.norm();
+        PoseVector unused = PoseVector::Zero(block.rows());
+        add_path_slope_derivatives(path_scheme_, h, j, face_normal(k, s, f), vertex, pose, multiplier, unused, &block);
+      }
+    }
+    const double scale = path_scheme_.curvature(j) * h * h;
+    block += scale * (total * curvature.translation_hessian + radius_weighted * curvature.rotation_hessian);
+  }
+
   // Which entries of a collocation node's Hessian blocks can be nonzero (lower triangle of the
   // state block): the cost's diagonal, position and angle blocks, the rotation terms, the
   // T(alpha) f terms.
@@ -596,20 +688,22 @@ class DockingNlp {
       for (int r = c; r < nx; ++r) {
         const bool diagonal = r == c;
         const bool rotation = c == kHeading && (r == kSurge || r == kSway);
-        const bool motion = transcription_.motion_margin && c >= kSurge && c <= kYawRate && r > c && r <= kYawRate;
+        const bool motion = node_motion_margin() && c >= kSurge && c <= kYawRate && r > c && r <= kYawRate;
         const bool braking = envelope_.enabled() && c >= kHeading && r > c && r <= kSway;
         const bool position = c == kNorth && r == kEast && cost_.weights().berth_weight > 0.0;  // the berth pull
         const bool angles = r >= kFirstAngle && c >= kFirstAngle;
-        if (diagonal || rotation || position || angles || motion || braking) state_hessian_.emplace_back(r, c);
+        const bool in_pose_block = transcription_.path_margin && r <= kHeading;  // written by the interval's block
+        if ((diagonal || rotation || position || angles || motion || braking) && !in_pose_block) state_hessian_.emplace_back(r, c);
       }
     }
     // An interval end's state enters only its spatial rows: the heading, the motion margin's
     // (u, v, r) and the braking distance's (psi, u, v).
     for (int c = kHeading; c <= kYawRate; ++c)
       for (int r = c; r <= kYawRate; ++r) {
-        const bool motion = transcription_.motion_margin && c >= kSurge;
+        const bool motion = node_motion_margin() && c >= kSurge;
         const bool braking = envelope_.enabled() && r <= kSway;
-        if ((r == kHeading && c == kHeading) || motion || braking) interval_end_hessian_.emplace_back(r, c);
+        const bool heading = r == kHeading && c == kHeading && !transcription_.path_margin;  // else carried into the next block
+        if (heading || ((motion || braking) && !(r == kHeading && c == kHeading))) interval_end_hessian_.emplace_back(r, c);
       }
     for (int i = 0; i < model_.thruster_count(); ++i) {
       if (model_.angle_state(i) >= 0) control_state_hessian_.emplace_back(model_.force_control(i), model_.angle_state(i));
@@ -624,6 +718,7 @@ class DockingNlp {
   Eigen::Matrix<double, Eigen::Dynamic, 2> node_normals_;
   Eigen::VectorXd node_offsets_;
   CollocationScheme scheme_;
+  PathMarginScheme path_scheme_;
   Transcription transcription_;
   BrakingEnvelope envelope_;  // the fault envelope (Transcription::braking_deceleration; off at 0)
   StageCost cost_;

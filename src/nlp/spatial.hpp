@@ -17,7 +17,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
+
+#include "dockmpc/model/collocation.hpp"
 
 namespace dockmpc::internal {
 
@@ -128,6 +133,270 @@ inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, c
   // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
   const double first = slope * dq, second = dq * dq / a + slope * d2q;
   return {first * dw, second * dw * dw.transpose() + first * d2w};
+}
+
+// The path margin (docs/formulation.md, "Safe on the whole path"): a bound that holds on the plan's
+// collocation polynomials themselves, not only for motion at constant velocities. Over interval
+// k (length h) the state polynomial through its nodes X(k,0..d) gives every S_b vertex v (at
+// radius l_v from the body origin) and face (a, b) the row function g(t) = a . (p(t) + R(psi(t)) v) - b
+// with |g''| <= |p''| + l_v (psi'^2 + |psi''|) everywhere on the interval. Each of p'', psi'
+// and psi'' is a polynomial whose Bernstein coefficients over [0, 1] are linear in the nodes'
+// poses, and a polynomial lies within the hull of its Bernstein coefficients; so
+//   M_v = A + l_v (Q + S),  A = sqrt(sum_i |c''_i(p)|^2 + eps_A^2),  S = sqrt(sum_i c''_i(psi)^2 + eps_S^2),
+//   Q = sqrt(sum_i c'_i(psi)^4 + eps_Q^2)
+// (c' and c'' the coefficients of the first and second time derivatives) bounds |g''| on the
+// whole interval. Between two collocation points a gap dt apart, g exceeds the chord of its ends
+// by at most M dt^2 / 8; from the first collocation point back to the interval start, and from
+// the last one on to its end, g(t) <= g(tau_j) + max(0, +-g'(tau_j)) dt + M dt^2 / 2. The row at
+// collocation point j therefore holds g(tau_j) + m_j <= -backoff with
+//   m_j = curvature_j h^2 M_v + h (first_j q(-g'_j) + last_j q(g'_j)),
+// curvature_j the largest of its gaps' dt^2 / 8 (between points) and dt^2 / 2 (to an interval
+// end), first_j / last_j the gap to the interval's start / end for j = 1 / d (else 0), q a smooth
+// max(w, 0) never below it, and g'_j = a . p'(tau_j) + psi'(tau_j) a . R'(psi_j) v the polynomial's
+// own slope there. Every collocation point's rows keeping that, the vertex stays inside on the
+// whole polynomial path (both ends of each chord inside a convex region keep the chord inside).
+class PathMarginScheme {
+ public:
+  explicit PathMarginScheme(const CollocationScheme& scheme) : degree_(scheme.degree()) {
+    const int d = degree_;
+    derivative_.setZero(d + 1, d + 1);
+    for (int r = 0; r <= d; ++r)
+      for (int j = 0; j <= d; ++j) derivative_(r, j) = scheme.derivative(r, j);
+    // p'(tau) has degree d - 1 and p''(tau) degree d - 2: each is the interpolant of its values at
+    // the d + 1 nodes, D' p and D' D' p; its Bernstein coefficients come from its values at n + 1
+    // equispaced points through the inverse Bernstein matrix.
+    first_ = bernstein(scheme, d - 1, derivative_.transpose());
+    if (d >= 2) second_ = bernstein(scheme, d - 2, derivative_.transpose() * derivative_.transpose());
+    curvature_.setZero(d + 1);
+    first_gap_.setZero(d + 1);
+    last_gap_.setZero(d + 1);
+    for (int j = 1; j <= d; ++j) {
+      const double before = scheme.point(j) - (j == 1 ? 0.0 : scheme.point(j - 1));
+      const double after = (j == d ? 1.0 : scheme.point(j + 1)) - scheme.point(j);
+      const double left = j == 1 ? before * before / 2.0 : before * before / 8.0;
+      const double right = j == d ? after * after / 2.0 : after * after / 8.0;
+      curvature_(j) = std::max(left, right);
+      if (j == 1) first_gap_(j) = before;
+      if (j == d) last_gap_(j) = after;
+    }
+  }
+  int degree() const { return degree_; }
+  // Rows: the Bernstein coefficients of p'(tau) (d of them) and p''(tau) (d - 1) in the node
+  // values p_0..p_d, in units of tau (divide by h and h^2 for time).
+  const Eigen::MatrixXd& first() const { return first_; }
+  const Eigen::MatrixXd& second() const { return second_; }
+  // p'(tau_j) = sum_r slope(r, j) p_r.
+  double slope(int r, int j) const { return derivative_(r, j); }
+  double curvature(int j) const { return curvature_(j); }  // in units of tau^2
+  double first_gap(int j) const { return first_gap_(j); }  // in units of tau
+  double last_gap(int j) const { return last_gap_(j); }
+
+ private:
+  static Eigen::MatrixXd bernstein(const CollocationScheme& scheme, int n, const Eigen::MatrixXd& node_values) {
+    const int d = scheme.degree();
+    if (n < 0) return Eigen::MatrixXd::Zero(0, d + 1);
+    Eigen::MatrixXd basis(n + 1, n + 1), values(n + 1, d + 1);
+    for (int i = 0; i <= n; ++i) {
+      const double t = n == 0 ? 0.5 : static_cast<double>(i) / n;
+      double binomial = 1.0;
+      for (int m = 0; m <= n; ++m) {
+        basis(i, m) = binomial * std::pow(t, m) * std::pow(1.0 - t, n - m);
+        binomial = binomial * (n - m) / (m + 1);
+      }
+      // The derivative's value at t: interpolated from its values at the nodes (degree <= d).
+      for (int r = 0; r <= d; ++r) {
+        double value = 0.0;
+        for (int j = 0; j <= d; ++j) value += scheme.basis(j, t) * node_values(j, r);
+        values(i, r) = value;
+      }
+    }
+    return basis.partialPivLu().solve(values);
+  }
+
+  int degree_;
+  Eigen::MatrixXd derivative_, first_, second_;
+  Eigen::VectorXd curvature_, first_gap_, last_gap_;
+};
+
+// The smoothing floors of the path margin's bound: at rest it adds curvature_j h^2 (eps_A + l_v
+// (eps_Q + eps_S)) plus h gap eps_q / 2 (about 4 cm for Northern Clipper's S_b on the default grid).
+inline constexpr double kPathAccelerationFloor = 0.01;  // eps_A [m/s^2]
+inline constexpr double kPathTurnFloor = 2e-4;          // eps_S [rad/s^2]
+inline constexpr double kPathRateFloor = 1e-4;          // eps_Q [rad^2/s^2]
+inline constexpr double kPathSlopeFloor = 0.02;         // eps_q [m/s] of q
+
+// The interval's poses as one local vector: node r's [x, y, psi] at 3 r .. 3 r + 2.
+inline int pose_slot(int node, int component) { return 3 * node + component; }
+
+// M's parts A, Q + S of interval poses `pose` (3 (d + 1) values) over an interval of length h.
+template <class Scalar>
+void path_curvature(const PathMarginScheme& scheme, double h, const Scalar* pose, Scalar& translation, Scalar& rotation) {
+  using std::sqrt;
+  const int d = scheme.degree();
+  // Every sum starts from a term in the poses (times 0), so that an automatic-differentiation
+  // scalar carries derivatives even where a sum has no other terms (degree 1 has no p'').
+  const Scalar zero = 0.0 * pose[0];
+  Scalar acceleration2 = zero + kPathAccelerationFloor * kPathAccelerationFloor,
+         turn2 = zero + kPathTurnFloor * kPathTurnFloor, rate4 = zero + kPathRateFloor * kPathRateFloor;
+  for (int i = 0; i < scheme.second().rows(); ++i) {
+    Scalar ax(0.0), ay(0.0), apsi(0.0);
+    for (int r = 0; r <= d; ++r) {
+      const double c = scheme.second()(i, r) / (h * h);
+      ax += c * pose[pose_slot(r, 0)];
+      ay += c * pose[pose_slot(r, 1)];
+      apsi += c * pose[pose_slot(r, 2)];
+    }
+    acceleration2 += ax * ax + ay * ay;
+    turn2 += apsi * apsi;
+  }
+  for (int i = 0; i < scheme.first().rows(); ++i) {
+    Scalar rate(0.0);
+    for (int r = 0; r <= d; ++r) rate += scheme.first()(i, r) / h * pose[pose_slot(r, 2)];
+    rate4 += rate * rate * rate * rate;
+  }
+  translation = sqrt(acceleration2);
+  rotation = sqrt(rate4) + sqrt(turn2);
+}
+
+// g'_j, the polynomial's slope at collocation point j of row (normal, vertex).
+template <class Scalar>
+Scalar path_slope(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
+                  const Eigen::Vector2d& vertex, const Scalar* pose) {
+  using std::cos;
+  using std::sin;
+  Scalar vx(0.0), vy(0.0), rate(0.0);
+  for (int r = 0; r <= scheme.degree(); ++r) {
+    const double c = scheme.slope(r, j) / h;
+    vx += c * pose[pose_slot(r, 0)];
+    vy += c * pose[pose_slot(r, 1)];
+    rate += c * pose[pose_slot(r, 2)];
+  }
+  const Scalar heading = pose[pose_slot(j, 2)];
+  const Scalar cs = cos(heading), sn = sin(heading);
+  // a . R'(psi) v
+  const Scalar turning = normal.x() * (-sn * vertex.x() - cs * vertex.y()) + normal.y() * (cs * vertex.x() - sn * vertex.y());
+  return normal.x() * vx + normal.y() * vy + rate * turning;
+}
+
+template <class Scalar>
+Scalar smooth_positive(const Scalar& w) {
+  using std::sqrt;
+  return 0.5 * (w + sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor));
+}
+
+// m_j of row (normal, vertex) at collocation point j, from M's parts.
+template <class Scalar>
+Scalar path_margin(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
+                   const Eigen::Vector2d& vertex, const Scalar* pose, const Scalar& translation, const Scalar& rotation) {
+  Scalar margin = scheme.curvature(j) * h * h * (translation + vertex.norm() * rotation);
+  if (scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0) {
+    const Scalar slope = path_slope(scheme, h, j, normal, vertex, pose);
+    if (scheme.first_gap(j) > 0.0) margin += h * scheme.first_gap(j) * smooth_positive(Scalar(-slope));
+    if (scheme.last_gap(j) > 0.0) margin += h * scheme.last_gap(j) * smooth_positive(slope);
+  }
+  return margin;
+}
+
+// Local vectors and matrices over an interval's poses (3 (d + 1) <= 30 entries): no heap.
+inline constexpr int kMaxPoseVariables = 3 * (kMaxCollocationDegree + 1);
+using PoseVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPoseVariables, 1>;
+using PoseMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPoseVariables, kMaxPoseVariables>;
+
+// The derivatives of M's parts A and Q + S in the interval's poses.
+struct PathCurvatureDerivatives {
+  PoseVector translation_gradient, rotation_gradient;
+  PoseMatrix translation_hessian, rotation_hessian;
+};
+
+inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h, const double* pose,
+                                       PathCurvatureDerivatives& out) {
+  const int d = scheme.degree(), n = 3 * (d + 1);
+  out.translation_gradient.setZero(n);
+  out.rotation_gradient.setZero(n);
+  out.translation_hessian.setZero(n, n);
+  out.rotation_hessian.setZero(n, n);
+  // Each Bernstein coefficient c_i = row_i . z (row_i sparse: one component of every node).
+  auto coefficient_row = [&](const Eigen::MatrixXd& coefficients, int i, int component, double scale) {
+    PoseVector row = PoseVector::Zero(n);
+    for (int r = 0; r <= d; ++r) row(pose_slot(r, component)) = coefficients(i, r) * scale;
+    return row;
+  };
+  const Eigen::Map<const Eigen::VectorXd> z(pose, n);
+  // A and S: sqrt(sum_i c_i^2 + eps^2) has gradient sum c_i row_i / root and Hessian
+  // sum row_i row_i' / root - g g' / root with g its gradient.
+  const int second = static_cast<int>(scheme.second().rows());
+  auto add_root_of_squares = [&](std::initializer_list<int> components, double floor, PoseVector& gradient, PoseMatrix& hessian) {
+    double squares = floor * floor;
+    PoseVector sum = PoseVector::Zero(n);
+    PoseMatrix gram = PoseMatrix::Zero(n, n);
+    for (int i = 0; i < second; ++i)
+      for (int component : components) {
+        const PoseVector row = coefficient_row(scheme.second(), i, component, 1.0 / (h * h));
+        const double c = row.dot(z);
+        squares += c * c;
+        sum += c * row;
+        gram.noalias() += row * row.transpose();
+      }
+    const double root = std::sqrt(squares);
+    gradient += sum / root;
+    hessian += gram / root - sum * sum.transpose() / (root * root * root);
+  };
+  add_root_of_squares({0, 1}, kPathAccelerationFloor, out.translation_gradient, out.translation_hessian);
+  add_root_of_squares({2}, kPathTurnFloor, out.rotation_gradient, out.rotation_hessian);
+  // Q = sqrt(sum beta^4 + eps^2): dQ/dbeta_i = 2 beta_i^3 / Q, d2Q = diag(6 beta^2) / Q - (2 beta^3)(2 beta^3)' / Q^3.
+  const int first = static_cast<int>(scheme.first().rows());
+  double fourth = kPathRateFloor * kPathRateFloor;
+  for (int i = 0; i < first; ++i) fourth += std::pow(coefficient_row(scheme.first(), i, 2, 1.0 / h).dot(z), 4);
+  const double q = std::sqrt(fourth);
+  PoseVector cube = PoseVector::Zero(n);
+  for (int i = 0; i < first; ++i) {
+    const PoseVector row = coefficient_row(scheme.first(), i, 2, 1.0 / h);
+    const double beta = row.dot(z);
+    cube += 2.0 * beta * beta * beta * row;
+    out.rotation_hessian.noalias() += (6.0 * beta * beta / q) * row * row.transpose();
+  }
+  out.rotation_gradient += cube / q;
+  out.rotation_hessian -= cube * cube.transpose() / (q * q * q);
+}
+
+// The slope term's derivatives: h (first q(-g') + last q(g')) at collocation point j, added
+// (times `weight`) into gradient and hessian over the interval's poses.
+inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
+                                       const Eigen::Vector2d& vertex, const double* pose, double weight,
+                                       PoseVector& gradient, PoseMatrix* hessian) {
+  if (!(scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0)) return;
+  const int d = scheme.degree(), n = 3 * (d + 1);
+  const int heading = pose_slot(j, 2);
+  double rate = 0.0;
+  PoseVector rate_row = PoseVector::Zero(n), slope_gradient = PoseVector::Zero(n);
+  for (int r = 0; r <= d; ++r) {
+    const double c = scheme.slope(r, j) / h;
+    rate_row(pose_slot(r, 2)) = c;
+    rate += c * pose[pose_slot(r, 2)];
+    slope_gradient(pose_slot(r, 0)) = normal.x() * c;
+    slope_gradient(pose_slot(r, 1)) = normal.y() * c;
+  }
+  const SpatialDerivatives rotation = spatial_derivatives(normal, vertex, pose[heading]);  // a . R' v, -a . R v
+  const double slope = path_slope(scheme, h, j, normal, vertex, pose);
+  slope_gradient += rotation.heading * rate_row;
+  slope_gradient(heading) += rate * rotation.heading_second;
+  for (int side = 0; side < 2; ++side) {
+    const double gap = side == 0 ? scheme.first_gap(j) : scheme.last_gap(j);
+    if (!(gap > 0.0)) continue;
+    const double sign = side == 0 ? -1.0 : 1.0, w = sign * slope;
+    const double root = std::sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor);
+    const double dq = 0.5 * (1.0 + w / root), d2q = 0.5 * kPathSlopeFloor * kPathSlopeFloor / (root * root * root);
+    const double scale = weight * h * gap;
+    gradient += scale * dq * sign * slope_gradient;
+    if (!hessian) continue;
+    // g'' = rotation.heading_second (rate_row e_psi' + e_psi rate_row') + rate (-a . R' v) e_psi e_psi'.
+    PoseMatrix slope_hessian = PoseMatrix::Zero(n, n);
+    slope_hessian.col(heading) += rotation.heading_second * rate_row;
+    slope_hessian.row(heading) += rotation.heading_second * rate_row.transpose();
+    slope_hessian(heading, heading) += -rate * rotation.heading;
+    hessian->noalias() += (scale * d2q) * slope_gradient * slope_gradient.transpose();
+    *hessian += (scale * dq * sign) * slope_hessian;
+  }
 }
 
 }  // namespace dockmpc::internal
