@@ -14,7 +14,8 @@ solve's, and how many solves failed or were handed over to Ipopt.
 A scenario name X is data/X.json; "reference_soft" is the reference case with soft spatial
 constraints (transcription.spatial_slack_penalty 1e7, the controller's default penalty);
 "run85_planned" is tests/data/reference_calm_run85.json planned as the controller plans it (its
-default back-off, 0.25 m, and penalty), the start of `MotionMargin.ThePlanKeepsItsBackOffBetweenTheNodes`.
+default back-off, 0.25 m, and penalty), the start of `MotionMargin.ThePlanKeepsItsBackOffBetweenTheNodes`;
+a name ending in "_path" is that case with the path margin (transcription.path_margin) on.
 Where the scenario has a given region, the table also gives the least of the plans' S_b
 clearance at the nodes and on their polynomials sampled at 50 points per interval (`dockmpc
 solve --json`: plan_clearance_nodes_m, plan_clearance_dense_m) and how many plans put S_b outside
@@ -34,6 +35,10 @@ SOURCE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def scenario_text(name):
+    if name.endswith("_path"):
+        scenario = scenario_text(name[:-len("_path")])
+        scenario["transcription"]["path_margin"] = True
+        return scenario
     if name == "run85_planned":
         path = os.path.join(SOURCE, "tests", "data", "reference_calm_run85.json")
     else:

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/scenario.hpp"
@@ -24,15 +25,22 @@ struct Clearance {
 };
 
 // How far S_b keeps inside the region [m], over the plan of a solve from the reference calm
-// campaign's run 85, planned as the controller plans (its back-off and slack penalty).
-Clearance plan_clearance(bool motion_margin) {
+// campaign's run 85 (its start moved by `offset` [m] north and east), planned as the controller
+// plans (its back-off and slack penalty), with the motion margin, the path margin or neither.
+enum class Margin { kNone, kMotion, kPath };
+Clearance plan_clearance(Margin margin, SolverBackend backend = SolverBackend::kRiccati, const Eigen::Vector2d& offset = {0.0, 0.0}) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_calm_run85.json");
   DockingProblem problem = s.problem;
   problem.transcription.spatial_backoff = s.controller.spatial_backoff;
   problem.transcription.spatial_slack_penalty = s.controller.spatial_slack_penalty;
-  problem.transcription.motion_margin = motion_margin;
-  DockingSolver solver(problem, s.solver);
-  const SolveResult plan = solver.solve(s.initial_state);
+  problem.transcription.motion_margin = margin == Margin::kMotion;
+  problem.transcription.path_margin = margin == Margin::kPath;
+  SolverOptions options = s.solver;
+  options.backend = backend;
+  DockingSolver solver(problem, options);
+  Eigen::VectorXd start = s.initial_state;
+  start.head<2>() += offset;
+  const SolveResult plan = solver.solve(start);
   EXPECT_TRUE(plan.succeeded()) << plan.detail;
   const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
   const std::vector<Eigen::Vector2d> boundary = VesselModel(problem.vessel).safety_boundary();
@@ -49,23 +57,49 @@ Clearance plan_clearance(bool motion_margin) {
     solver.state_at(plan, problem.transcription.horizon * i / samples, x);
     c.dense = std::min(c.dense, inside(x));
   }
-  std::printf("motion margin %s: S_b inside by %.3f m at the nodes, %.3f m densely sampled (back-off %.2f m)\n",
-              motion_margin ? "on" : "off", c.nodes, c.dense, s.controller.spatial_backoff);
+  const char* name = margin == Margin::kNone ? "none" : margin == Margin::kMotion ? "motion" : "path";
+  std::printf("%s margin, %s, start moved %.1e m: S_b inside by %.3f m at the nodes, %.3f m densely sampled (back-off %.2f m), cost %.1f\n",
+              name, to_string(backend), offset.norm(), c.nodes, c.dense, s.controller.spatial_backoff, plan.objective);
   return c;
 }
 
 // Run 85's first plan spins the vessel past the face. With the rows at the nodes only, its
-// corners cut into the back-off between them (measured: 0.25 m kept at the nodes, 0.103 m in
-// between); with the motion margin the back-off holds everywhere on the polynomial path
-// (measured: 0.788 m at the nodes, 0.539 m in between).
+// corners cut into the back-off between them (measured: 0.25 m kept at the nodes, -0.757 m in
+// between); with the motion margin the back-off holds on the polynomial path at this start's
+// optimum (measured: 0.793 m at the nodes, 0.524 m in between). That is not a guarantee: the
+// motion margin bounds motion at the nodes' constant velocities, and another local optimum,
+// which a start moved by nanometres reaches (3 of 12 such solves with the Riccati backend, 10 of
+// 12 with Ipopt: `scripts/cold_solve_spread.py --scenarios run85_planned`), puts S_b 0.12 m
+// outside between the nodes. PathMargin below is the guarantee.
 TEST(MotionMargin, ThePlanKeepsItsBackOffBetweenTheNodes) {
   const double backoff = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_calm_run85.json").controller.spatial_backoff;
-  const Clearance without = plan_clearance(false);
+  const Clearance without = plan_clearance(Margin::kNone);
   EXPECT_GE(without.nodes, backoff - 1e-6);
   EXPECT_LT(without.dense, backoff - 0.1);  // the defect the margin removes (measured: 0.147 m into it)
-  const Clearance with = plan_clearance(true);
+  const Clearance with = plan_clearance(Margin::kMotion);
   EXPECT_GE(with.dense, backoff);
   EXPECT_GT(with.nodes, with.dense);
+}
+
+// The path margin (Transcription::path_margin) bounds the plan's own polynomials, so the
+// back-off holds on the whole planned path at whatever local optimum a solve ends: over run 85's
+// start and starts moved by about a nanometre (the rounding of a reordered sum, which moves the
+// solve to other optima: with the motion margin 3 of 12 and 10 of 12 such plans put S_b outside
+// between the nodes), with either backend. Measured: at least 2.28 m inside on the dense samples
+// over 32 such plans.
+TEST(PathMargin, EveryPlanKeepsItsBackOffOnItsWholePath) {
+  const double backoff = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_calm_run85.json").controller.spatial_backoff;
+  std::mt19937 random(1);
+  std::normal_distribution<double> nanometres(0.0, 1e-9);
+  for (const SolverBackend backend : {SolverBackend::kRiccati, SolverBackend::kIpopt}) {
+    const int starts = backend == SolverBackend::kRiccati ? 8 : 3;
+    for (int i = 0; i < starts; ++i) {
+      const Eigen::Vector2d offset = i == 0 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(nanometres(random), nanometres(random));
+      const Clearance c = plan_clearance(Margin::kPath, backend, offset);
+      EXPECT_GE(c.dense, backoff) << to_string(backend) << " start " << i;
+      EXPECT_GE(c.nodes, c.dense) << to_string(backend) << " start " << i;
+    }
+  }
 }
 
 // The whole closed loop of run 85 with the controller's defaults: S_b stays inside at every plant
