@@ -399,6 +399,7 @@ class DockingNlp {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
         const double spacing = node_spacing(k, s);
+        const PathPoint<double> point = path_row(s) ? path_point(path_scheme_, h, s + 1, pose.data()) : PathPoint<double>{};
         // The braking distance's gradient in (psi, u, v), per face (the same for every vertex).
         std::array<Eigen::Vector3d, kMaxFaces> braking;
         for (int f = 0; f < face_capacity_; ++f)
@@ -419,7 +420,7 @@ class DockingNlp {
               const int j = s + 1;
               PoseVector gradient = path_scheme_.curvature(j) * h * h *
                                     (curvature.translation_gradient + vertex.norm() * curvature.rotation_gradient);
-              add_path_slope_derivatives(path_scheme_, h, j, normal, vertex, pose.data(), 1.0, gradient, nullptr);
+              add_path_slope_derivatives(path_scheme_, h, point, normal, vertex, 1.0, gradient, nullptr);
               gradient(pose_slot(j, 0)) += normal.x();
               gradient(pose_slot(j, 1)) += normal.y();
               gradient(pose_slot(j, 2)) += heading;
@@ -578,9 +579,11 @@ class DockingNlp {
     const bool path = path_row(s);
     std::array<Scalar, kMaxPoseVariables> pose;
     Scalar translation(0.0), rotation(0.0);
+    PathPoint<Scalar> point{};
     if (path) {
       interval_poses(z, k, pose);
       path_curvature(path_scheme_, grid_.length(k), pose.data(), translation, rotation);
+      point = path_point(path_scheme_, grid_.length(k), s + 1, pose.data());
     }
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
@@ -588,7 +591,7 @@ class DockingNlp {
       for (int f = 0; f < face_capacity_; ++f) {
         Scalar value = face_row(k, s, v, f, x) + motion + braking[f];
         if (path)
-          value += path_margin(path_scheme_, grid_.length(k), s + 1, face_normal(k, s, f), vertex, pose.data(), translation, rotation);
+          value += path_margin(path_scheme_, grid_.length(k), point, face_normal(k, s, f), vertex, translation, rotation);
         visit(v, f, value);
       }
     }
@@ -663,6 +666,8 @@ class DockingNlp {
                         PoseMatrix& block) const {
     const int j = s + 1;
     const double h = grid_.length(k);
+    const PathPoint<double> point = path_point(path_scheme_, h, j, pose);
+    PoseVector unused = PoseVector::Zero(block.rows());
     double total = 0.0, radius_weighted = 0.0;
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
@@ -671,8 +676,7 @@ class DockingNlp {
         if (multiplier == 0.0) continue;
         total += multiplier;
         radius_weighted += multiplier * vertex.norm();
-        PoseVector unused = PoseVector::Zero(block.rows());
-        add_path_slope_derivatives(path_scheme_, h, j, face_normal(k, s, f), vertex, pose, multiplier, unused, &block);
+        add_path_slope_derivatives(path_scheme_, h, point, face_normal(k, s, f), vertex, multiplier, unused, &block);
       }
     }
     const double scale = path_scheme_.curvature(j) * h * h;

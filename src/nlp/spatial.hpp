@@ -258,24 +258,39 @@ void path_curvature(const PathMarginScheme& scheme, double h, const Scalar* pose
   rotation = sqrt(rate4) + sqrt(turn2);
 }
 
-// g'_j, the polynomial's slope at collocation point j of row (normal, vertex).
+// The polynomial's motion at collocation point j: p'(tau_j) and psi'(tau_j) per second, and
+// psi_j's cosine and sine; what every row of that point needs for its slope g'_j.
 template <class Scalar>
-Scalar path_slope(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
-                  const Eigen::Vector2d& vertex, const Scalar* pose) {
+struct PathPoint {
+  int point;
+  Scalar north_rate, east_rate, turn_rate, cosine, sine;
+};
+
+template <class Scalar>
+PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, const Scalar* pose) {
   using std::cos;
   using std::sin;
-  Scalar vx(0.0), vy(0.0), rate(0.0);
+  const Scalar zero = 0.0 * pose[0];  // see path_curvature
+  PathPoint<Scalar> p{j, zero, zero, zero, cos(pose[pose_slot(j, 2)]), sin(pose[pose_slot(j, 2)])};
   for (int r = 0; r <= scheme.degree(); ++r) {
     const double c = scheme.slope(r, j) / h;
-    vx += c * pose[pose_slot(r, 0)];
-    vy += c * pose[pose_slot(r, 1)];
-    rate += c * pose[pose_slot(r, 2)];
+    p.north_rate += c * pose[pose_slot(r, 0)];
+    p.east_rate += c * pose[pose_slot(r, 1)];
+    p.turn_rate += c * pose[pose_slot(r, 2)];
   }
-  const Scalar heading = pose[pose_slot(j, 2)];
-  const Scalar cs = cos(heading), sn = sin(heading);
-  // a . R'(psi) v
-  const Scalar turning = normal.x() * (-sn * vertex.x() - cs * vertex.y()) + normal.y() * (cs * vertex.x() - sn * vertex.y());
-  return normal.x() * vx + normal.y() * vy + rate * turning;
+  return p;
+}
+
+// a . R'(psi_j) v, the row's turning term.
+template <class Scalar>
+Scalar path_turning(const PathPoint<Scalar>& p, const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex) {
+  return normal.x() * (-p.sine * vertex.x() - p.cosine * vertex.y()) + normal.y() * (p.cosine * vertex.x() - p.sine * vertex.y());
+}
+
+// g'_j = a . p'(tau_j) + psi'(tau_j) a . R'(psi_j) v, the polynomial's slope of row (normal, vertex).
+template <class Scalar>
+Scalar path_slope(const PathPoint<Scalar>& p, const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex) {
+  return normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * path_turning(p, normal, vertex);
 }
 
 template <class Scalar>
@@ -284,13 +299,14 @@ Scalar smooth_positive(const Scalar& w) {
   return 0.5 * (w + sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor));
 }
 
-// m_j of row (normal, vertex) at collocation point j, from M's parts.
+// m_j of row (normal, vertex) at collocation point p.point, from M's parts.
 template <class Scalar>
-Scalar path_margin(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
-                   const Eigen::Vector2d& vertex, const Scalar* pose, const Scalar& translation, const Scalar& rotation) {
+Scalar path_margin(const PathMarginScheme& scheme, double h, const PathPoint<Scalar>& p, const Eigen::Vector2d& normal,
+                   const Eigen::Vector2d& vertex, const Scalar& translation, const Scalar& rotation) {
+  const int j = p.point;
   Scalar margin = scheme.curvature(j) * h * h * (translation + vertex.norm() * rotation);
   if (scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0) {
-    const Scalar slope = path_slope(scheme, h, j, normal, vertex, pose);
+    const Scalar slope = path_slope(p, normal, vertex);
     if (scheme.first_gap(j) > 0.0) margin += h * scheme.first_gap(j) * smooth_positive(Scalar(-slope));
     if (scheme.last_gap(j) > 0.0) margin += h * scheme.last_gap(j) * smooth_positive(slope);
   }
@@ -359,27 +375,29 @@ inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h,
   out.rotation_hessian -= cube * cube.transpose() / (q * q * q);
 }
 
-// The slope term's derivatives: h (first q(-g') + last q(g')) at collocation point j, added
-// (times `weight`) into gradient and hessian over the interval's poses.
-inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h, int j, const Eigen::Vector2d& normal,
-                                       const Eigen::Vector2d& vertex, const double* pose, double weight,
+// The slope term's derivatives: h (first q(-g') + last q(g')) at collocation point p.point, added
+// (times `weight`) into gradient and, when given, the lower triangle of hessian (its upper
+// triangle is left as it is), over the interval's poses.
+inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h, const PathPoint<double>& p,
+                                       const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex, double weight,
                                        PoseVector& gradient, PoseMatrix* hessian) {
+  const int j = p.point;
   if (!(scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0)) return;
   const int d = scheme.degree(), n = 3 * (d + 1);
   const int heading = pose_slot(j, 2);
-  double rate = 0.0;
-  PoseVector rate_row = PoseVector::Zero(n), slope_gradient = PoseVector::Zero(n);
+  const double turning = path_turning(p, normal, vertex);
+  // d(a . R'(psi) v)/dpsi = -a . R(psi) v.
+  const double turning_slope =
+      -(normal.x() * (p.cosine * vertex.x() - p.sine * vertex.y()) + normal.y() * (p.sine * vertex.x() + p.cosine * vertex.y()));
+  const double slope = normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * turning;
+  PoseVector slope_gradient(n);
   for (int r = 0; r <= d; ++r) {
     const double c = scheme.slope(r, j) / h;
-    rate_row(pose_slot(r, 2)) = c;
-    rate += c * pose[pose_slot(r, 2)];
     slope_gradient(pose_slot(r, 0)) = normal.x() * c;
     slope_gradient(pose_slot(r, 1)) = normal.y() * c;
+    slope_gradient(pose_slot(r, 2)) = turning * c;
   }
-  const SpatialDerivatives rotation = spatial_derivatives(normal, vertex, pose[heading]);  // a . R' v, -a . R v
-  const double slope = path_slope(scheme, h, j, normal, vertex, pose);
-  slope_gradient += rotation.heading * rate_row;
-  slope_gradient(heading) += rate * rotation.heading_second;
+  slope_gradient(heading) += p.turn_rate * turning_slope;
   for (int side = 0; side < 2; ++side) {
     const double gap = side == 0 ? scheme.first_gap(j) : scheme.last_gap(j);
     if (!(gap > 0.0)) continue;
@@ -387,15 +405,19 @@ inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h,
     const double root = std::sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor);
     const double dq = 0.5 * (1.0 + w / root), d2q = 0.5 * kPathSlopeFloor * kPathSlopeFloor / (root * root * root);
     const double scale = weight * h * gap;
-    gradient += scale * dq * sign * slope_gradient;
+    gradient += (scale * dq * sign) * slope_gradient;
     if (!hessian) continue;
-    // g'' = rotation.heading_second (rate_row e_psi' + e_psi rate_row') + rate (-a . R' v) e_psi e_psi'.
-    PoseMatrix slope_hessian = PoseMatrix::Zero(n, n);
-    slope_hessian.col(heading) += rotation.heading_second * rate_row;
-    slope_hessian.row(heading) += rotation.heading_second * rate_row.transpose();
-    slope_hessian(heading, heading) += -rate * rotation.heading;
-    hessian->noalias() += (scale * d2q) * slope_gradient * slope_gradient.transpose();
-    *hessian += (scale * dq * sign) * slope_hessian;
+    // q'' g'_z g'_z' + q' sign g'_zz, with g'_zz = turning_slope (c e_psi' + e_psi c') - turn_rate turning e_psi e_psi'
+    // (c: d psi'(tau_j)/d psi_r in the heading slots).
+    hessian->selfadjointView<Eigen::Lower>().rankUpdate(slope_gradient, scale * d2q);
+    const double first = scale * dq * sign;
+    for (int r = 0; r <= d; ++r) {
+      const double c = first * turning_slope * scheme.slope(r, j) / h;
+      const int slot = pose_slot(r, 2);
+      if (slot >= heading) (*hessian)(slot, heading) += c;
+      if (slot <= heading) (*hessian)(heading, slot) += c;
+    }
+    (*hessian)(heading, heading) -= first * p.turn_rate * turning;
   }
 }
 
