@@ -8,6 +8,7 @@
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
+#include "nlp/docking_nlp.hpp"
 
 namespace dockmpc {
 namespace {
@@ -51,14 +52,36 @@ Planned plan_from_beyond_the_limits(double speed_penalty, SolverBackend backend)
   return planned;
 }
 
-// Hard limits: infeasible (measured: "Infeasible_Problem_Detected" after 63 iterations). Soft, with
-// a penalty of 1e8: solved, and from 15 s on the plan keeps every limit (measured: 187 and
-// 148 iterations, no excess; with a penalty of 1e6 the plan ran 0.048 m/s beyond a limit there: not
-// exact).
-TEST(SoftSpeedLimits, AStartBeyondEveryLimitStillPlans) {
-  const double kPenalty = 1e8;  // exact here (1e6 is not: see below)
+// Hard limits: beyond the first interval the measured excess is admitted as it decays at
+// internal::kSpeedExcessDecay (0.01 m/s^2, 0.01 deg/s^2), so the plan exists and keeps every limit
+// once the excess has decayed (here by 15 s: 0.1 m/s of sway, 0.05 astern, 0.15 deg/s of yaw
+// rate). Before that admission: "Infeasible_Problem_Detected" after 63 iterations. Measured: 342
+// iterations, 1.4e-8 beyond a limit from 15 s on.
+TEST(HardSpeedLimits, AStartBeyondEveryLimitPlansWithTheExcessDecaying) {
   const Planned hard = plan_from_beyond_the_limits(0.0, SolverBackend::kRiccati);
-  EXPECT_FALSE(hard.result.succeeded()) << "the defect the soft limits remove is gone: " << hard.result.detail;
+  ASSERT_TRUE(hard.result.succeeded()) << hard.result.detail;
+  EXPECT_LE(hard.excess_after_15_s, 1e-6);
+  // No node beyond what the decaying admission allows.
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/trondheim.json");
+  const Eigen::MatrixXd& states = hard.result.trajectory.states;
+  for (int n = 1; n < states.rows(); ++n) {
+    const double t = hard.result.trajectory.time(n);
+    if (t <= 0.3) continue;  // the first interval admits the measured values as they are
+    for (int i = 0; i < 3; ++i) {
+      const double upper = s.problem.velocity_limit(i);
+      const double lower = i == 0 ? -std::min(upper, s.problem.astern_limit) : -upper;
+      const double measured = states(0, kSurge + i), decay = internal::kSpeedExcessDecay[i] * t;
+      EXPECT_LE(states(n, kSurge + i), std::max(upper, measured - decay) + 1e-6) << "node " << n << " speed " << i;
+      EXPECT_GE(states(n, kSurge + i), std::min(lower, measured + decay) - 1e-6) << "node " << n << " speed " << i;
+    }
+  }
+}
+
+// Soft, with a penalty of 1e8: solved, and from 15 s on the plan keeps every limit (measured: 177
+// and 201 iterations, no excess; with a penalty of 1e6 the plan ran 0.048 m/s beyond a limit
+// there: not exact).
+TEST(SoftSpeedLimits, AStartBeyondEveryLimitStillPlans) {
+  const double kPenalty = 1e8;  // exact here (1e6 is not: see above)
   const Planned riccati = plan_from_beyond_the_limits(kPenalty, SolverBackend::kRiccati);
   ASSERT_TRUE(riccati.result.succeeded()) << riccati.result.detail;
   EXPECT_LE(riccati.excess_after_15_s, 1e-6);

@@ -40,6 +40,11 @@ inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // [m] b of a face a node's region does not have: 0 . p - b <= 0 holds everywhere, with a slack far
 // from zero (so its barrier term is flat) yet of the order of a harbour (so scaling keeps it tame).
 inline constexpr double kAbsentFaceOffset = 1000.0;
+// [m/s^2, m/s^2, rad/s^2] how fast an admitted excess over a speed limit (u, v, r) must decay
+// (DockingNlp::variable_bounds): 0.01 m/s^2 and 0.01 deg/s^2, slow enough for what damping alone
+// sheds (Northern Clipper: 0.04 m/s^2 of surge drag at 1 m/s), so a plan exists, fast enough that
+// a 0.5 m/s excess is gone within a minute.
+inline constexpr double kSpeedExcessDecay[3] = {0.01, 0.01, 0.01 * 3.14159265358979323846 / 180.0};
 
 // The heading target on the branch (psi_d + 2 pi k) nearest `heading`, so the vessel turns the short way.
 inline double unwrap_near(double target, double heading) {
@@ -214,10 +219,24 @@ class DockingNlp {
         upper[first + i] = std::max(upper[first + i], initial_state_(i));
       }
     };
+    // Beyond the first interval a measured speed beyond its limit stays admitted as it decays at
+    // kSpeedExcessDecay: without it the second interval's nodes bind at once, and a vessel 0.1 m/s
+    // over a limit with 1 s left of a fixed-grid first interval has no plan (Trondheim in current,
+    // run 244 of the thousand: v at -1.08 m/s against 1.0, every solve failed for 29 s and the safe
+    // stop left S_b 17 m beyond its region). Within the limits nothing changes.
+    auto admit_decaying_excess = [&](int first, double time) {
+      if (layout_.soft_speed()) return;
+      for (int i = kSurge; i <= kYawRate; ++i) {
+        const double decay = kSpeedExcessDecay[i - kSurge] * time;
+        if (std::isfinite(upper[first + i])) upper[first + i] = std::max(upper[first + i], initial_state_(i) - decay);
+        if (std::isfinite(lower[first + i])) lower[first + i] = std::min(lower[first + i], initial_state_(i) + decay);
+      }
+    };
     for (int k = 0; k < layout_.intervals(); ++k) {
       for (int j = (k == 0 ? 1 : 0); j <= layout_.degree(); ++j) {
         bound_angles(layout_.state(k, j));
         if (k == 0) admit_initial_state(layout_.state(k, j));
+        else admit_decaying_excess(layout_.state(k, j), grid_.start(k) + scheme_.point(j) * grid_.length(k));
       }
       const int u = layout_.control(k);
       for (int i = 0; i < model_.thruster_count(); ++i) {
@@ -233,6 +252,7 @@ class DockingNlp {
       }
     }
     bound_angles(layout_.final_state());
+    admit_decaying_excess(layout_.final_state(), grid_.end());
     if (layout_.soft_spatial())
       for (int k = 0; k < layout_.intervals(); ++k)
         for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) lower[layout_.slack(k, s)] = 0.0;
