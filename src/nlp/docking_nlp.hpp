@@ -41,9 +41,10 @@ inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // from zero (so its barrier term is flat) yet of the order of a harbour (so scaling keeps it tame).
 inline constexpr double kAbsentFaceOffset = 1000.0;
 // [m/s^2, m/s^2, rad/s^2] how fast an admitted excess over a speed limit (u, v, r) must decay
-// (DockingNlp::variable_bounds): 0.01 m/s^2 and 0.01 deg/s^2, slow enough for what damping alone
-// sheds (Northern Clipper: 0.04 m/s^2 of surge drag at 1 m/s), so a plan exists, fast enough that
-// a 0.5 m/s excess is gone within a minute.
+// (DockingNlp::variable_bounds): 0.01 m/s^2 and 0.01 deg/s^2, a small part of what the thrusters
+// give (Northern Clipper: one azimuth 0.29 m/s^2 in surge, the tunnel 0.17 m/s^2 in sway), about
+// what its damping alone sheds at Trondheim's limits (0.034 m/s^2 at 3 m/s ahead, 0.022 m/s^2 at
+// 1 m/s of sway), so that a plan exists; fast enough that a 0.5 m/s excess is gone within a minute.
 inline constexpr double kSpeedExcessDecay[3] = {0.01, 0.01, 0.01 * 3.14159265358979323846 / 180.0};
 
 // The heading target on the branch (psi_d + 2 pi k) nearest `heading`, so the vessel turns the short way.
