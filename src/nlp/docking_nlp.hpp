@@ -271,9 +271,11 @@ class DockingNlp {
     });
     if (!layout_.soft_spatial()) return;
     for (int k = 0; k < layout_.intervals(); ++k) {
+      IntervalPath<double> path;
+      if (transcription_.path_margin) interval_path(z, k, path);
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         double worst = 0.0;
-        for_each_row_value(k, s, z, [&](int, int, double row) { worst = std::max(worst, row); });
+        for_each_row_value(k, s, z, path, [&](int, int, double row) { worst = std::max(worst, row); });
         z[layout_.slack(k, s)] = worst;
       }
     }
@@ -344,8 +346,10 @@ class DockingNlp {
       }
     }
     for (int k = 0; k < layout_.intervals(); ++k) {
+      IntervalPath<Scalar> path;
+      if (transcription_.path_margin) interval_path(z, k, path);
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
-        for_each_row_value(k, s, z, [&](int v, int f, Scalar margin) {
+        for_each_row_value(k, s, z, path, [&](int v, int f, Scalar margin) {
           if (layout_.soft_spatial()) margin -= z[layout_.slack(k, s)];
           g[layout_.spatial(k, s, v, f)] = margin;
         });
@@ -441,7 +445,7 @@ class DockingNlp {
               const int j = s + 1;
               PoseVector gradient = path_scheme_.curvature(j) * h * h *
                                     (curvature.translation_gradient + vertex.norm() * curvature.rotation_gradient);
-              add_path_slope_derivatives(path_scheme_, h, point, normal, vertex, 1.0, gradient, nullptr);
+              add_path_slope_derivatives(path_scheme_, h, point, normal, vertex, 1.0, &gradient, nullptr);
               gradient(pose_slot(j, 0)) += normal.x();
               gradient(pose_slot(j, 1)) += normal.y();
               gradient(pose_slot(j, 2)) += heading;
@@ -560,6 +564,18 @@ class DockingNlp {
     for (int r = 0; r <= layout_.degree(); ++r)
       for (int c = 0; c < 3; ++c) pose[pose_slot(r, c)] = z[layout_.state(k, r) + c];
   }
+  // Interval k's poses and the path margin's bound M's parts over them: what every row of its
+  // collocation points shares (path_curvature).
+  template <class Scalar>
+  struct IntervalPath {
+    std::array<Scalar, kMaxPoseVariables> pose;
+    Scalar translation, rotation;
+  };
+  template <class Scalar>
+  void interval_path(const Scalar* z, int k, IntervalPath<Scalar>& path) const {
+    interval_poses(z, k, path.pose);
+    path_curvature(path_scheme_, grid_.length(k), path.pose.data(), path.translation, path.rotation);
+  }
 
   // The time of spatial node s of interval k on this NLP's grid, and the wider of its gaps to the
   // spatial nodes before and after it (before the first: t = 0, where the state is the measured
@@ -588,31 +604,24 @@ class DockingNlp {
   }
   // Visits every row (v, f) of spatial node (k, s) with its value at z (before the slack):
   // face_row + vertex_motion_margin (or, at a collocation point with the path margin, the path
-  // margin of interval k's polynomials) + the fault envelope's braking distance towards face f
-  // (zero without the envelope; the same in every vertex's row of a face).
+  // margin of interval k's polynomials, from `path`: interval_path(z, k)) + the fault envelope's
+  // braking distance towards face f (zero without the envelope; the same in every vertex's row of a face).
   template <class Scalar, class Visit>
-  void for_each_row_value(int k, int s, const Scalar* z, Visit&& visit) const {
+  void for_each_row_value(int k, int s, const Scalar* z, const IntervalPath<Scalar>& path, Visit&& visit) const {
     const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
     std::array<Scalar, kMaxFaces> braking;
     for (int f = 0; f < face_capacity_; ++f)
       braking[f] = envelope_acting() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
                                        : Scalar(0.0);
-    const bool path = path_row(s);
-    std::array<Scalar, kMaxPoseVariables> pose;
-    Scalar translation(0.0), rotation(0.0);
-    PathPoint<Scalar> point{};
-    if (path) {
-      interval_poses(z, k, pose);
-      path_curvature(path_scheme_, grid_.length(k), pose.data(), translation, rotation);
-      point = path_point(path_scheme_, grid_.length(k), s + 1, pose.data());
-    }
+    const bool on_path = path_row(s);
+    const PathPoint<Scalar> point = on_path ? path_point(path_scheme_, grid_.length(k), s + 1, path.pose.data()) : PathPoint<Scalar>{};
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
       const Scalar motion = vertex_motion_margin(k, s, v, x);
       for (int f = 0; f < face_capacity_; ++f) {
         Scalar value = face_row(k, s, v, f, x) + motion + braking[f];
-        if (path)
-          value += path_margin(path_scheme_, grid_.length(k), point, face_normal(k, s, f), vertex, translation, rotation);
+        if (on_path)
+          value += path_margin(path_scheme_, grid_.length(k), point, face_normal(k, s, f), vertex, path.translation, path.rotation);
         visit(v, f, value);
       }
     }
@@ -688,7 +697,6 @@ class DockingNlp {
     const int j = s + 1;
     const double h = grid_.length(k);
     const PathPoint<double> point = path_point(path_scheme_, h, j, pose);
-    PoseVector unused = PoseVector::Zero(block.rows());
     double total = 0.0, radius_weighted = 0.0;
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
@@ -697,7 +705,7 @@ class DockingNlp {
         if (multiplier == 0.0) continue;
         total += multiplier;
         radius_weighted += multiplier * vertex.norm();
-        add_path_slope_derivatives(path_scheme_, h, point, face_normal(k, s, f), vertex, multiplier, unused, &block);
+        add_path_slope_derivatives(path_scheme_, h, point, face_normal(k, s, f), vertex, multiplier, nullptr, &block);
       }
     }
     const double scale = path_scheme_.curvature(j) * h * h;
@@ -727,8 +735,9 @@ class DockingNlp {
       for (int r = c; r <= kYawRate; ++r) {
         const bool motion = node_motion_margin() && c >= kSurge;
         const bool braking = envelope_.enabled() && r <= kSway;
-        const bool heading = r == kHeading && c == kHeading && !transcription_.path_margin;  // else carried into the next block
-        if (heading || ((motion || braking) && !(r == kHeading && c == kHeading))) interval_end_hessian_.emplace_back(r, c);
+        // (psi, psi) always, but with the path margin it is carried into the next interval's pose block.
+        const bool psi_psi = r == kHeading && c == kHeading;
+        if (psi_psi ? !transcription_.path_margin : (motion || braking)) interval_end_hessian_.emplace_back(r, c);
       }
     for (int i = 0; i < model_.thruster_count(); ++i) {
       if (model_.angle_state(i) >= 0) control_state_hessian_.emplace_back(model_.force_control(i), model_.angle_state(i));

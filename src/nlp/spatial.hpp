@@ -19,8 +19,10 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <initializer_list>
+#include <utility>
 
 #include "dockmpc/model/collocation.hpp"
 
@@ -41,11 +43,18 @@ struct SpatialDerivatives {
   double heading_second;  // d2g/dpsi2
 };
 
+// dg/dpsi = a . R'(psi) v and d2g/dpsi2 = -a . R(psi) v from psi's cosine and sine.
+template <class Scalar>
+std::pair<Scalar, Scalar> heading_terms(const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex, const Scalar& c,
+                                        const Scalar& s) {
+  const Scalar rotated_x = c * vertex.x() - s * vertex.y(), rotated_y = s * vertex.x() + c * vertex.y();
+  return {normal.x() * -rotated_y + normal.y() * rotated_x, -(normal.x() * rotated_x + normal.y() * rotated_y)};
+}
+
 inline SpatialDerivatives spatial_derivatives(const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex,
                                               double heading) {
-  const double c = std::cos(heading), s = std::sin(heading);
-  const double rotated_x = c * vertex.x() - s * vertex.y(), rotated_y = s * vertex.x() + c * vertex.y();
-  return {normal.x() * -rotated_y + normal.y() * rotated_x, -(normal.x() * rotated_x + normal.y() * rotated_y)};
+  const auto [first, second] = heading_terms(normal, vertex, std::cos(heading), std::sin(heading));
+  return {first, second};
 }
 
 // eps of the motion margin: at rest it adds h^2 / 8 * eps (4 cm at the default grid's widest
@@ -281,16 +290,10 @@ PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, co
   return p;
 }
 
-// a . R'(psi_j) v, the row's turning term.
-template <class Scalar>
-Scalar path_turning(const PathPoint<Scalar>& p, const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex) {
-  return normal.x() * (-p.sine * vertex.x() - p.cosine * vertex.y()) + normal.y() * (p.cosine * vertex.x() - p.sine * vertex.y());
-}
-
 // g'_j = a . p'(tau_j) + psi'(tau_j) a . R'(psi_j) v, the polynomial's slope of row (normal, vertex).
 template <class Scalar>
 Scalar path_slope(const PathPoint<Scalar>& p, const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex) {
-  return normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * path_turning(p, normal, vertex);
+  return normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * heading_terms(normal, vertex, p.cosine, p.sine).first;
 }
 
 template <class Scalar>
@@ -361,34 +364,36 @@ inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h,
   add_root_of_squares({2}, kPathTurnFloor, out.rotation_gradient, out.rotation_hessian);
   // Q = sqrt(sum beta^4 + eps^2): dQ/dbeta_i = 2 beta_i^3 / Q, d2Q = diag(6 beta^2) / Q - (2 beta^3)(2 beta^3)' / Q^3.
   const int first = static_cast<int>(scheme.first().rows());
+  std::array<PoseVector, kMaxCollocationDegree> rate_rows;
+  std::array<double, kMaxCollocationDegree> beta;
   double fourth = kPathRateFloor * kPathRateFloor;
-  for (int i = 0; i < first; ++i) fourth += std::pow(coefficient_row(scheme.first(), i, 2, 1.0 / h).dot(z), 4);
+  for (int i = 0; i < first; ++i) {
+    rate_rows[i] = coefficient_row(scheme.first(), i, 2, 1.0 / h);
+    beta[i] = rate_rows[i].dot(z);
+    fourth += beta[i] * beta[i] * beta[i] * beta[i];
+  }
   const double q = std::sqrt(fourth);
   PoseVector cube = PoseVector::Zero(n);
   for (int i = 0; i < first; ++i) {
-    const PoseVector row = coefficient_row(scheme.first(), i, 2, 1.0 / h);
-    const double beta = row.dot(z);
-    cube += 2.0 * beta * beta * beta * row;
-    out.rotation_hessian.noalias() += (6.0 * beta * beta / q) * row * row.transpose();
+    cube += 2.0 * beta[i] * beta[i] * beta[i] * rate_rows[i];
+    out.rotation_hessian.noalias() += (6.0 * beta[i] * beta[i] / q) * rate_rows[i] * rate_rows[i].transpose();
   }
   out.rotation_gradient += cube / q;
   out.rotation_hessian -= cube * cube.transpose() / (q * q * q);
 }
 
 // The slope term's derivatives: h (first q(-g') + last q(g')) at collocation point p.point, added
-// (times `weight`) into gradient and, when given, the lower triangle of hessian (its upper
-// triangle is left as it is), over the interval's poses.
+// (times `weight`) into the gradient and the lower triangle of the Hessian (its upper triangle is
+// left as it is) over the interval's poses, each where given.
 inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h, const PathPoint<double>& p,
                                        const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex, double weight,
-                                       PoseVector& gradient, PoseMatrix* hessian) {
+                                       PoseVector* gradient, PoseMatrix* hessian) {
   const int j = p.point;
   if (!(scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0)) return;
   const int d = scheme.degree(), n = 3 * (d + 1);
   const int heading = pose_slot(j, 2);
-  const double turning = path_turning(p, normal, vertex);
-  // d(a . R'(psi) v)/dpsi = -a . R(psi) v.
-  const double turning_slope =
-      -(normal.x() * (p.cosine * vertex.x() - p.sine * vertex.y()) + normal.y() * (p.sine * vertex.x() + p.cosine * vertex.y()));
+  // a . R'(psi_j) v and its derivative in psi_j, -a . R(psi_j) v.
+  const auto [turning, turning_slope] = heading_terms(normal, vertex, p.cosine, p.sine);
   const double slope = normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * turning;
   PoseVector slope_gradient(n);
   for (int r = 0; r <= d; ++r) {
@@ -405,7 +410,7 @@ inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h,
     const double root = std::sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor);
     const double dq = 0.5 * (1.0 + w / root), d2q = 0.5 * kPathSlopeFloor * kPathSlopeFloor / (root * root * root);
     const double scale = weight * h * gap;
-    gradient += (scale * dq * sign) * slope_gradient;
+    if (gradient) *gradient += (scale * dq * sign) * slope_gradient;
     if (!hessian) continue;
     // q'' g'_z g'_z' + q' sign g'_zz, with g'_zz = turning_slope (c e_psi' + e_psi c') - turn_rate turning e_psi e_psi'
     // (c: d psi'(tau_j)/d psi_r in the heading slots).
