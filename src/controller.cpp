@@ -322,7 +322,7 @@ struct Controller::Implementation {
   }
 
   // Progress is the route's (or the fall of the distance to the berth); a stall is no progress
-  // for stall.time, far from the berth, with a plan that ends where it starts.
+  // for stall.time, far from the berth, with a plan that stays (or, without a route, waits).
   bool stalled(double time, const Eigen::VectorXd& state, const SolveResult& result) {
     const Eigen::Vector2d position = state.head<2>();
     const double distance = (position - problem_dock_pose.head<2>()).norm();
@@ -335,8 +335,18 @@ struct Controller::Implementation {
     }
     if (time - stall_since < options.stall.time) return false;
     stall_since = time;  // found: the next one is looked for after another stall.time
-    const Eigen::Vector2d end = result.trajectory.states.bottomRows<1>().leftCols<2>().transpose();
-    return (end - position).norm() <= std::min(options.stall.plan_reach, 0.5 * distance);
+    // A plan that ends where it starts stays; without a route, so does one that comes no nearer
+    // the berth in its next stall.time (it ends at the berth, but later every step: the
+    // reference with the path margin, run 14, waited 200 s 100 m off).
+    const double reach = std::min(options.stall.plan_reach, 0.5 * distance);
+    const Trajectory& plan_path = result.trajectory;
+    const Eigen::Vector2d end = plan_path.states.bottomRows<1>().leftCols<2>().transpose();
+    if ((end - position).norm() <= reach) return true;
+    if (regions.route()) return false;
+    Eigen::Index node = 0;
+    while (node + 1 < plan_path.time.size() && plan_path.time(node) < options.stall.time) ++node;
+    const Eigen::Vector2d then = plan_path.states.row(node).head<2>().transpose();
+    return (then - problem_dock_pose.head<2>()).norm() >= distance - reach;
   }
 
   // Cold solves from four other guesses; the lowest cost of those and `best` wins (any solved one

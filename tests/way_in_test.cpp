@@ -44,6 +44,26 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
 INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"),
                          [](const auto& info) { return std::string(info.param); });
 
+// A plan that waits: the reference calm campaign with the path margin, run 14. From 60 s on
+// every warm plan ended within 0.03 m of the berth but started later at every step, and the
+// vessel drifted from 94 to 111 m off, every step "solved", until it went at 270 s (docked at
+// 341.1 s, no stall found: the plans did not end where they started). A plan that comes no nearer
+// the berth in its own next 60 s is a stall now (measured: found at 80 s, docked at 148.2 s).
+TEST(WaitingPlan, IsAStallAndTheRunDocks) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_path_calm_run14.json");
+  ASSERT_TRUE(s.problem.transcription.path_margin);
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d in %.1f s, %d stalls, S_b %.3f m inside\n", summary.docked, summary.time_to_dock_s,
+              summary.stalls, summary.min_boundary_distance_m);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.stalls, 1);
+  EXPECT_LE(summary.stalls, 3);
+  // Between the measured 148.2 s and the waiting run's 341.1 s: not waiting for long.
+  EXPECT_LT(summary.time_to_dock_s, 250.0);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
 // The breakwater water campaign's run 57: no corridor can be had from the start (its stern a few
 // metres off the mole's corner, across the path). Before, every step was the safe stop and the
 // vessel coasted to rest 92 m from the berth (run 21 of that campaign coasted onto the shore so).
