@@ -100,13 +100,25 @@ GainComparison compare_gains(const Scenario& scenario, const Eigen::VectorXd& st
 }
 
 // The reference docking's state after 60 s (its interval-6 start), where the first control of a
-// plan from there is partly saturated.
+// plan from there is partly saturated: node 24 of Ipopt's plan from the reference start, recorded
+// at 44e54ff for the three variants the tests use. Stored, not solved for: where a cold solve ends
+// follows rounding (docs/benchmarks.md, "the rounding probe": built with -mavx2 -mfma, three of
+// these tests failed from another plan's state), and what the tests check is the sensitivity at a
+// state, not where one plan passes.
 Eigen::VectorXd state_after_60s(const Scenario& scenario) {
-  DockingSolver solver(scenario.problem, with_ipopt(scenario.solver));
-  const SolveResult run = solver.solve(scenario.initial_state);
-  EXPECT_EQ(run.status, SolveStatus::kSolved);
-  EXPECT_NEAR(run.trajectory.time(6 * 4), 60.0, 1e-9);
-  return run.trajectory.states.row(6 * 4).transpose();
+  const Transcription& transcription = scenario.problem.transcription;
+  Eigen::VectorXd state(8);
+  if (transcription.braking_deceleration > 0.0) {  // the fault envelope of 0.15 m/s^2, with the motion margin
+    state << 95.001181981378252, -13.659663334499191, 1.3553669290960477, 0.42168086108689251, 4.5807736757287483,
+        0.050108579592222799, 0.2451250108990822, -1.235669081003564;
+  } else if (transcription.motion_margin) {
+    state << 11.364957821182765, -12.651718923502573, 0.92584807392265844, -0.65125093208745799, 2.2688569723035621,
+        0.058114674486428264, -0.92580156238891409, -0.2537163356389221;
+  } else {
+    state << 11.470960047309369, -12.817686722865169, 0.91651123766108056, -0.60193201137024144, 2.264076180451839,
+        0.054849555794338353, -0.65645627619011759, -0.48125393046127724;
+  }
+  return state;
 }
 
 // The gain of the Riccati backend's sensitivity against UMFPACK's at Ipopt's tight solution from
