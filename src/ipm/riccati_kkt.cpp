@@ -228,11 +228,16 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
       for (int b = 0; b < c; ++b) block[a * c + b] = H(columns[a], columns[b]);
     const int* entries = group_entries_.data() + group.first_entry;
     const int* row_numbers = rows.data() + group.first_row;
-    switch (c) {  // the spatial rows' sizes at compile time (the reference case's: 6; with the path margin 12, 13 soft)
+    // The spatial rows' sizes at compile time: the reference case's 6 (7 soft); with the path
+    // margin 12 (13 soft) and the first node's 3; with the path margin and the fault envelope 15 (16 soft).
+    switch (c) {
+      case 3: add_outer_products<3>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
       case 6: add_outer_products<6>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
       case 7: add_outer_products<7>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
       case 12: add_outer_products<12>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
       case 13: add_outer_products<13>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
+      case 15: add_outer_products<15>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
+      case 16: add_outer_products<16>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
       default: add_outer_products<0>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
     }
     for (int a = 0; a < c; ++a)
