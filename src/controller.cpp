@@ -159,7 +159,12 @@ class CommandLaw {
       solver.state_at(plan, elapsed, reference_);
       StateVector<double> deviation = *measured - reference_;
       deviation(kHeading) = wrap_heading(deviation(kHeading));
-      control_ += *gain * deviation;
+      // Into a vector of fixed capacity: `control_ += *gain * deviation` evaluates the product
+      // into a temporary of the gain's dynamic size, which allocates where the compiler does not
+      // elide it (with -mavx2 -mfma); summed in the same order as that temporary.
+      ControlVector<double> correction(control_.size());
+      correction.noalias() = *gain * deviation;
+      control_ += correction;
     }
     command.forces.resize(model_.thruster_count());
     command.azimuth_rates.resize(model_.azimuth_count());
@@ -325,28 +330,57 @@ struct Controller::Implementation {
   // for stall.time, far from the berth, with a plan that stays (or, without a route, waits).
   bool stalled(double time, const Eigen::VectorXd& state, const SolveResult& result) {
     const Eigen::Vector2d position = state.head<2>();
-    const double distance = (position - problem_dock_pose.head<2>()).norm();
+    const Eigen::Vector2d berth = problem_dock_pose.head<2>();
+    const double distance = (position - berth).norm();
     const double advance = regions.route() ? regions.route_progress() : -distance;
-    if (!has_stall_reference || advance > stall_advance + options.stall.progress || distance <= options.stall.distance) {
+    const Trajectory& plan_path = result.trajectory;
+    const bool near = distance <= options.stall.distance;
+    if (!has_stall_reference || advance > stall_advance + options.stall.progress || (near && regions.route())) {
       has_stall_reference = true;
       stall_advance = advance;
       stall_since = progress_since = time;
+      remember_promise(time, distance, plan_path);
+      return false;
+    }
+    // Near the berth is no stall; without a route it does not restart the search either: a
+    // vessel that swings through the berth and out again every minute is stalled (reference calm
+    // run 231 swung 2-17 m about it for 230 s, its azimuths idle at zero thrust). With a route
+    // the search restarts there (the route's progress, not the distance, is its measure).
+    if (near) {
+      progress_since = time;
       return false;
     }
     if (time - stall_since < options.stall.time) return false;
+    const bool promise_due = std::abs(time - promised_time) <= options.sample_period;
+    const bool promise_broken =
+        promise_due && distance > promised_distance + std::max(options.stall.progress, 0.5 * (promised_from - promised_distance));
     stall_since = time;  // found: the next one is looked for after another stall.time
+    remember_promise(time, distance, plan_path);
     // A plan that ends where it starts stays; without a route, so does one that comes no nearer
     // the berth in its next stall.time (it ends at the berth, but later every step: the
-    // reference with the path margin, run 14, waited 200 s 100 m off).
+    // reference with the path margin, run 14, waited 200 s 100 m off), and so do the plans of a
+    // vessel that made less than half the progress its plan of stall.time ago promised (and
+    // not within stall.progress of it).
     const double reach = std::min(options.stall.plan_reach, 0.5 * distance);
-    const Trajectory& plan_path = result.trajectory;
     const Eigen::Vector2d end = plan_path.states.bottomRows<1>().leftCols<2>().transpose();
     if ((end - position).norm() <= reach) return true;
     if (regions.route()) return false;
+    if (promised_distance >= distance - reach) return true;  // this plan's own word, just remembered
+    return promise_broken;
+  }
+
+  // Where `plan` puts the vessel `after` seconds from its start (its first node at or beyond).
+  static Eigen::Vector2d planned_position(const Trajectory& plan, double after) {
     Eigen::Index node = 0;
-    while (node + 1 < plan_path.time.size() && plan_path.time(node) < options.stall.time) ++node;
-    const Eigen::Vector2d then = plan_path.states.row(node).head<2>().transpose();
-    return (then - problem_dock_pose.head<2>()).norm() >= distance - reach;
+    while (node + 1 < plan.time.size() && plan.time(node) < after) ++node;
+    return plan.states.row(node).head<2>().transpose();
+  }
+
+  // The plan's word at `time`: how far from the berth it puts the vessel stall.time later.
+  void remember_promise(double time, double distance, const Trajectory& plan) {
+    promised_time = time + options.stall.time;
+    promised_from = distance;
+    promised_distance = (planned_position(plan, options.stall.time) - problem_dock_pose.head<2>()).norm();
   }
 
   // Cold solves from four other guesses; the lowest cost of those and `best` wins (any solved one
@@ -539,6 +573,9 @@ struct Controller::Implementation {
   // stall.progress; stall_since is that time or the last stall found since.
   bool has_stall_reference = false, stall_recovery = false;
   double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0;
+  // The plan's word at stall_since: at promised_time, promised_distance from the berth (the
+  // vessel was promised_from it then).
+  double promised_time = 0.0, promised_distance = 0.0, promised_from = 0.0;
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
   double replan_after = -1e300;

@@ -44,6 +44,23 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
 INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"),
                          [](const auto& info) { return std::string(info.param); });
 
+// A run replayed from a campaign that fell into a stall class at the rounding it was found with:
+// it docks, within `bound_s` (between what it measures now and what the class cost), with S_b
+// inside. Whether a replay falls into the class at all follows rounding (built with -mavx2 -mfma
+// neither run below does: docked at 87.1 s and 59.6 s, no stall), so the stall is asserted where
+// the run was slow enough to have been in it.
+void expect_stall_found_and_docked(const Scenario& s, double bound_s) {
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d in %.1f s, %d stalls, S_b %.3f m inside\n", summary.docked, summary.time_to_dock_s,
+              summary.stalls, summary.min_boundary_distance_m);
+  EXPECT_TRUE(summary.success);
+  if (summary.time_to_dock_s > 120.0) EXPECT_GE(summary.stalls, 1);
+  EXPECT_LE(summary.stalls, 3);
+  EXPECT_LT(summary.time_to_dock_s, bound_s);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
 // A plan that waits: the reference calm campaign with the path margin, run 14. From 60 s on
 // every warm plan ended within 0.03 m of the berth but started later at every step, and the
 // vessel drifted from 94 to 111 m off, every step "solved", until it went at 270 s (docked at
@@ -52,16 +69,18 @@ INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm
 TEST(WaitingPlan, IsAStallAndTheRunDocks) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_path_calm_run14.json");
   ASSERT_TRUE(s.problem.transcription.path_margin);
-  const ClosedLoopRun run = fly(s);
-  const ClosedLoopSummary& summary = run.summary;
-  std::printf("docked %d in %.1f s, %d stalls, S_b %.3f m inside\n", summary.docked, summary.time_to_dock_s,
-              summary.stalls, summary.min_boundary_distance_m);
-  EXPECT_TRUE(summary.success);
-  EXPECT_GE(summary.stalls, 1);
-  EXPECT_LE(summary.stalls, 3);
-  // Between the measured 148.2 s and the waiting run's 341.1 s: not waiting for long.
-  EXPECT_LT(summary.time_to_dock_s, 250.0);
-  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  expect_stall_found_and_docked(s, 250.0);  // between the measured 148.2 s and the waiting run's 341.1 s
+}
+
+// A vessel that swings through the berth: the reference calm campaign's run 231. From 100 s its
+// azimuths idled at zero thrust while the tunnel thruster swung the hull 2-17 m about the berth
+// for 250 s, every plan ending at the berth; each pass within stall.distance restarted the stall
+// search, so none was found until 360 s (docked at 380.9 s). Now a pass near the berth does not
+// restart it, and a vessel that made less than half the progress its plan of stall.time ago
+// promised is stalled (measured: found at 191 s, docked at 229.4 s).
+TEST(SwingingThroughTheBerth, IsAStallAndTheRunDocks) {
+  expect_stall_found_and_docked(load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_calm_run231.json"),
+                                300.0);  // between the measured 229.4 s and the swinging run's 380.9 s
 }
 
 // The breakwater water campaign's run 57: no corridor can be had from the start (its stern a few

@@ -74,7 +74,9 @@ enum class FeedbackScheme {
 // vessel has made no progress (along the route, or towards the berth without one) for `time`
 // while farther than `distance` from the berth, and a solved plan ends within plan_reach (or half
 // the distance to the berth, if less) of where it starts or, without a route, comes no nearer the
-// berth than that in its own next `time` (a plan that waits), the controller re-plans cold from
+// berth than that in its own next `time` (a plan that waits), or the vessel made less than half
+// the progress the plan of `time` ago promised for now (a pass within `distance` of the berth is
+// no stall but, without a route, does not restart the search), the controller re-plans cold from
 // alternative guesses (along the way in, astern first, a turn on the spot) and keeps the plan of
 // lowest cost, the stalled one included.
 struct StallOptions {
