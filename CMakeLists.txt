@@ -44,6 +44,13 @@ target_include_directories(dockmpc_model
   INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(dockmpc_model INTERFACE Eigen3::Eigen)
 target_compile_features(dockmpc_model INTERFACE cxx_std_20)
+# Instruction-set flags (e.g. "-mavx2;-mfma") belong here, not in CMAKE_CXX_FLAGS: on the model's
+# target they reach the library and every consumer of the installed package, which must compile
+# Eigen's types as the library did (Eigen aligns its fixed-size types for AVX with AVX: a library
+# built with -mavx2 in CMAKE_CXX_FLAGS and a consumer without it corrupt each other's heap; the
+# installed-package test measured "double free or corruption").
+set(DOCKMPC_ARCH_FLAGS "" CACHE STRING "Instruction-set flags for dockmpc and its consumers, e.g. -mavx2;-mfma")
+target_compile_options(dockmpc_model INTERFACE ${DOCKMPC_ARCH_FLAGS})
 
 add_library(dockmpc
   src/closed_loop.cpp

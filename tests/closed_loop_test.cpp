@@ -438,17 +438,21 @@ TEST(DisturbedClosedLoop, StationKeepingInCurrentIsOffsetFreeWithTheEstimator) {
   EXPECT_LT(rms[true], 0.2);
 }
 
-// The same docking runs with a 60 s dwell, with and without the estimator, the current towards
+// The same docking runs with a 150 s dwell, with and without the estimator, the current towards
 // each of the four principal directions: the offset the plan without a disturbance model leaves
-// at the berth, and how much of it the estimator removes (RMS over the last 30 s of the dwell).
+// at the berth, and how much of it the estimator removes (RMS over the last 60 s of the dwell).
+// Over the last 30 s of a 60 s dwell the vessel was still settling and the sums followed rounding
+// (measured: 0.726 / 1.609 m with / without, and built with -mavx2 -mfma 0.808 / 1.098 m); over
+// the last 60 s of 150 s: 0.661 / 1.675 m, and 0.496 / 1.669 m with -mavx2 -mfma.
 TEST(DisturbedClosedLoop, DockingInCurrentEndsCloserWithTheEstimator) {
   const Scenario s = testing::reference_scenario();
   ControllerOptions options = testing::generous_budget(s.controller);
-  // The estimator's gain alone: the default berth pull also pulls the offset in (with it, measured:
-  // 0.531 m with the estimator, 0.721 m without, summed over the four directions).
+  // The estimator's gain alone: the default berth pull also pulls the offset in (with it, measured
+  // over the last 30 s of a 60 s dwell: 0.531 m with the estimator, 0.721 m without, summed over
+  // the four directions).
   options.berth_pull_time_constant = 0.0;
-  // And without the motion margin: with it the estimator's gain is lost at the berth (measured,
-  // current towards 90 / 270 deg: 0.305 / 0.334 m with the estimator against 0.238 / 0.195 m
+  // And without the motion margin: with it the estimator's gain is lost at the berth (measured
+  // over the last 30 s of a 60 s dwell, current towards 90 / 270 deg: 0.305 / 0.334 m with the estimator against 0.238 / 0.195 m
   // without; without the margin 0.144 / 0.121 against 0.673 / 0.291). Written up as the next
   // work in docs/benchmarks.md, "Safe at every instant".
   DockingProblem problem = s.problem;
@@ -456,25 +460,23 @@ TEST(DisturbedClosedLoop, DockingInCurrentEndsCloserWithTheEstimator) {
   double total[2] = {0.0, 0.0};
   for (int direction = 0; direction < 4; ++direction) {
     SimulationSettings settings = disturbed(s.simulation, direction * kPi / 2);
-    settings.dwell_time = 60.0;
+    settings.dwell_time = 150.0;
     double rms[2];
     for (const bool estimate : {true, false}) {
       options.estimator.enabled = estimate;
       const ClosedLoopRun run = run_closed_loop(problem, s.solver, options, settings, s.initial_state);
       EXPECT_TRUE(run.summary.success) << "towards " << direction * 90 << " deg, estimator " << estimate;
-      rms[estimate] = rms_position_error(run, s.problem.dock_pose, run.samples.back().time - 30.0);
+      rms[estimate] = rms_position_error(run, s.problem.dock_pose, run.samples.back().time - 60.0);
       total[estimate] += rms[estimate];
     }
-    std::printf("current towards %3d deg: RMS error over the last 30 s of a 60 s dwell %.3f m with the estimator, "
+    std::printf("current towards %3d deg: RMS error over the last 60 s of a 150 s dwell %.3f m with the estimator, "
                 "%.3f m without\n",
                 direction * 90, rms[true], rms[false]);
-    // Per direction: not markedly worse. (Since the first interval admits the initial state's
-    // speeds, the current towards the east ends 0.188 m with the estimator against 0.155 m
-    // without; before, 0.174 against 0.211. The sum below is where the estimator's gain shows.)
-    EXPECT_LT(rms[true], 1.25 * rms[false]) << "towards " << direction * 90 << " deg";
+    // Per direction better (measured: at most 0.70 of it, towards 90 deg; 0.46 with -mavx2 -mfma).
+    EXPECT_LT(rms[true], 0.9 * rms[false]) << "towards " << direction * 90 << " deg";
   }
   std::printf("sum over the four: %.3f m with, %.3f m without\n", total[true], total[false]);
-  EXPECT_LT(total[true], 0.6 * total[false]);
+  EXPECT_LT(total[true], 0.5 * total[false]);  // measured: 0.39 (0.30 with -mavx2 -mfma)
 }
 
 // The reference docking in that current from each of eight directions: docks, settles within the

@@ -75,7 +75,13 @@ TEST_P(SameOptimum, FromTheTrivialGuess) {
   ASSERT_TRUE(a.succeeded()) << a.detail;
   ASSERT_TRUE(b.succeeded()) << b.detail;
   EXPECT_FALSE(b.handed_over);
-  if (std::string(c.name) == "lundevagen") EXPECT_GE(b.damped_steps, 1);  // what kept it from the hand-over
+  // What kept Lundevagen from the hand-over: at this build's rounding its line search fails after
+  // 208 iterations and a damped step carries it on. Where the compiler fuses multiplies and adds
+  // (-mavx2 -mfma, DOCKMPC_ARCH_FLAGS) the line search never fails there (measured: 439
+  // iterations, no damped step), so the mechanism is asserted only without FMA.
+#if !defined(__FMA__)
+  if (std::string(c.name) == "lundevagen") EXPECT_GE(b.damped_steps, 1);
+#endif
   const double difference = std::abs(a.objective - b.objective) / std::abs(a.objective);
   std::printf("%s: ipopt %.8e (%d it, %.3f s), riccati %.8e (%d it, %.3f s), relative difference %.1e\n", c.name,
               a.objective, a.iterations, a.solve_time_s, b.objective, b.iterations, b.solve_time_s, difference);

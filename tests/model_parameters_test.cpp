@@ -40,10 +40,19 @@ TEST(TemplatedModel, AnAutodiffModelComputesTheDoubleModelsValues) {
   const Eigen::VectorXd expected = model.state_derivative(p.x, p.u, p.bias);
   const auto actual = ad_model.state_derivative(p.x, p.u, p.bias);
   ASSERT_EQ(actual.size(), expected.size());
-  // Same operations in the same order on the value parts: equal to the last bit.
+  // Same operations in the same order on the value parts: equal to the last bit. Where the
+  // compiler fuses multiplies and adds (-mavx2 -mfma) it may fuse in one instantiation and not in
+  // the other: then within 4 units in the last place, and the manoeuvrability (a determinant,
+  // whose cancellation leaves 1.0e-13 of 30.08 so fused) within 10x that.
+  const double manoeuvrability = model.manoeuvrability(p.x, Eigen::VectorXd(Eigen::Vector3d::Ones()));
+  const double ad_manoeuvrability = ad_model.manoeuvrability(p.x, Eigen::Vector3d::Ones()).value();
+#if defined(__FMA__)
+  for (int i = 0; i < expected.size(); ++i) EXPECT_DOUBLE_EQ(actual(i).value(), expected(i)) << "entry " << i;
+  EXPECT_NEAR(ad_manoeuvrability, manoeuvrability, 3e-14 * std::abs(manoeuvrability));
+#else
   for (int i = 0; i < expected.size(); ++i) EXPECT_EQ(actual(i).value(), expected(i)) << "entry " << i;
-  EXPECT_EQ(ad_model.manoeuvrability(p.x, Eigen::Vector3d::Ones()).value(),
-            model.manoeuvrability(p.x, Eigen::VectorXd(Eigen::Vector3d::Ones())));
+  EXPECT_EQ(ad_manoeuvrability, manoeuvrability);
+#endif
 }
 
 // d nu_dot / d(a 3x3 parameter's nine entries, column-major as Eigen stores them), by autodiff
