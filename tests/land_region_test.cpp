@@ -258,6 +258,21 @@ void expect_chain_from_start_to_berth(const Corridor& corridor, const Scenario& 
   }
 }
 
+// The channel water campaign's run 452 (docs/benchmarks.md, session 23): from the channel's first
+// leg the chain's third region, grown from a link at the inner corner, held the berth's S_b only
+// 0.24 m inside its diagonal face, and the chain ended there; the plan, which keeps the spatial
+// back-off (1.5 m) inside, stopped the vessel 2.5 m short of the berth for 1200 s. The last region
+// holds the berth's S_b with the berth margin, as the goal grown from the berth does.
+TEST(Corridor, TheLastRegionHoldsTheBerthWithTheBerthMargin) {
+  const auto [s, boundary, options] = corridor_case("channel");
+  const Eigen::Vector3d start(426.6112259305838, 143.4751635970904, 91.50326112527273 * std::numbers::pi / 180.0);
+  ASSERT_GT(options.berth_margin, 1.0);
+  const Corridor corridor = plan_corridor(s.problem.land, boundary, start, s.problem.dock_pose, options);
+  expect_chain_from_start_to_berth(corridor, s, boundary, start);
+  for (const Eigen::Vector2d& v : placed(boundary, s.problem.dock_pose))
+    EXPECT_LE(corridor.regions.back().margin(v), -options.berth_margin + 1e-9) << v.transpose();
+}
+
 // The breakwater water campaign's run 21 (docs/benchmarks.md): the path turns back round the mole's
 // head so tightly that no pose along it with the path's heading seeds a region that gets further;
 // links at other headings do (measured: without them the chain stalled 604 m along the path of

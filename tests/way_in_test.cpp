@@ -83,6 +83,36 @@ TEST(SwingingThroughTheBerth, IsAStallAndTheRunDocks) {
                                 300.0);  // between the measured 229.4 s and the swinging run's 380.9 s
 }
 
+// The channel water campaign's run 452: the corridor's last region held the berth's S_b only
+// 0.24 m inside one face, where the plan keeps its 1.5 m back-off, and the vessel stopped 2.5 m
+// short of the berth for 1200 s, every step "solved" (not docked in 1800 s). Now the chain goes on
+// into the region grown from the berth (measured: 4 regions, docked at 537.0 s).
+TEST(CorridorEnd, TheBerthIsReachedWithTheBackOff) {
+  const ClosedLoopRun run = fly(load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/channel_water_run452.json"));
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d in %.1f s, %zu regions, S_b %.3f m from land\n", summary.docked, summary.time_to_dock_s,
+              run.corridor.regions.size(), summary.min_boundary_distance_m);
+  EXPECT_TRUE(summary.success);
+  EXPECT_LE(summary.time_to_dock_s, 700.0);  // measured 537.0 s; the time limit here is 900 s
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
+// The channel water campaign's run 514: the start's region holds the berth's S_b, but with less
+// than the back-off to spare, so the corridor has a second region (the berth's own). The berth is
+// still in plain sight from the start: no route, every node drawn to the berth as with one region
+// (measured: docked at 178.5 s; guided along the route at the nominal pace, 333.7 s; the start's
+// region alone, 170.3 s, 0.47 m off the berth).
+TEST(CorridorEnd, ABerthInPlainSightIsNotApproachedAlongTheRoute) {
+  const ClosedLoopRun run = fly(load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/channel_water_run514.json"));
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d in %.1f s, %zu regions, S_b %.3f m from land\n", summary.docked, summary.time_to_dock_s,
+              run.corridor.regions.size(), summary.min_boundary_distance_m);
+  EXPECT_EQ(run.corridor.regions.size(), 2u);
+  EXPECT_TRUE(summary.success);
+  EXPECT_LE(summary.time_to_dock_s, 260.0);  // between the measured 178.5 s and the route's 333.7 s
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
 // The breakwater water campaign's run 57: no corridor can be had from the start (its stern a few
 // metres off the mole's corner, across the path). Before, every step was the safe stop and the
 // vessel coasted to rest 92 m from the berth (run 21 of that campaign coasted onto the shore so).

@@ -8,10 +8,10 @@
 // line keeps that clearance). The first region is grown from the start pose towards the path's
 // next corner; then, walking along the path, the farthest pose (on the path, heading along it)
 // whose S_b still fits in the last region becomes the link to a new region grown from that pose,
-// until a region holds the berth's S_b (a region grown from the berth itself is tried at every
-// link). The overlap of each pair of consecutive regions is kept (cut to max_faces) for the
-// plan's hand-over from one region to the next. Deterministic; throws NoSafeRegion when no path
-// or no chain is found.
+// until a region holds the berth's S_b with berth_margin to spare (a region grown from the berth
+// itself is tried at every link). The overlap of each pair of consecutive regions is kept (cut to
+// max_faces) for the plan's hand-over from one region to the next. Deterministic; throws
+// NoSafeRegion when no path or no chain is found.
 #pragma once
 
 #include <Eigen/Core>

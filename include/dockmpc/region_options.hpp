@@ -22,9 +22,9 @@ struct RegionOptions {
   RegionSource source = RegionSource::kGiven;
   CorridorOptions corridor;   // kCorridor; corridor.region shapes its regions
   SafeRegionOptions sensed;   // kSensed
-  // kCorridor of more than one region: the route through the corridor, whose poses ahead of the
-  // vessel the plan's cost nodes are drawn to (docs/formulation.md, "Route guidance"), at
-  // corridor.nominal_speed. A corridor of one region (the berth in plain sight) has none.
+  // kCorridor whose first region does not hold the berth's S_b: the route through the corridor,
+  // whose poses ahead of the vessel the plan's cost nodes are drawn to (docs/formulation.md,
+  // "Route guidance"), at corridor.nominal_speed. Where it does (the berth in plain sight) none.
   RouteOptions route;
 };
 

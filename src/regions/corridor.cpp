@@ -374,9 +374,15 @@ Corridor plan_chain(const std::vector<LandPolygon>& land, const std::vector<Eige
           if (k < 12 || sign > 0) h.push_back(walk.heading(s) + sign * k * std::numbers::pi / 12.0);
     return h;
   };
+  // The chain ends in a region that holds the berth's S_b with the berth margin to spare, as the
+  // goal does: one that holds it only just leaves the plan, which keeps its back-off inside, short
+  // of the berth (measured: channel water run 452's third region, grown from a link at the inner
+  // corner, held the berth's S_b 0.24 m inside its diagonal face; the vessel stopped 2.5 m short
+  // of the berth for 1200 s, every step "solved").
+  const Polygon berth_held = dilated(berth_boundary, berth_margin);
   while (true) {
     const ConvexRegion& last = corridor.regions.back();
-    if (internal::holds(last, berth_boundary)) return corridor;
+    if (internal::holds(last, berth_held)) return corridor;
     double farthest = -1.0;
     Eigen::Vector3d link;
     for (bool sweep : {false, true}) {

@@ -165,8 +165,12 @@ bool RegionPlanner::plan_corridor_from(const Eigen::Vector3d& pose) {
   astern_ = false;
   // One region holding start and berth: the berth is in plain sight, and the paper's pose cost
   // (every node drawn to the berth) docks at the vessel's own pace (measured: Trondheim from its
-  // land in 190 s; drawn along the route at the nominal 1 m/s, 410 s).
-  if (options_.route.enabled && corridor_->regions.size() > 1) {
+  // land in 190 s; drawn along the route at the nominal 1 m/s, 410 s). So too where the start's
+  // region holds the berth's S_b but not with the berth margin, and the chain goes on into the
+  // goal only for that (measured: channel water run 514 docked at 333.7 s along the route, 170.3 s
+  // drawn to the berth).
+  const bool in_plain_sight = holds(corridor_->regions.front(), placed(boundary_, berth_));
+  if (options_.route.enabled && !in_plain_sight) {
     const double clearance = options_.corridor.path_clearance > 0.0 ? options_.corridor.path_clearance
                                                                     : internal::circumradius(boundary_);
     // The route's corners rounded only where the corridor has room for the vessel along the arc
