@@ -149,5 +149,35 @@ TEST(RiccatiKkt, StepEqualsDenseSolveOnTheReferenceCaseWithInertiaCorrection) {
   EXPECT_GT(corrected, 0) << "no random point needed an inertia correction";
 }
 
+// factor() keeps every stage's elimination (E_y, A, B) while the equality rows' values stay the
+// same (a retry with another regularisation) and computes it again when they change: one object
+// factored at one point and then at another gives, bit for bit, the step of an object that saw
+// only the second point; and a stale elimination would not (checked: the two points' steps differ).
+TEST(RiccatiKkt, ANewJacobianIsEliminatedAgain) {
+  const DockingProblem problem = testing::small_reference_problem(SpatialPlacement::kCollocationPointsAndIntervalEnds, 1e5);
+  internal::ScaledNlp nlp(problem, Scaling{});
+  const int n = nlp.variable_count(), m = nlp.constraint_count();
+  std::vector<double> bz(n), bc(m, 0.0);
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  for (double& b : bz) b = normal(random);
+  auto step = [&](internal::RiccatiKkt& kkt, const Point& p) {
+    double delta = 0.0;
+    while (kkt.factor(p.hessian.data(), p.jacobian.data(), p.sigma_z.data(), p.sigma_rows.data(), delta) !=
+           internal::RiccatiKkt::Factorisation::kOk)
+      delta = delta == 0.0 ? 1e-4 : 8.0 * delta;
+    std::vector<double> dz(n), dl(m);
+    kkt.solve(bz.data(), bc.data(), dz.data(), dl.data());
+    return dz;
+  };
+  const Point first = random_point(nlp, 31), second = random_point(nlp, 32);
+  internal::RiccatiKkt both(nlp), only_second(nlp);
+  const std::vector<double> at_first = step(both, first);
+  const std::vector<double> after_first = step(both, second);
+  const std::vector<double> fresh = step(only_second, second);
+  EXPECT_EQ(after_first, fresh);
+  EXPECT_NE(at_first, fresh);
+}
+
 }  // namespace
 }  // namespace dockmpc

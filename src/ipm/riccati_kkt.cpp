@@ -201,7 +201,15 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
     *hessian_targets_[e].place += hessian[e];
     if (hessian_targets_[e].mirror) *hessian_targets_[e].mirror += hessian[e];
   }
-  for (const JacobianTarget& target : jacobian_targets_) *target.place = jacobian[target.entry];
+  // Whether an equality entry changed (NaN compares unequal, so counts as changed): a factorisation
+  // again with another regularisation, the same iterate's, keeps every stage's elimination.
+  bool changed = false;
+  for (const JacobianTarget& target : jacobian_targets_) {
+    changed = changed || !(*target.place == jacobian[target.entry]);
+    *target.place = jacobian[target.entry];
+  }
+  if (changed)
+    for (Stage& st : stages_) st.eliminated = false;
   // Bound barrier and regularisation on the diagonal.
   for (int i = 0; i < variable_count_; ++i) *diagonal_targets_[i] += sigma_z[i] + delta;
   // J_I' diag(sigma_I) J_I, a run at a time: H's entries of the run's columns are read into a
@@ -255,18 +263,23 @@ RiccatiKkt::Factorisation RiccatiKkt::factor(const double* hessian, const double
     const int nx = st.dim.state, ne = st.dim.eliminated, nv = st.dim.free;
     if (k < N) {
       // Eliminate the collocation states: e = -(e0 + E_y y), w = T y + t0 with T = [I; -E_y].
+      // E_y, A and B follow from the equality rows alone: computed again only where those changed
+      // (about half of all factorisations are a retry with a larger regularisation).
       const int ny = nx + nv;
-      st.collocation_lu.compute(st.G.rightCols(ne));
-      st.Ey = st.collocation_lu.solve(st.G.leftCols(ny));
+      if (!st.eliminated) {
+        st.collocation_lu.compute(st.G.rightCols(ne));
+        st.Ey = st.collocation_lu.solve(st.G.leftCols(ny));
+        subtract_coupling(st.F, ny, st.f_coupling_start, st.f_coupling_columns, st.Ey, st.FT, st.coupling_values.data());
+        st.next_state_lu.compute(st.E);
+        st.A = st.next_state_lu.solve(st.FT.leftCols(nx));
+        st.A *= -1.0;
+        st.B = st.next_state_lu.solve(st.FT.rightCols(nv));
+        st.B *= -1.0;
+        st.eliminated = true;
+      }
       subtract_coupling(st.H, ny, st.h_coupling_start, st.h_coupling_columns, st.Ey, st.HT, st.coupling_values.data());
       st.reduced = st.HT.topRows(ny);
       st.reduced.noalias() -= st.Ey.transpose() * st.HT.bottomRows(ne);
-      subtract_coupling(st.F, ny, st.f_coupling_start, st.f_coupling_columns, st.Ey, st.FT, st.coupling_values.data());
-      st.next_state_lu.compute(st.E);
-      st.A = st.next_state_lu.solve(st.FT.leftCols(nx));
-      st.A *= -1.0;
-      st.B = st.next_state_lu.solve(st.FT.rightCols(nv));
-      st.B *= -1.0;
       const Eigen::MatrixXd& P = stages_[k + 1].P;
       st.PA.noalias() = P * st.A;
       st.PB.noalias() = P * st.B;

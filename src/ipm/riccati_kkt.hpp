@@ -69,6 +69,8 @@ class RiccatiKkt {
     Eigen::LLT<Eigen::MatrixXd> R_cholesky;
     Eigen::PartialPivLU<Eigen::MatrixXd> R_lu;
     bool indefinite = false;  // R^_k factored by R_lu
+    // collocation_lu, Ey, FT, next_state_lu, A and B are those of the equality rows now in G, F, E.
+    bool eliminated = false;
     // Vectors of one solve.
     Eigen::VectorXd r, rc, rd, e0, g, b, kvec, p, pi, w, rho, lc, ld, scratch, transposed_scratch;
     // The right-hand side as given and the solution being refined.
