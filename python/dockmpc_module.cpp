@@ -126,6 +126,8 @@ py::dict summary_dict(const ClosedLoopSummary& s) {
   d["iterations_median"] = s.iterations_median;
   d["iterations_max"] = s.iterations_max;
   d["warm_iterations_max"] = s.warm_iterations_max;
+  d["own_solve_iterations_max"] = s.own_solve_iterations_max;
+  d["own_solves_over_100"] = s.own_solves_over_100;
   d["warm_solve_time_max_s"] = s.warm_solve_time_max_s;
   d["fallbacks"] = s.fallbacks;
   d["safe_stops"] = s.safe_stops;

@@ -115,6 +115,7 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.command = output.command;
     sample.status = output.status;
     sample.iterations = output.iterations;
+    sample.own_solve_iterations = output.own_solve_iterations;
     sample.solve_time_s = output.solve_time_s;
     sample.feedback_latency_s = output.feedback_latency_s;
     sample.plan_slack_m = output.plan_slack_m;
@@ -137,6 +138,10 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     solve_times.push_back(output.solve_time_s);
     latencies.push_back(output.feedback_latency_s);
     iterations.push_back(output.iterations);
+    if (run.samples.size() > 0) {  // after the first step (this one is pushed below)
+      summary.own_solve_iterations_max = std::max(summary.own_solve_iterations_max, output.own_solve_iterations);
+      if (output.own_solve_iterations > 100) ++summary.own_solves_over_100;
+    }
     if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably &&
         output.status != ControllerStatus::kRealTimeIterate)
       ++summary.fallbacks;

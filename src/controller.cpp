@@ -249,6 +249,7 @@ struct Controller::Implementation {
     left_region_recovery = false;
     plan_rejected = false;
     failure_recovery = false;
+    own_solve_iterations = 0;
     if (injected_failure) {
       SolveResult failed;
       failed.detail = "Injected_Failure";
@@ -256,6 +257,7 @@ struct Controller::Implementation {
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
+    own_solve_iterations = result.iterations;
     if (holding) return result;
     if (usable(result)) {
       if (options.stall.enabled && stalled(time, state, result)) {
@@ -437,8 +439,9 @@ struct Controller::Implementation {
     return best;
   }
 
-  static void record(const SolveResult& result, ControllerOutput& output) {
+  void record(const SolveResult& result, ControllerOutput& output) const {
     output.solver_status = result.detail;
+    output.own_solve_iterations = own_solve_iterations;
     output.iterations = result.iterations;
     output.solve_time_s = result.solve_time_s;
   }
@@ -579,6 +582,7 @@ struct Controller::Implementation {
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
   double replan_after = -1e300;
+  int own_solve_iterations = 0;  // of the last solve_from's own solve (ControllerOutput::own_solve_iterations)
   // This step's solve failed where the controller would give up, and the other guesses were
   // tried; failure_retry_after: no new try before then.
   bool failure_recovery = false;
@@ -693,6 +697,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   const ControllerOutput preparation = prepare();
   output.solver_status = preparation.solver_status;
   output.iterations = preparation.iterations;
+  output.own_solve_iterations = preparation.own_solve_iterations;
   output.solve_time_s = preparation.solve_time_s;
   output.stall_recovery = preparation.stall_recovery;
   output.left_region_recovery = preparation.left_region_recovery;
@@ -800,7 +805,7 @@ ControllerOutput Controller::prepare() noexcept {
         internal::predict_state(im.model, im.last_measurement, control, im.options.sample_period,
                                 im.solver.disturbance());
     SolveResult result = im.solve_from(next_time, predicted);
-    Implementation::record(result, output);
+    im.record(result, output);
     output.stall_recovery = im.stall_recovery;
     output.left_region_recovery = im.left_region_recovery;
     output.plan_rejected = im.plan_rejected;

@@ -2,6 +2,7 @@
 // final approach that converges whatever the weights. Whole dockings (label closed_loop).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -44,6 +45,27 @@ TEST_P(Stall, IsFoundAndTheRunDocks) {
 INSTANTIATE_TEST_SUITE_P(TrondheimCalm, Stall, ::testing::Values("trondheim_calm_run16", "trondheim_calm_run178"),
                          [](const auto& info) { return std::string(info.param); });
 
+// A step's own solve (warm from the plan) is counted apart from the other guesses' cold solves of
+// a recovery: without a recovery the two counts are one, and the summary's warm-solve figures
+// are those of the steps after the first. Returns the recovery steps whose flown plan came from
+// another guess (their counts differ).
+int recovery_steps_counted_apart(const ClosedLoopRun& run) {
+  int most = 0, over_100 = 0, apart = 0;
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    const Sample& sample = run.samples[i];
+    const bool recovery =
+        sample.stall_recovery || sample.left_region_recovery || sample.failure_recovery || sample.reach_recovery;
+    if (!recovery) EXPECT_EQ(sample.own_solve_iterations, sample.iterations) << "at " << sample.time << " s";
+    apart += recovery && sample.own_solve_iterations != sample.iterations;
+    if (i == 0) continue;
+    most = std::max(most, sample.own_solve_iterations);
+    over_100 += sample.own_solve_iterations > 100;
+  }
+  EXPECT_EQ(run.summary.own_solve_iterations_max, most);
+  EXPECT_EQ(run.summary.own_solves_over_100, over_100);
+  return apart;
+}
+
 // A run replayed from a campaign that fell into a stall class at the rounding it was found with:
 // it docks, within `bound_s` (between what it measures now and what the class cost), with S_b
 // inside. Whether a replay falls into the class at all follows rounding (built with -mavx2 -mfma
@@ -57,6 +79,10 @@ void expect_stall_found_and_docked(const Scenario& s, double bound_s) {
   EXPECT_TRUE(summary.success);
   if (summary.time_to_dock_s > 120.0) EXPECT_GE(summary.stalls, 1);
   EXPECT_LE(summary.stalls, 3);
+  const int apart = recovery_steps_counted_apart(run);
+  std::printf("recovery steps flying another guess's plan: %d; warm solves: max %d iterations, %d over 100\n", apart,
+              summary.own_solve_iterations_max, summary.own_solves_over_100);
+  if (summary.stalls >= 1) EXPECT_GE(apart, 1);
   EXPECT_LT(summary.time_to_dock_s, bound_s);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
 }

@@ -61,6 +61,7 @@ struct Sample {
   Command command;
   ControllerStatus status = ControllerStatus::kSolved;
   int iterations = 0;
+  int own_solve_iterations = 0;        // ControllerOutput::own_solve_iterations
   double solve_time_s = 0.0;
   double feedback_latency_s = 0.0;     // measurement to command (ControllerOutput)
   double plan_slack_m = 0.0;           // ControllerOutput::plan_slack_m
@@ -108,6 +109,11 @@ struct ClosedLoopSummary {
   // The same over the steps after the first (cold) one: warm steps, recoveries included.
   int warm_iterations_max = 0;
   double warm_solve_time_max_s = 0.0;
+  // The steps' own solves after the first step (ControllerOutput::own_solve_iterations: the warm
+  // solves, without the recoveries' cold ones): their run max, and how many took over 100
+  // iterations (the warm-step aim in docs/benchmarks.md is none).
+  int own_solve_iterations_max = 0;
+  int own_solves_over_100 = 0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
   int safe_stops = 0;                     // of those, steps that commanded the safe stop
   int budget_misses = 0;                  // steps whose solve took longer than the sample period

@@ -176,7 +176,10 @@ struct ControllerOutput {
   ControllerStatus status = ControllerStatus::kSafeStop;
   Command command;
   std::string solver_status;  // the status name of this step's solve (SolveResult::status; "" when none ran)
-  int iterations = 0;
+  int iterations = 0;  // the flown plan's solve (after a recovery: the other guess that won)
+  // The iterations of this step's own solve, warm from the plan (cold without one), before any
+  // recovery's other guesses: what a warm step costs, where `iterations` may be a recovery's.
+  int own_solve_iterations = 0;
   double solve_time_s = 0.0;
   // [m] how far the plan commanded from lets S_b out of its regions (SolveResult::spatial_slack_m;
   // the spatial constraints are soft); 0 at the safe stop.

@@ -376,6 +376,8 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"budget_misses", s.budget_misses},
           {"iterations_max", s.iterations_max},
           {"warm_iterations_max", s.warm_iterations_max},
+          {"own_solve_iterations_max", s.own_solve_iterations_max},
+          {"own_solves_over_100", s.own_solves_over_100},
           {"warm_solve_time_max_s", s.warm_solve_time_max_s},
           {"fallbacks", s.fallbacks},
           {"safe_stops", s.safe_stops},

@@ -261,6 +261,8 @@ int run_dock(const CommandLine& line) {
                           {"iterations_median", s.iterations_median},
                           {"iterations_max", s.iterations_max},
                           {"warm_iterations_max", s.warm_iterations_max},
+                          {"own_solve_iterations_max", s.own_solve_iterations_max},
+                          {"own_solves_over_100", s.own_solves_over_100},
                           {"warm_solve_time_max_s", s.warm_solve_time_max_s},
                           {"fallbacks", s.fallbacks},
                           {"safe_stops", s.safe_stops},
@@ -321,8 +323,9 @@ int run_dock(const CommandLine& line) {
                 s.solve_time_p95_s, s.solve_time_max_s);
     std::printf("feedback latency    median %.6f s, p95 %.6f s, max %.6f s (measurement to command)\n",
                 s.feedback_latency_median_s, s.feedback_latency_p95_s, s.feedback_latency_max_s);
-    std::printf("iterations          median %.0f, max %d (after the first step: %d)\n", s.iterations_median, s.iterations_max,
-                s.warm_iterations_max);
+    std::printf("iterations          median %.0f, max %d (after the first step: %d; warm solves alone: max %d, %d over 100)\n",
+                s.iterations_median, s.iterations_max, s.warm_iterations_max, s.own_solve_iterations_max,
+                s.own_solves_over_100);
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);

@@ -48,6 +48,7 @@ constexpr Measure kMeasures[] = {
     {"solve_time_p95_s", "solve time, run p95 [s]", true},
     {"solve_time_max_s", "solve time, run max [s]", true},
     {"warm_iterations_max", "iterations after the first step, run max", true},
+    {"own_solve_iterations_max", "warm solves' own iterations (no recovery), run max", true},
     {"wall_time_s", "wall time per run [s]", true},
 };
 
@@ -109,7 +110,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
-      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0;
+      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0, long_warm_solves = 0, with_long_warm_solves = 0;
   double largest_slack = 0.0;
   for (const json& run : runs) {
     successes += run.value("success", false);
@@ -134,6 +135,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     faults += run.value("faults", 0);
     stalls += run.value("stalls", 0);
     with_stalls += run.value("stalls", 0) > 0;
+    long_warm_solves += run.value("own_solves_over_100", 0);
+    with_long_warm_solves += run.value("own_solves_over_100", 0) > 0;
   }
   const internal::Interval interval = internal::wilson_interval(successes, n);
   json summary = {{"name", results.campaign.value("name", "")},
@@ -158,6 +161,8 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"safe_stop_steps", safe_stops},
                   {"budget_misses", budget_misses},
                   {"runs_with_budget_misses", with_misses},
+                  {"warm_solves_over_100", long_warm_solves},
+                  {"runs_with_warm_solves_over_100", with_long_warm_solves},
                   {"steps", steps},
                   {"warnings", results.warnings}};
   json percentiles = json::object(), worst = json::object();
@@ -246,6 +251,8 @@ int run_report(const CommandLine& line) {
               summary["safe_stop_steps"].get<int>());
   std::printf("budget misses       %d of %d steps (in %d runs) took longer than the sample period\n",
               summary["budget_misses"].get<int>(), summary["steps"].get<int>(), summary["runs_with_budget_misses"].get<int>());
+  std::printf("long warm solves    %d warm solves (in %d runs) took over 100 iterations (recoveries' cold solves not counted)\n",
+              summary["warm_solves_over_100"].get<int>(), summary["runs_with_warm_solves_over_100"].get<int>());
   if (summary["errors"].get<int>() > 0) std::printf("errors              %d runs did not run\n", summary["errors"].get<int>());
   std::printf("\n%-32s %10s %10s %10s %10s %10s\n", "", "min", "p5", "median", "p95", "max");
   for (const Measure& m : kMeasures) {
