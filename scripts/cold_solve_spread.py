@@ -9,13 +9,14 @@ min / median / max over the moved starts), the objective's spread relative to th
 solve's, and how many solves failed or were handed over to Ipopt.
 
     scripts/cold_solve_spread.py [--build DIR | --cli PATH] [--runs R] [--scenarios a,b,...]
-                                 [--backends riccati,ipopt] [--json]
+                                 [--backends riccati,ipopt] [--set KEY=JSON ...] [--json]
 
 A scenario name X is data/X.json; "reference_soft" is the reference case with soft spatial
 constraints (transcription.spatial_slack_penalty 1e7, the controller's default penalty);
 "run85_planned" is tests/data/reference_calm_run85.json planned as the controller plans it (its
 default back-off, 0.25 m, and penalty), the start of `MotionMargin.ThePlanKeepsItsBackOffBetweenTheNodes`;
 a name ending in "_path" is that case with the path margin (transcription.path_margin) on.
+--set puts a value into every scenario by its dotted path (e.g. --set solver.riccati.corrector=true).
 Where the scenario has a given region, the table also gives the least of the plans' S_b
 clearance at the nodes and on their polynomials sampled at 50 points per interval (`dockmpc
 solve --json`: plan_clearance_nodes_m, plan_clearance_dense_m) and how many plans put S_b outside
@@ -69,6 +70,8 @@ def main():
     parser.add_argument("--runs", type=int, default=12, help="solves per scenario and backend, the unmoved one included")
     parser.add_argument("--scenarios", default="reference,reference_soft,trondheim,lundevagen")
     parser.add_argument("--backends", default="riccati,ipopt")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=JSON",
+                        help="a scenario field by its dotted path, set in every scenario (repeatable)")
     parser.add_argument("--json", action="store_true", help="every solve's figures as JSON instead of the table")
     args = parser.parse_args()
     cli = args.cli or os.path.join(args.build, "dockmpc")
@@ -81,6 +84,15 @@ def main():
         for name in args.scenarios.split(","):
             for backend in args.backends.split(","):
                 scenario = scenario_text(name)
+                for setting in args.set:
+                    key, _, value = setting.partition("=")
+                    place = scenario
+                    for part in key.split(".")[:-1]:
+                        place = place.setdefault(part, {})
+                    try:
+                        place[key.split(".")[-1]] = json.loads(value)
+                    except json.JSONDecodeError as error:
+                        sys.exit("cold_solve_spread.py: --set %s: the value is not JSON (%s)" % (setting, error))
                 scenario.setdefault("solver", {})["backend"] = backend
                 pose = scenario["start"]["pose"]
                 x, y = pose["x"], pose["y"]
