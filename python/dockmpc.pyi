@@ -124,6 +124,7 @@ class ControllerOutput:
     status: ControllerStatus
     solver_status: str
     iterations: int
+    own_solve_iterations: int
     solve_time_s: float
     feedback_latency_s: float
     plan_slack_m: float

@@ -72,7 +72,7 @@ py::dict log_columns(const ClosedLoopRun& run) {
   const Eigen::Index nf = n ? run.samples.front().command.forces.size() : 0;
   const Eigen::Index na = n ? run.samples.front().command.azimuth_rates.size() : 0;
   Eigen::VectorXd time(n), solve_time(n), latency(n), slack(n), progress(n);
-  Eigen::VectorXi iterations(n), status(n), stage(n);
+  Eigen::VectorXi iterations(n), own_iterations(n), status(n), stage(n);
   Eigen::MatrixXd states(n, nx), forces(n, nf), rates(n, na), estimate(n, 3), disturbance(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Sample& s = run.samples[i];
@@ -82,6 +82,7 @@ py::dict log_columns(const ClosedLoopRun& run) {
     rates.row(i) = s.command.azimuth_rates.transpose();
     status(i) = static_cast<int>(s.status);
     iterations(i) = s.iterations;
+    own_iterations(i) = s.own_solve_iterations;
     solve_time(i) = s.solve_time_s;
     latency(i) = s.feedback_latency_s;
     slack(i) = s.plan_slack_m;
@@ -97,6 +98,7 @@ py::dict log_columns(const ClosedLoopRun& run) {
   log["azimuth_rates"] = rates;
   log["status"] = status;
   log["iterations"] = iterations;
+  log["own_solve_iterations"] = own_iterations;
   log["solve_time_s"] = solve_time;
   log["feedback_latency_s"] = latency;
   log["plan_slack_m"] = slack;
@@ -303,6 +305,7 @@ PYBIND11_MODULE(dockmpc, m) {
       .def_readonly("status", &ControllerOutput::status)
       .def_readonly("solver_status", &ControllerOutput::solver_status)
       .def_readonly("iterations", &ControllerOutput::iterations)
+      .def_readonly("own_solve_iterations", &ControllerOutput::own_solve_iterations)
       .def_readonly("solve_time_s", &ControllerOutput::solve_time_s)
       .def_readonly("feedback_latency_s", &ControllerOutput::feedback_latency_s)
       .def_readonly("plan_slack_m", &ControllerOutput::plan_slack_m);

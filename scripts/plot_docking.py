@@ -44,6 +44,9 @@ def save(fig, path, title=None):
     plt.close(fig)
 
 
+TEXT_COLUMNS = ("status", "recovery")  # the log's words; every other column is a number
+
+
 def load_log(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -52,7 +55,7 @@ def load_log(path):
     columns = {key: [] for key in rows[0]}
     for row in rows:
         for key, value in row.items():
-            columns[key].append(value if key == "status" else float(value))
+            columns[key].append(value if key in TEXT_COLUMNS else float(value))
     return columns
 
 

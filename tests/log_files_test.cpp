@@ -29,6 +29,8 @@ TEST(LogFiles, ASafeStopRowKeepsEveryFieldWhole) {
   sample.command.azimuth_rates = Eigen::VectorXd::Constant(model.azimuth_count(), -0.0123);
   sample.status = ControllerStatus::kInvalidMeasurement;  // the longest status name
   sample.iterations = 225;
+  sample.own_solve_iterations = 17;
+  sample.left_region_recovery = true;
   sample.solve_time_s = 12.604917;
   sample.feedback_latency_s = 12.604928807;
   sample.plan_slack_m = 71.1234;
@@ -50,6 +52,8 @@ TEST(LogFiles, ASafeStopRowKeepsEveryFieldWhole) {
   };
   EXPECT_EQ(value("status"), "invalid_measurement");
   EXPECT_EQ(value("iterations"), "225");
+  EXPECT_EQ(value("own_solve_iterations"), "17");
+  EXPECT_EQ(value("recovery"), "left_region");
   EXPECT_EQ(value("solve_time_s"), "12.604917");
   EXPECT_EQ(value("feedback_latency_s"), "12.604928807");
   EXPECT_EQ(value("plan_slack_m"), "71.1234");

@@ -18,6 +18,15 @@ void append(std::string& csv, const char* format, Arguments... arguments) {
   csv += field;
 }
 
+// Which recovery re-planned this step from other guesses (ControllerOutput's flags), or "none".
+const char* recovery_name(const Sample& sample) {
+  if (sample.stall_recovery) return "stall";
+  if (sample.left_region_recovery) return "left_region";
+  if (sample.failure_recovery) return "failure";
+  if (sample.reach_recovery) return "reach";
+  return "none";
+}
+
 }  // namespace
 
 std::string trajectory_header(const VesselModel& model) {
@@ -42,7 +51,8 @@ std::string trajectory_csv(const VesselModel& model, const Trajectory& t) {
 std::string closed_loop_csv(const VesselModel& model, const ClosedLoopRun& run) {
   std::string csv = trajectory_header(model) +
                     ",status,iterations,solve_time_s,feedback_latency_s,plan_slack_m,region_stage,route_progress_m,"
-                    "bias_north_n,bias_east_n,bias_moment_nm,true_bias_north_n,true_bias_east_n,true_bias_moment_nm\n";
+                    "bias_north_n,bias_east_n,bias_moment_nm,true_bias_north_n,true_bias_east_n,true_bias_moment_nm,"
+                    "own_solve_iterations,recovery\n";
   for (const Sample& sample : run.samples) {
     append(csv, "%.6f", sample.time);
     for (int i = 0; i < sample.state.size(); ++i) append(csv, ",%.10g", sample.state(i));
@@ -57,6 +67,8 @@ std::string closed_loop_csv(const VesselModel& model, const ClosedLoopRun& run) 
     append(csv, ",%.3f", sample.route_progress_m);
     for (const Eigen::Vector3d* bias : {&sample.disturbance_estimate, &sample.disturbance_true})
       for (int i = 0; i < 3; ++i) append(csv, ",%.6g", (*bias)(i));
+    append(csv, ",%d", sample.own_solve_iterations);
+    append(csv, ",%s", recovery_name(sample));
     csv += "\n";
   }
   return csv;
