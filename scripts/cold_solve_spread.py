@@ -16,7 +16,7 @@ constraints (transcription.spatial_slack_penalty 1e7, the controller's default p
 "run85_planned" is tests/data/reference_calm_run85.json planned as the controller plans it (its
 default back-off, 0.25 m, and penalty), the start of `MotionMargin.ThePlanKeepsItsBackOffBetweenTheNodes`;
 a name ending in "_path" is that case with the path margin (transcription.path_margin) on.
---set puts a value into every scenario by its dotted path (e.g. --set solver.riccati.corrector=true).
+--set puts a value into every scenario by its dotted path (e.g. --set solver.riccati.adaptive_barrier=false).
 Where the scenario has a given region, the table also gives the least of the plans' S_b
 clearance at the nodes and on their polynomials sampled at 50 points per interval (`dockmpc
 solve --json`: plan_clearance_nodes_m, plan_clearance_dense_m) and how many plans put S_b outside
