@@ -138,9 +138,9 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     solve_times.push_back(output.solve_time_s);
     latencies.push_back(output.feedback_latency_s);
     iterations.push_back(output.iterations);
-    if (run.samples.size() > 0) {  // after the first step (this one is pushed below)
+    if (!run.samples.empty()) {  // after the first step (this one is pushed below)
       summary.own_solve_iterations_max = std::max(summary.own_solve_iterations_max, output.own_solve_iterations);
-      if (output.own_solve_iterations > 100) ++summary.own_solves_over_100;
+      if (output.own_solve_iterations > ClosedLoopSummary::kLongWarmSolveIterations) ++summary.own_solves_over_100;
     }
     if (output.status != ControllerStatus::kSolved && output.status != ControllerStatus::kSolvedAcceptably &&
         output.status != ControllerStatus::kRealTimeIterate)

@@ -59,7 +59,7 @@ int recovery_steps_counted_apart(const ClosedLoopRun& run) {
     apart += recovery && sample.own_solve_iterations != sample.iterations;
     if (i == 0) continue;
     most = std::max(most, sample.own_solve_iterations);
-    over_100 += sample.own_solve_iterations > 100;
+    over_100 += sample.own_solve_iterations > ClosedLoopSummary::kLongWarmSolveIterations;
   }
   EXPECT_EQ(run.summary.own_solve_iterations_max, most);
   EXPECT_EQ(run.summary.own_solves_over_100, over_100);

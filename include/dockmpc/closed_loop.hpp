@@ -110,8 +110,9 @@ struct ClosedLoopSummary {
   int warm_iterations_max = 0;
   double warm_solve_time_max_s = 0.0;
   // The steps' own solves after the first step (ControllerOutput::own_solve_iterations: the warm
-  // solves, without the recoveries' cold ones): their run max, and how many took over 100
-  // iterations (the warm-step aim in docs/benchmarks.md is none).
+  // solves, without the recoveries' cold ones): their run max, and how many took over
+  // kLongWarmSolveIterations (the warm-step aim in docs/benchmarks.md is none).
+  static constexpr int kLongWarmSolveIterations = 100;
   int own_solve_iterations_max = 0;
   int own_solves_over_100 = 0;
   int fallbacks = 0;                      // steps that were not solved (fallback, safe stop, bad measurement)
