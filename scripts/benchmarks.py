@@ -120,10 +120,12 @@ def small_table(medians):
 
 
 # The closed-loop rows: each backend converged, and the Riccati backend's real-time iterations
-# (two Newton steps per sample as the advanced step's preparation, docs/formulation.md).
+# (two Newton steps per sample, or one, as the advanced step's preparation, docs/formulation.md).
 VARIANTS = [("riccati", "riccati", {}), ("ipopt", "ipopt", {}),
             ("riccati, real-time iterations 2, advanced step", "riccati",
-             {"real_time_iterations": 2, "feedback": "advanced_step"})]
+             {"real_time_iterations": 2, "feedback": "advanced_step"}),
+            ("riccati, real-time iterations 1, advanced step", "riccati",
+             {"real_time_iterations": 1, "feedback": "advanced_step"})]
 
 
 def closed_loops(cli, smoke, folder):
