@@ -222,7 +222,8 @@ struct Controller::Implementation {
   // The budget of a warm or a cold solve, and where its start lies (a warm start's barrier; the
   // backend translates it, DockingSolver::solve).
   void configure(bool warm, InitialGuess& guess) {
-    const int warm_iterations = options.real_time_iterations > 0 ? options.real_time_iterations : options.max_iterations;
+    const bool real_time = options.real_time_iterations > 0 && !thrusters_changed;
+    const int warm_iterations = real_time ? options.real_time_iterations : options.max_iterations;
     const int iterations = iteration_limit_override ? iteration_limit : (warm ? warm_iterations : options.cold_iterations);
     solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
     guess.barrier = warm ? options.warm_start_barrier : 0.0;
@@ -281,6 +282,7 @@ struct Controller::Implementation {
       result = plan_from_other_guesses(state, std::move(result));
       reject_if_far_out(state, result);
     }
+    if (result.succeeded()) thrusters_changed = false;
     return result;
   }
 
@@ -627,6 +629,12 @@ struct Controller::Implementation {
   double measurement_time = 0.0;
   bool has_measurement_time = false;
   int consecutive_failures = 0;
+  // A thruster's status changed and no plan has converged since: a plan prepared before the
+  // change (advanced step) is not flown, the next solve is at the measurement, and real-time
+  // iterations give way to converged solves until one converges (reference with faults, one
+  // real-time iteration per sample: the hull out in 25 of 200 runs, by up to 396 m, flying a
+  // plan prepared for a thruster that was gone and then one Newton step a sample from it).
+  bool thrusters_changed = false;
   bool iteration_limit_override = false;
   bool injected_failure = false;
   int iteration_limit = 0;
@@ -674,6 +682,7 @@ bool Controller::set_thruster_status(int thruster, ThrusterStatus status) noexce
   Implementation& im = *implementation_;
   if (thruster < 0 || thruster >= im.model.thruster_count()) return false;
   if (!im.solver.set_thruster_status(thruster, status)) return false;
+  if (im.thruster_status[thruster] != status) im.thrusters_changed = true;
   im.estimator.set_thruster_status(thruster, status);
   im.thruster_status[thruster] = status;
   im.unreachable_plans = 0;
@@ -738,8 +747,9 @@ void Controller::Implementation::respond(double time, const Eigen::VectorXd& mea
     const Eigen::VectorXd& measured_state = im.estimate(time, measurement);
 
     const bool advanced = im.options.feedback == FeedbackScheme::kAdvancedStep;
-    if (!advanced || !im.has_plan()) {
-      // Solving at the measurement: always without the advanced step, and to get under way with it.
+    if (!advanced || !im.has_plan() || im.thrusters_changed) {
+      // Solving at the measurement: always without the advanced step, and to get under way with
+      // it or after a thruster's status changed.
       im.solve_at_measurement(time, measured_state, start, output);
     } else if (im.phase == PlanPhase::kPrepared && std::abs(time - im.prepared_time) <= 0.25 * im.options.sample_period) {
       // The prepared plan becomes the plan; the measurement only corrects its first control.

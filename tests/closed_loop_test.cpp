@@ -641,6 +641,45 @@ TEST(ThrusterFailures, PlansStuckInACornerAreTriedFromOtherGuessesBeforeHolding)
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
 }
 
+// The reference fault campaign's run 36 with one real-time iteration per sample (advanced step;
+// docs/benchmarks.md, session 25): azimuth 1 lost at 12.7 s. The plan prepared before the alarm
+// still used it, and one Newton step a sample from there never re-planned: the hull went 332.5 m
+// out of the region (docked at 343.3 s). A change of a thruster's status now discards the
+// prepared plan, and the warm solves run to convergence until one converges.
+TEST(ThrusterFailures, RealTimeIterationsConvergeAgainAfterAFault) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run36_rti1.json");
+  ASSERT_EQ(s.controller.real_time_iterations, 1);
+  ASSERT_EQ(s.controller.feedback, FeedbackScheme::kAdvancedStep);
+  ASSERT_EQ(s.simulation.faults.size(), 1u);
+  const double fault_time = s.simulation.faults[0].time;
+  const ClosedLoopRun run =
+      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  // A step's iterations are its preparation's (Controller::step); the solve at the measurement
+  // shows in the status (a converged plan flown, not a real-time iterate) and the latency.
+  int converged_steps = 0, real_time_steps = 0;
+  const Sample* first_after = nullptr;
+  for (const Sample& sample : run.samples) {
+    if (sample.time <= fault_time) continue;
+    if (!first_after) first_after = &sample;
+    if (sample.status == ControllerStatus::kRealTimeIterate) ++real_time_steps;
+    else if (sample.status == ControllerStatus::kSolved || sample.status == ControllerStatus::kSolvedAcceptably) ++converged_steps;
+  }
+  ASSERT_NE(first_after, nullptr);
+  std::printf("docked %d at %.1f s, S_b %.3f m and the hull %.3f m inside, %d fallbacks; after the fault %d "
+              "converged plans flown (the first at %.1f s, feedback latency %.1f ms), then %d real-time iterates\n",
+              summary.docked, summary.time_to_dock_s, summary.min_boundary_distance_m, summary.min_hull_distance_m,
+              summary.fallbacks, converged_steps, first_after->time, 1e3 * first_after->feedback_latency_s,
+              real_time_steps);
+  EXPECT_EQ(first_after->status, ControllerStatus::kSolved);
+  EXPECT_TRUE(summary.success);
+  EXPECT_EQ(summary.fallbacks, 0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 31.965 m
+  EXPECT_LE(converged_steps, 5);   // measured: 1
+  EXPECT_GE(real_time_steps, 50);  // measured: 100: one step a sample again once converged
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),
                          [](const auto& info) { return std::string(to_string(info.param)); });
 

@@ -276,8 +276,10 @@ class Controller {
   void inject_solver_failure(bool fail);
   // What a thruster drive's alarm reports (ThrusterStatus): the following plans use only what
   // is left (DockingSolver::set_thruster_status), the estimator too; nothing is allocated. Then
-  // the controller docks if it can, and holds (ControllerOutput::holding) if it cannot. Returns
-  // false for a thruster out of range or a fixed thruster reported stuck.
+  // the controller docks if it can, and holds (ControllerOutput::holding) if it cannot. A
+  // change of status discards a plan prepared before it (the next feedback solves at its
+  // measurement) and, with real_time_iterations, has the warm solves run to convergence until
+  // one converges. Returns false for a thruster out of range or a fixed thruster reported stuck.
   bool set_thruster_status(int thruster, ThrusterStatus status) noexcept;
 
  private:
