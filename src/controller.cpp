@@ -259,8 +259,8 @@ struct Controller::Implementation {
     }
     SolveResult result = solver.solve(state, guess);
     own_solve_iterations = result.iterations;
-    if (holding) return result;
-    if (usable(result)) {
+    // Holding, the plan is flown as solved: no recovery from other guesses.
+    if (!holding && usable(result)) {
       if (options.stall.enabled && stalled(time, state, result)) {
         stall_recovery = true;
         result = plan_from_other_guesses(state, std::move(result));
@@ -275,7 +275,7 @@ struct Controller::Implementation {
     // This failure would give up (the safe stop): the other guesses first, at most once per
     // replan_wait (channel water run 113: every warm solve hit the iteration limit from 60 s to
     // 355 s, and the thrusters idled for 289 steps).
-    if (!usable(result) && (!has_plan() || consecutive_failures >= options.max_consecutive_failures) &&
+    if (!holding && !usable(result) && (!has_plan() || consecutive_failures >= options.max_consecutive_failures) &&
         time >= failure_retry_after) {
       failure_recovery = true;
       failure_retry_after = time + options.replan_wait;
