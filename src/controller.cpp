@@ -44,6 +44,9 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (max_iterations < 1) return fail("closed_loop.max_iterations: must be >= 1, got " + std::to_string(max_iterations));
   if (real_time_iterations < 0 || real_time_iterations > 100)
     return fail("closed_loop.real_time_iterations: must lie within [0, 100], got " + std::to_string(real_time_iterations));
+  if (!(real_time_max_violation > 0.0) || !std::isfinite(real_time_max_violation))
+    return fail("closed_loop.real_time_max_violation: must be finite and > 0, got " +
+                format_number(real_time_max_violation));
   if (max_consecutive_failures < 0)
     return fail("closed_loop.max_consecutive_failures: must be >= 0, got " + std::to_string(max_consecutive_failures));
   if (!(speed_slack_penalty >= 0.0) || !std::isfinite(speed_slack_penalty))
@@ -220,13 +223,15 @@ struct Controller::Implementation {
   }
 
   // The budget of a warm or a cold solve, and where its start lies (a warm start's barrier; the
-  // backend translates it, DockingSolver::solve).
-  void configure(bool warm, InitialGuess& guess) {
-    const bool real_time = options.real_time_iterations > 0 && !thrusters_changed;
+  // backend translates it, DockingSolver::solve). Returns whether the solve is real-time
+  // iterations' (capped at real_time_iterations, its iterate flown).
+  bool configure(bool warm, InitialGuess& guess, bool converge = false) {
+    const bool real_time = warm && options.real_time_iterations > 0 && !thrusters_changed && !converge;
     const int warm_iterations = real_time ? options.real_time_iterations : options.max_iterations;
     const int iterations = iteration_limit_override ? iteration_limit : (warm ? warm_iterations : options.cold_iterations);
     solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
     guess.barrier = warm ? options.warm_start_barrier : 0.0;
+    return real_time && !iteration_limit_override;
   }
 
   // Solves from `state` at `time`, warm-started from the current plan as the options say.
@@ -242,7 +247,7 @@ struct Controller::Implementation {
     } else {
       guess.primal = solver.trivial_guess(state);
     }
-    configure(warm, guess);
+    const bool real_time = configure(warm, guess);
     // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
     regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan() ? &plan : nullptr, time - plan_time, stuck});
@@ -250,6 +255,7 @@ struct Controller::Implementation {
     left_region_recovery = false;
     plan_rejected = false;
     failure_recovery = false;
+    iterate_converged = false;
     own_solve_iterations = 0;
     if (injected_failure) {
       SolveResult failed;
@@ -258,6 +264,17 @@ struct Controller::Implementation {
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
+    // A real-time iterate this far from the dynamics is not a plan to fly: converge this step.
+    if (real_time && result.status == SolveStatus::kMaximumIterations &&
+        !(result.constraint_violation <= options.real_time_max_violation)) {
+      iterate_converged = true;
+      const double iterate_time = result.solve_time_s;
+      const int iterate_iterations = result.iterations;
+      configure(warm, guess, true);
+      result = solver.solve(state, guess);
+      result.solve_time_s += iterate_time;
+      result.iterations += iterate_iterations;
+    }
     own_solve_iterations = result.iterations;
     // Holding, the plan is flown as solved: no recovery from other guesses.
     if (!holding && usable(result)) {
@@ -543,6 +560,7 @@ struct Controller::Implementation {
     output.left_region_recovery = left_region_recovery;
     output.plan_rejected = plan_rejected;
     output.failure_recovery = failure_recovery;
+    output.iterate_converged = iterate_converged;
     reach_recovery = false;
     if (!usable(result)) {
       fail(ControllerStatus::kFallback, time, output, &measured);
@@ -583,6 +601,8 @@ struct Controller::Implementation {
   double promised_time = 0.0, promised_distance = 0.0, promised_from = 0.0;
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
+  // This step's real-time iterate was too far from the dynamics and the step was converged.
+  bool iterate_converged = false;
   double replan_after = -1e300;
   int own_solve_iterations = 0;  // of the last solve_from's own solve (ControllerOutput::own_solve_iterations)
   // This step's solve failed where the controller would give up, and the other guesses were
@@ -712,6 +732,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   output.left_region_recovery = preparation.left_region_recovery;
   output.plan_rejected = preparation.plan_rejected;
   output.failure_recovery = preparation.failure_recovery;
+  output.iterate_converged = preparation.iterate_converged;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
 }
 
@@ -820,6 +841,7 @@ ControllerOutput Controller::prepare() noexcept {
     output.left_region_recovery = im.left_region_recovery;
     output.plan_rejected = im.plan_rejected;
     output.failure_recovery = im.failure_recovery;
+    output.iterate_converged = im.iterate_converged;
     output.status = im.usable(result) ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!im.usable(result)) return output;
     im.prepared = std::move(result);

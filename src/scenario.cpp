@@ -332,6 +332,7 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
   co.max_solve_time = c.number("max_solve_time_s", co.max_solve_time);
   co.max_iterations = c.integer("max_iterations", co.max_iterations);
   co.real_time_iterations = c.integer("real_time_iterations", co.real_time_iterations);
+  co.real_time_max_violation = c.number("real_time_max_violation", co.real_time_max_violation);
   co.cold_solve_time = c.number("cold_solve_time_s", co.cold_solve_time);
   co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
   co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);

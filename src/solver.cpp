@@ -85,6 +85,8 @@ struct DockingSolver::Implementation {
   std::unique_ptr<internal::IpoptBackend> ipopt;
   internal::Backend* backend = nullptr;  // the one solve() asks first
   std::vector<double> scaled_primal;
+  // The constraints' values and bounds at a final iterate (constraint_violation), sized once.
+  std::vector<double> constraint_values, variable_lower, variable_upper, constraint_lower, constraint_upper;
   Eigen::VectorXd state_direction;
 
   bool has_duals(const InitialGuess& guess) const {
@@ -95,6 +97,7 @@ struct DockingSolver::Implementation {
   }
   SolveResult solve_with(internal::Backend& solver, const internal::BackendStart& start);
   void fill_solution(const internal::BackendEnd& end, SolveResult& result);
+  double constraint_violation(const double* scaled_point);
 };
 
 DockingSolver::DockingSolver(const DockingProblem& problem, const SolverOptions& options) {
@@ -398,6 +401,25 @@ SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver,
   return result;
 }
 
+// The largest violation of a constraint row's bounds at a scaled point, in the scaled NLP's
+// units (Ipopt's constr_viol; the Riccati backend's inf_pr measures its inequalities against
+// their slacks instead, which agree at a solution).
+double DockingSolver::Implementation::constraint_violation(const double* scaled_point) {
+  const int n = nlp.variable_count(), m = nlp.constraint_count();
+  constraint_values.resize(m);
+  variable_lower.resize(n);
+  variable_upper.resize(n);
+  constraint_lower.resize(m);
+  constraint_upper.resize(m);
+  nlp.bounds(variable_lower.data(), variable_upper.data(), constraint_lower.data(), constraint_upper.data());
+  nlp.set_point(scaled_point);
+  nlp.constraints(constraint_values.data());
+  double violation = 0.0;
+  for (int r = 0; r < m; ++r)
+    violation = std::max({violation, constraint_lower[r] - constraint_values[r], constraint_values[r] - constraint_upper[r]});
+  return violation;
+}
+
 // The solution in physical units (primal, objective, trajectory on the grid it was solved on)
 // and the scaled NLP's multipliers, from either backend's final iterate.
 void DockingSolver::Implementation::fill_solution(const internal::BackendEnd& end, SolveResult& result) {
@@ -406,6 +428,7 @@ void DockingSolver::Implementation::fill_solution(const internal::BackendEnd& en
   nlp.to_physical(end.primal, result.primal.data());
   result.objective = nlp.nlp().objective(result.primal.data());
   result.spatial_slack_m = nlp.nlp().largest_spatial_slack(result.primal.data());
+  result.constraint_violation = constraint_violation(end.primal);
   result.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(end.constraint_multipliers, layout.constraint_count());
   result.lower_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(end.lower_multipliers, layout.variable_count());
   result.upper_bound_multipliers = Eigen::Map<const Eigen::VectorXd>(end.upper_multipliers, layout.variable_count());

@@ -125,6 +125,10 @@ struct SolveResult {
   int damped_steps = 0;
   double objective = 0.0;         // the cost of PROBLEM.md section 2, physical units
   double spatial_slack_m = 0.0;   // the largest spatial slack [m]: how far the plan lets S_b out of its regions
+  // The largest violation of a constraint's bounds (dynamics, continuity, the initial state),
+  // in the scaled NLP's units (docs/formulation.md, "Scaling"): at a solution below the solver's
+  // tolerance; a real-time iterate's says how far its plan is from the dynamics.
+  double constraint_violation = 0.0;
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
   double barrier = 0.0;           // the barrier parameter mu at the end
