@@ -137,7 +137,7 @@ py::dict summary_dict(const ClosedLoopSummary& s) {
   d["faults"] = s.faults;
   d["stalls"] = s.stalls;
   d["failure_recoveries"] = s.failure_recoveries;
-  d["converged_iterates"] = s.converged_iterates;
+  d["corrected_iterates"] = s.corrected_iterates;
   d["rejected_plans"] = s.rejected_plans;
   d["max_plan_slack_m"] = s.max_plan_slack_m;
   d["held"] = s.held;

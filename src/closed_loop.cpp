@@ -132,8 +132,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     summary.max_plan_slack_m = std::max(summary.max_plan_slack_m, output.plan_slack_m);
     sample.reach_recovery = output.reach_recovery;
     if (output.reach_recovery) ++summary.reach_recoveries;
-    sample.iterate_converged = output.iterate_converged;
-    if (output.iterate_converged) ++summary.converged_iterates;
+    sample.iterate_corrected = output.iterate_corrected;
+    if (output.iterate_corrected) ++summary.corrected_iterates;
     sample.disturbance_estimate = output.disturbance_estimate;
     sample.disturbance_true = plant.disturbance_force();
     if (output.sensitivity_corrected) ++summary.sensitivity_corrected;

@@ -255,7 +255,7 @@ struct Controller::Implementation {
     left_region_recovery = false;
     plan_rejected = false;
     failure_recovery = false;
-    iterate_converged = false;
+    iterate_corrected = false;
     own_solve_iterations = 0;
     if (injected_failure) {
       SolveResult failed;
@@ -264,16 +264,33 @@ struct Controller::Implementation {
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
-    // A real-time iterate this far from the dynamics is not a plan to fly: converge this step.
-    if (real_time && result.status == SolveStatus::kMaximumIterations &&
-        !(result.constraint_violation <= options.real_time_max_violation)) {
-      iterate_converged = true;
-      const double iterate_time = result.solve_time_s;
-      const int iterate_iterations = result.iterations;
-      configure(warm, guess, true);
-      result = solver.solve(state, guess);
-      result.solve_time_s += iterate_time;
-      result.iterations += iterate_iterations;
+    // A real-time iterate this far from the dynamics is not a plan to fly: more Newton steps
+    // from it, real_time_iterations at a time, until it is within the bound (within
+    // max_iterations in all; failing that, this step converges from its start).
+    if (real_time && off_the_dynamics(result)) {
+      iterate_corrected = true;
+      double spent = result.solve_time_s;
+      int iterations = result.iterations;
+      while (off_the_dynamics(result) && iterations < options.max_iterations) {
+        InitialGuess more;
+        more.primal = result.primal;
+        more.constraint_multipliers = result.constraint_multipliers;
+        more.lower_bound_multipliers = result.lower_bound_multipliers;
+        more.upper_bound_multipliers = result.upper_bound_multipliers;
+        more.first_interval_s = result.first_interval_s;
+        configure(warm, more);
+        result = solver.solve(state, more);
+        spent += result.solve_time_s;
+        iterations += result.iterations;
+      }
+      if (off_the_dynamics(result) || !usable(result)) {
+        configure(warm, guess, true);
+        result = solver.solve(state, guess);
+        spent += result.solve_time_s;
+        iterations += result.iterations;
+      }
+      result.solve_time_s = spent;
+      result.iterations = iterations;
     }
     own_solve_iterations = result.iterations;
     // Holding, the plan is flown as solved: no recovery from other guesses.
@@ -301,6 +318,11 @@ struct Controller::Implementation {
     }
     if (result.succeeded()) thrusters_changed = false;
     return result;
+  }
+
+  // A real-time iterate further from the dynamics than real_time_max_violation.
+  bool off_the_dynamics(const SolveResult& result) const {
+    return result.status == SolveStatus::kMaximumIterations && !(result.constraint_violation <= options.real_time_max_violation);
   }
 
   // A solved plan more than max_plan_slack out of its regions beyond what the vessel's own S_b
@@ -560,7 +582,7 @@ struct Controller::Implementation {
     output.left_region_recovery = left_region_recovery;
     output.plan_rejected = plan_rejected;
     output.failure_recovery = failure_recovery;
-    output.iterate_converged = iterate_converged;
+    output.iterate_corrected = iterate_corrected;
     reach_recovery = false;
     if (!usable(result)) {
       fail(ControllerStatus::kFallback, time, output, &measured);
@@ -602,7 +624,7 @@ struct Controller::Implementation {
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
   // This step's real-time iterate was too far from the dynamics and the step was converged.
-  bool iterate_converged = false;
+  bool iterate_corrected = false;
   double replan_after = -1e300;
   int own_solve_iterations = 0;  // of the last solve_from's own solve (ControllerOutput::own_solve_iterations)
   // This step's solve failed where the controller would give up, and the other guesses were
@@ -732,7 +754,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   output.left_region_recovery = preparation.left_region_recovery;
   output.plan_rejected = preparation.plan_rejected;
   output.failure_recovery = preparation.failure_recovery;
-  output.iterate_converged = preparation.iterate_converged;
+  output.iterate_corrected = preparation.iterate_corrected;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
 }
 
@@ -841,7 +863,7 @@ ControllerOutput Controller::prepare() noexcept {
     output.left_region_recovery = im.left_region_recovery;
     output.plan_rejected = im.plan_rejected;
     output.failure_recovery = im.failure_recovery;
-    output.iterate_converged = im.iterate_converged;
+    output.iterate_corrected = im.iterate_corrected;
     output.status = im.usable(result) ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!im.usable(result)) return output;
     im.prepared = std::move(result);

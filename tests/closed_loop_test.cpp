@@ -116,10 +116,10 @@ TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
 // Real-time iterations: each warm step is n Newton steps from the shifted plan, its iterate
 // flown (status real_time_iterate), at the measurement or, with the advanced step, as the
 // preparation whose sensitivity takes in the measurement. Measured on the reference case
-// (Riccati, session 26, with the rule that converges an iterate too far from the dynamics): one
-// step per sample docks at 88.1 s, 0.028 m off at the dwell's end (session 18, before the rule:
+// (Riccati, session 26, with the rule that corrects an iterate too far from the dynamics): one
+// step per sample docks at 87.6 s, 0.375 m off at the dwell's end (session 18, before the rule:
 // 90.4 s, 0.38 m; converged: 88.4 s, 0.024 m); two steps 88.3-88.4 s and 0.019-0.024 m. Ipopt's
-// one-step iterates dock at 97.1 s (its two steps and its advanced step are left to the Riccati
+// one-step iterates dock at 97.0 s (its two steps and its advanced step are left to the Riccati
 // run: Ipopt's 30 ms per step make this the slow half).
 TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
   const Scenario s = scenario();
@@ -150,18 +150,18 @@ TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
       int iterates = 0, over = 0;
       for (std::size_t i = 1; i < run.samples.size(); ++i) {
         iterates += run.samples[i].status == ControllerStatus::kRealTimeIterate;
-        over += run.samples[i].iterations > steps && !run.samples[i].iterate_converged;
+        over += run.samples[i].iterations > steps && !run.samples[i].iterate_corrected;
         expect_within_limits(s.problem.vessel, run.samples[i]);
       }
       // No warm step beyond its n (no recovery solve in this run) but the few whose iterate was
-      // too far from the dynamics (measured: 2 with one step, Riccati and Ipopt 1; none with two).
+      // too far from the dynamics (measured: 1 with one step, Riccati and Ipopt; none with two).
       EXPECT_EQ(over, 0) << what;
-      EXPECT_LE(summary.converged_iterates, 10) << what;
+      EXPECT_LE(summary.corrected_iterates, 10) << what;
       EXPECT_GT(iterates, summary.steps / 2) << what;
-      std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, %d converged for their "
+      std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, %d corrected their "
                   "iterate, solve median %.4f s, cost %.6g (converged %.6g)\n",
                   what.c_str(), summary.time_to_dock_s, summary.final_position_error_m, iterates, summary.steps,
-                  summary.converged_iterates, summary.solve_time_median_s, summary.closed_loop_cost, converged_cost);
+                  summary.corrected_iterates, summary.solve_time_median_s, summary.closed_loop_cost, converged_cost);
     }
   }
 }
@@ -689,9 +689,9 @@ TEST(ThrusterFailures, RealTimeIterationsConvergeAgainAfterAFault) {
 // docs/benchmarks.md, session 26): after the disturbance estimate's first updates the shifted
 // plan's dynamics rows were off by 2-29 (scaled), one Newton step a sample never closed them,
 // and the vessel flew those iterates until no plan could keep S_b inside (1.215 m out). An
-// iterate further from the dynamics than real_time_max_violation (1, scaled) is now solved to
-// convergence at its step.
-TEST(RealTimeIterations, AnIterateOffTheDynamicsIsConverged) {
+// iterate further from the dynamics than real_time_max_violation (1, scaled) now takes more
+// Newton steps at its step until it is within.
+TEST(RealTimeIterations, AnIterateOffTheDynamicsTakesMoreNewtonSteps) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/trondheim_current_run68_rti1.json");
   ASSERT_EQ(s.controller.real_time_iterations, 1);
   ASSERT_EQ(s.controller.feedback, FeedbackScheme::kAdvancedStep);
@@ -701,29 +701,29 @@ TEST(RealTimeIterations, AnIterateOffTheDynamicsIsConverged) {
   int real_time_steps = 0, flagged = 0;
   for (const Sample& sample : run.samples) {
     real_time_steps += sample.status == ControllerStatus::kRealTimeIterate;
-    flagged += sample.iterate_converged;
+    flagged += sample.iterate_corrected;
   }
-  std::printf("docked %d at %.1f s, S_b %.3f m inside, %d fallbacks, %d stalls; %d of %d steps converged for "
-              "their iterate, %d real-time iterates flown\n",
+  std::printf("docked %d at %.1f s, S_b %.3f m inside, %d fallbacks, %d stalls; %d of %d steps corrected their "
+              "iterate, %d real-time iterates flown\n",
               summary.docked, summary.time_to_dock_s, summary.min_boundary_distance_m, summary.fallbacks, summary.stalls,
-              summary.converged_iterates, summary.steps, real_time_steps);
-  EXPECT_EQ(flagged, summary.converged_iterates);
+              summary.corrected_iterates, summary.steps, real_time_steps);
+  EXPECT_EQ(flagged, summary.corrected_iterates);
   EXPECT_TRUE(summary.success);
-  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 1.155 m
-  EXPECT_LT(summary.time_to_dock_s, 300.0);           // measured: 154.6 s (232.9 s without the rule)
-  EXPECT_GE(summary.converged_iterates, 1);
-  // Measured: 13 of 166 steps converged and 152 real-time iterates flown; the bounds say the
-  // rule is the exception and one step a sample the rule.
-  EXPECT_LE(summary.converged_iterates, 40);
-  EXPECT_GE(real_time_steps, 100);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 1.453 m
+  EXPECT_LT(summary.time_to_dock_s, 400.0);           // measured: 234.6 s (232.9 s without the rule)
+  EXPECT_GE(summary.corrected_iterates, 1);
+  // Measured: 18 of 246 steps corrected and 243 real-time iterates flown (none converged from
+  // its start); the bounds say the correction is the exception and one step a sample the rule.
+  EXPECT_LE(summary.corrected_iterates, 60);
+  EXPECT_GE(real_time_steps, 150);
 
   // Without the rule (a bound no iterate reaches) the same run lets S_b out, as it did.
   ControllerOptions without = options;
   without.real_time_max_violation = 1e12;
   const ClosedLoopSummary before = run_closed_loop(s.problem, s.solver, without, s.simulation, s.initial_state).summary;
-  std::printf("without the rule: S_b %.3f m inside, %d converged iterates\n", before.min_boundary_distance_m,
-              before.converged_iterates);
-  EXPECT_EQ(before.converged_iterates, 0);
+  std::printf("without the rule: S_b %.3f m inside, %d corrected iterates\n", before.min_boundary_distance_m,
+              before.corrected_iterates);
+  EXPECT_EQ(before.corrected_iterates, 0);
   EXPECT_LT(before.min_boundary_distance_m, 0.0);  // measured: -1.215 m
 }
 

@@ -72,7 +72,7 @@ struct Sample {
   bool plan_rejected = false;         // ControllerOutput::plan_rejected
   bool failure_recovery = false;      // ControllerOutput::failure_recovery
   bool reach_recovery = false;        // ControllerOutput::reach_recovery
-  bool iterate_converged = false;     // ControllerOutput::iterate_converged
+  bool iterate_corrected = false;     // ControllerOutput::iterate_corrected
   Eigen::Vector3d disturbance_estimate = Eigen::Vector3d::Zero();  // the controller's b
   Eigen::Vector3d disturbance_true = Eigen::Vector3d::Zero();      // PlantSimulator::disturbance_force()
   int region_stage = -1;                     // ControllerOutput::region_stage
@@ -128,7 +128,7 @@ struct ClosedLoopSummary {
   // included, so up to spatial_backoff S_b is still inside).
   double max_plan_slack_m = 0.0;
   int reach_recoveries = 0;               // steps that tried other guesses before holding (ControllerOutput::reach_recovery)
-  int converged_iterates = 0;             // real-time steps converged for their iterate's violation (ControllerOutput::iterate_converged)
+  int corrected_iterates = 0;             // real-time steps whose iterate took more Newton steps to come within real_time_max_violation (ControllerOutput::iterate_corrected)
   int steps_without_corridor = 0;        // steps held in a region around the vessel (Controller::corridor_error)
   bool held = false;                      // the controller ended holding: the berth was out of reach
   bool route_astern = false;              // the route was followed stern first (Controller::route_astern)

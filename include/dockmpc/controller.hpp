@@ -99,10 +99,11 @@ struct ControllerOptions {
   // the recoveries' other guesses) still converges. 0 (the default): every solve converges.
   int real_time_iterations = 0;
   // A real-time iterate whose constraint violation (SolveResult::constraint_violation, the scaled
-  // NLP's units) is above this is not flown: the step's solve is run again from the same start
-  // to convergence (ControllerOutput::iterate_converged). Its plan is that far from the
-  // dynamics, and one Newton step a sample from it need not come back (docs/formulation.md,
-  // "Real-time iterations").
+  // NLP's units) is above this is not flown: the step takes more Newton steps from it,
+  // real_time_iterations at a time, until it is within (max_iterations in all; failing that,
+  // the step's solve converges from its start; ControllerOutput::iterate_corrected). Its plan is
+  // that far from the dynamics, and one Newton step a sample from it need not come back
+  // (docs/formulation.md, "Real-time iterations").
   double real_time_max_violation = 1.0;
   // Budget of a cold solve (the first step, or after reset): planning before getting under way.
   double cold_solve_time = 20.0;   // [s]
@@ -222,9 +223,9 @@ struct ControllerOutput {
   // a row, and the other guesses were tried before holding (at most once per replan_wait).
   bool reach_recovery = false;
   // With real-time iterations: this step's iterate was further from the dynamics than
-  // real_time_max_violation, and the step's solve was run again to convergence (its iterations
-  // and solve time include the iterate's).
-  bool iterate_converged = false;
+  // real_time_max_violation, and more Newton steps were taken from it until it was within (or
+  // the step converged); its iterations and solve time include them all.
+  bool iterate_corrected = false;
 };
 
 // The weights a Controller with these options plans with: the problem's, with the default berth

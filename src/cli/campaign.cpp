@@ -388,7 +388,7 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"left_region_recoveries", s.left_region_recoveries},
           {"rejected_plans", s.rejected_plans},
           {"failure_recoveries", s.failure_recoveries},
-          {"converged_iterates", s.converged_iterates},
+          {"corrected_iterates", s.corrected_iterates},
           {"max_plan_slack_m", s.max_plan_slack_m},
           {"reach_recoveries", s.reach_recoveries},
           {"steps_without_corridor", s.steps_without_corridor},

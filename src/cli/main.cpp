@@ -272,7 +272,7 @@ int run_dock(const CommandLine& line) {
                           {"left_region_recoveries", s.left_region_recoveries},
                           {"rejected_plans", s.rejected_plans},
                           {"failure_recoveries", s.failure_recoveries},
-                          {"converged_iterates", s.converged_iterates},
+                          {"corrected_iterates", s.corrected_iterates},
                           {"max_plan_slack_m", s.max_plan_slack_m},
                           {"reach_recoveries", s.reach_recoveries},
                           {"disturbance_estimate",
@@ -338,9 +338,9 @@ int run_dock(const CommandLine& line) {
                   s.left_region_recoveries, scenario.controller.replan_slack);
     if (s.failure_recoveries > 0)
       std::printf("before a safe stop  %d (failed solves: re-planned from other guesses)\n", s.failure_recoveries);
-    if (s.converged_iterates > 0)
-      std::printf("converged iterates  %d (real-time iterates off the dynamics by more than %g: solved to convergence)\n",
-                  s.converged_iterates, scenario.controller.real_time_max_violation);
+    if (s.corrected_iterates > 0)
+      std::printf("corrected iterates  %d (real-time iterates off the dynamics by more than %g: more Newton steps)\n",
+                  s.corrected_iterates, scenario.controller.real_time_max_violation);
     if (s.max_plan_slack_m > scenario.controller.replan_slack || s.rejected_plans > 0)
       std::printf("plan slack          %.2f m at most in a plan flown; %d plans not flown (more than %.2f m beyond the vessel's own)\n",
                   s.max_plan_slack_m, s.rejected_plans, scenario.controller.max_plan_slack);

@@ -110,7 +110,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
-      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0, converged_iterates = 0, long_warm_solves = 0, with_long_warm_solves = 0;
+      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0, corrected_iterates = 0, long_warm_solves = 0, with_long_warm_solves = 0;
   double largest_slack = 0.0;
   for (const json& run : runs) {
     successes += run.value("success", false);
@@ -126,7 +126,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     astern += run.value("route_astern", false);
     rejected += run.value("rejected_plans", 0);
     failure_recoveries += run.value("failure_recoveries", 0);
-    converged_iterates += run.value("converged_iterates", 0);
+    corrected_iterates += run.value("corrected_iterates", 0);
     largest_slack = std::max(largest_slack, run.value("max_plan_slack_m", 0.0));
     with_fallbacks += run.value("fallbacks", 0) > 0;
     safe_stops += run.value("safe_stops", 0);
@@ -154,7 +154,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"route_astern", astern},
                   {"rejected_plans", rejected},
                   {"failure_recoveries", failure_recoveries},
-                  {"converged_iterates", converged_iterates},
+                  {"corrected_iterates", corrected_iterates},
                   {"max_plan_slack_m", largest_slack},
                   {"faults", faults},
                   {"stalls", stalls},
@@ -247,9 +247,9 @@ int run_report(const CommandLine& line) {
               summary["max_plan_slack_m"].get<double>(), summary["rejected_plans"].get<int>());
   std::printf("before a safe stop  %d failed solves re-planned from other guesses\n",
               summary["failure_recoveries"].get<int>());
-  if (summary["converged_iterates"].get<int>() > 0)
-    std::printf("converged iterates  %d real-time steps solved to convergence (their iterate too far from the dynamics)\n",
-                summary["converged_iterates"].get<int>());
+  if (summary["corrected_iterates"].get<int>() > 0)
+    std::printf("corrected iterates  %d real-time steps took more Newton steps (their iterate too far from the dynamics)\n",
+                summary["corrected_iterates"].get<int>());
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),
