@@ -265,13 +265,15 @@ struct Controller::Implementation {
     }
     SolveResult result = solver.solve(state, guess);
     // A real-time iterate this far from the dynamics is not a plan to fly: more Newton steps
-    // from it, real_time_iterations at a time, until it is within the bound (within
-    // max_iterations in all; failing that, this step converges from its start).
+    // from it, real_time_iterations at a time, until it is within the bound (at most
+    // kCorrectionRounds rounds and max_iterations in all; failing that, this step converges from
+    // its start).
     if (real_time && off_the_dynamics(result)) {
       iterate_corrected = true;
       double spent = result.solve_time_s;
       int iterations = result.iterations;
-      while (off_the_dynamics(result) && iterations < options.max_iterations) {
+      for (int round = 0; round < kCorrectionRounds && off_the_dynamics(result) && iterations < options.max_iterations;
+           ++round) {
         InitialGuess more;
         more.primal = result.primal;
         more.constraint_multipliers = result.constraint_multipliers;
@@ -320,7 +322,12 @@ struct Controller::Implementation {
     return result;
   }
 
-  // A real-time iterate further from the dynamics than real_time_max_violation.
+  // A real-time iterate further from the dynamics than real_time_max_violation, and how many
+  // rounds of real_time_iterations Newton steps may bring it within before the step converges
+  // instead. Measured (Trondheim in current run 68, one step a sample): the corrections that
+  // came within took 2-11 rounds (a violation of 2-4 halving slowly at first, then at once);
+  // the one that did not crawled from 1.45 to 1.37 in 200.
+  static constexpr int kCorrectionRounds = 20;
   bool off_the_dynamics(const SolveResult& result) const {
     return result.status == SolveStatus::kMaximumIterations && !(result.constraint_violation <= options.real_time_max_violation);
   }

@@ -712,8 +712,9 @@ TEST(RealTimeIterations, AnIterateOffTheDynamicsTakesMoreNewtonSteps) {
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 1.453 m
   EXPECT_LT(summary.time_to_dock_s, 400.0);           // measured: 234.6 s (232.9 s without the rule)
   EXPECT_GE(summary.corrected_iterates, 1);
-  // Measured: 18 of 246 steps corrected and 243 real-time iterates flown (none converged from
-  // its start); the bounds say the correction is the exception and one step a sample the rule.
+  // Measured: 18 of 246 steps corrected (one of them, at 74 s, converged from its start after
+  // 20 rounds) and 243 real-time iterates flown; the bounds say the correction is the exception
+  // and one step a sample the rule.
   EXPECT_LE(summary.corrected_iterates, 60);
   EXPECT_GE(real_time_steps, 150);
 

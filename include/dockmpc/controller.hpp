@@ -100,8 +100,8 @@ struct ControllerOptions {
   int real_time_iterations = 0;
   // A real-time iterate whose constraint violation (SolveResult::constraint_violation, the scaled
   // NLP's units) is above this is not flown: the step takes more Newton steps from it,
-  // real_time_iterations at a time, until it is within (max_iterations in all; failing that,
-  // the step's solve converges from its start; ControllerOutput::iterate_corrected). Its plan is
+  // real_time_iterations at a time, until it is within (at most 20 rounds and max_iterations in
+  // all; failing that, the step's solve converges from its start; ControllerOutput::iterate_corrected). Its plan is
   // that far from the dynamics, and one Newton step a sample from it need not come back
   // (docs/formulation.md, "Real-time iterations").
   double real_time_max_violation = 1.0;
