@@ -264,36 +264,7 @@ struct Controller::Implementation {
       return failed;
     }
     SolveResult result = solver.solve(state, guess);
-    // A real-time iterate this far from the dynamics is not a plan to fly: more Newton steps
-    // from it, real_time_iterations at a time, until it is within the bound (at most
-    // kCorrectionRounds rounds and max_iterations in all; failing that, this step converges from
-    // its start).
-    if (real_time && off_the_dynamics(result)) {
-      iterate_corrected = true;
-      double spent = result.solve_time_s;
-      int iterations = result.iterations;
-      for (int round = 0; round < kCorrectionRounds && off_the_dynamics(result) && iterations < options.max_iterations;
-           ++round) {
-        InitialGuess more;
-        more.primal = result.primal;
-        more.constraint_multipliers = result.constraint_multipliers;
-        more.lower_bound_multipliers = result.lower_bound_multipliers;
-        more.upper_bound_multipliers = result.upper_bound_multipliers;
-        more.first_interval_s = result.first_interval_s;
-        configure(warm, more);
-        result = solver.solve(state, more);
-        spent += result.solve_time_s;
-        iterations += result.iterations;
-      }
-      if (off_the_dynamics(result) || !usable(result)) {
-        configure(warm, guess, true);
-        result = solver.solve(state, guess);
-        spent += result.solve_time_s;
-        iterations += result.iterations;
-      }
-      result.solve_time_s = spent;
-      result.iterations = iterations;
-    }
+    if (real_time && off_the_dynamics(result)) result = corrected(state, warm, guess, std::move(result));
     own_solve_iterations = result.iterations;
     // Holding, the plan is flown as solved: no recovery from other guesses.
     if (!holding && usable(result)) {
@@ -325,11 +296,43 @@ struct Controller::Implementation {
   // A real-time iterate further from the dynamics than real_time_max_violation, and how many
   // rounds of real_time_iterations Newton steps may bring it within before the step converges
   // instead. Measured (Trondheim in current run 68, one step a sample): the corrections that
-  // came within took 2-11 rounds (a violation of 2-4 halving slowly at first, then at once);
+  // came within took 2-11 rounds (a violation of 2-4 falling slowly at first, then at once);
   // the one that did not crawled from 1.45 to 1.37 in 200.
   static constexpr int kCorrectionRounds = 20;
   bool off_the_dynamics(const SolveResult& result) const {
     return result.status == SolveStatus::kMaximumIterations && !(result.constraint_violation <= options.real_time_max_violation);
+  }
+
+  // An iterate off the dynamics is not a plan to fly: more Newton steps from it (its primal and
+  // dual values), real_time_iterations at a time, until it is within the bound (at most
+  // kCorrectionRounds rounds and max_iterations in all); failing that, the step converges from
+  // its start `guess`. The result's iterations and solve time are the step's in all.
+  SolveResult corrected(const Eigen::VectorXd& state, bool warm, InitialGuess& guess, SolveResult result) {
+    iterate_corrected = true;
+    double spent = result.solve_time_s;
+    int iterations = result.iterations;
+    for (int round = 0; round < kCorrectionRounds && off_the_dynamics(result) && iterations < options.max_iterations;
+         ++round) {
+      InitialGuess more;
+      more.primal = result.primal;
+      more.constraint_multipliers = result.constraint_multipliers;
+      more.lower_bound_multipliers = result.lower_bound_multipliers;
+      more.upper_bound_multipliers = result.upper_bound_multipliers;
+      more.first_interval_s = result.first_interval_s;
+      configure(warm, more);
+      result = solver.solve(state, more);
+      spent += result.solve_time_s;
+      iterations += result.iterations;
+    }
+    if (off_the_dynamics(result) || !usable(result)) {
+      configure(warm, guess, true);
+      result = solver.solve(state, guess);
+      spent += result.solve_time_s;
+      iterations += result.iterations;
+    }
+    result.solve_time_s = spent;
+    result.iterations = iterations;
+    return result;
   }
 
   // A solved plan more than max_plan_slack out of its regions beyond what the vessel's own S_b
@@ -630,7 +633,7 @@ struct Controller::Implementation {
   double promised_time = 0.0, promised_distance = 0.0, promised_from = 0.0;
   // This step's plan let S_b out and was planned again; replan_after: no new try before then.
   bool left_region_recovery = false, plan_rejected = false;
-  // This step's real-time iterate was too far from the dynamics and the step was converged.
+  // This step's real-time iterate was too far from the dynamics and took more Newton steps.
   bool iterate_corrected = false;
   double replan_after = -1e300;
   int own_solve_iterations = 0;  // of the last solve_from's own solve (ControllerOutput::own_solve_iterations)
