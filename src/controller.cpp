@@ -311,6 +311,11 @@ struct Controller::Implementation {
     iterate_corrected = true;
     double spent = result.solve_time_s;
     int iterations = result.iterations;
+    auto solve_again = [&](const InitialGuess& start) {
+      result = solver.solve(state, start);
+      spent += result.solve_time_s;
+      iterations += result.iterations;
+    };
     for (int round = 0; round < kCorrectionRounds && off_the_dynamics(result) && iterations < options.max_iterations;
          ++round) {
       InitialGuess more;
@@ -320,15 +325,11 @@ struct Controller::Implementation {
       more.upper_bound_multipliers = result.upper_bound_multipliers;
       more.first_interval_s = result.first_interval_s;
       configure(warm, more);
-      result = solver.solve(state, more);
-      spent += result.solve_time_s;
-      iterations += result.iterations;
+      solve_again(more);
     }
     if (off_the_dynamics(result) || !usable(result)) {
       configure(warm, guess, true);
-      result = solver.solve(state, guess);
-      spent += result.solve_time_s;
-      iterations += result.iterations;
+      solve_again(guess);
     }
     result.solve_time_s = spent;
     result.iterations = iterations;

@@ -71,7 +71,12 @@ bool SolverOptions::IsValid(std::string* error) const {
 // Riccati backend's hand-over target.
 struct DockingSolver::Implementation {
   Implementation(const DockingProblem& problem, const SolverOptions& given)
-      : nlp(problem, given.scaling), kkt(nlp), options(given) {
+      : nlp(problem, given.scaling),
+        kkt(nlp),
+        options(given),
+        constraint_values(nlp.constraint_count()),
+        constraint_lower(nlp.constraint_count()),
+        constraint_upper(nlp.constraint_count()) {
     if (given.backend == SolverBackend::kRiccati) riccati = std::make_unique<internal::RiccatiBackend>(nlp, given);
     if (given.backend == SolverBackend::kIpopt || given.riccati.hand_over_to_ipopt)
       ipopt = std::make_unique<internal::IpoptBackend>(nlp, given);
@@ -86,7 +91,7 @@ struct DockingSolver::Implementation {
   internal::Backend* backend = nullptr;  // the one solve() asks first
   std::vector<double> scaled_primal;
   // The constraints' values and bounds at a final iterate (constraint_violation), sized once.
-  std::vector<double> constraint_values, variable_lower, variable_upper, constraint_lower, constraint_upper;
+  std::vector<double> constraint_values, constraint_lower, constraint_upper;
   Eigen::VectorXd state_direction;
 
   bool has_duals(const InitialGuess& guess) const {
@@ -405,17 +410,11 @@ SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver,
 // units (Ipopt's constr_viol; the Riccati backend's inf_pr measures its inequalities against
 // their slacks instead, which agree at a solution).
 double DockingSolver::Implementation::constraint_violation(const double* scaled_point) {
-  const int n = nlp.variable_count(), m = nlp.constraint_count();
-  constraint_values.resize(m);
-  variable_lower.resize(n);
-  variable_upper.resize(n);
-  constraint_lower.resize(m);
-  constraint_upper.resize(m);
-  nlp.bounds(variable_lower.data(), variable_upper.data(), constraint_lower.data(), constraint_upper.data());
+  nlp.constraint_bounds(constraint_lower.data(), constraint_upper.data());
   nlp.set_point(scaled_point);
   nlp.constraints(constraint_values.data());
   double violation = 0.0;
-  for (int r = 0; r < m; ++r)
+  for (int r = 0; r < nlp.constraint_count(); ++r)
     violation = std::max({violation, constraint_lower[r] - constraint_values[r], constraint_values[r] - constraint_upper[r]});
   return violation;
 }

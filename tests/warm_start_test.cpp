@@ -46,7 +46,6 @@ TEST(TimeGrid, FixedGridShiftShortensThenDropsTheFirstInterval) {
   EXPECT_DOUBLE_EQ(grid.end(), 32.5 + 29 * 10.0);
 }
 
-// The largest scaled equality residual (dynamics rows) of a guess in the NLP it is meant for.
 // The largest violation of a constraint row's bounds at `primal` (physical units) in the scaled
 // NLP's units: over the equality rows only, or over every row.
 double constraint_residual(internal::ScaledNlp& nlp, const Eigen::VectorXd& state, double first_interval_s,
@@ -67,6 +66,7 @@ double constraint_residual(internal::ScaledNlp& nlp, const Eigen::VectorXd& stat
   return worst;
 }
 
+// The largest scaled equality residual (dynamics rows) of a guess in the NLP it is meant for.
 double dynamics_residual(internal::ScaledNlp& nlp, const Eigen::VectorXd& state, const InitialGuess& guess) {
   return constraint_residual(nlp, state, guess.first_interval_s, guess.primal, true);
 }

@@ -103,6 +103,9 @@ class ScaledNlp {
       z_lower[i] /= variable_scale_[i];
       z_upper[i] /= variable_scale_[i];
     }
+    constraint_bounds(g_lower, g_upper);
+  }
+  void constraint_bounds(double* g_lower, double* g_upper) const {
     nlp_.constraint_bounds(g_lower, g_upper);
     for (int i = 0; i < constraint_count(); ++i) {
       g_lower[i] *= constraint_scale_[i];
