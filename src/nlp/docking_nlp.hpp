@@ -425,12 +425,13 @@ class DockingNlp {
         const int x = layout_.state(node);
         const double spacing = node_spacing(k, s);
         const PathPoint<double> point = path_row(s) ? path_point(path_scheme_, h, s + 1, pose.data()) : PathPoint<double>{};
+        const Rotation<double> rotation = rotation_of(z[x + kHeading]);
         // The braking distance's gradient in (psi, u, v), per face (the same for every vertex).
         std::array<Eigen::Vector3d, kMaxFaces> braking;
         for (int f = 0; f < face_capacity_; ++f)
-          braking[f] = envelope_acting() ? braking_derivatives(envelope_, face_normal(k, s, f), z[x + kHeading],
-                                                                 z[x + kSurge], z[x + kSway]).gradient
-                                           : Eigen::Vector3d::Zero();
+          braking[f] = envelope_acting()
+                           ? braking_derivatives(envelope_, face_normal(k, s, f), rotation, z[x + kSurge], z[x + kSway]).gradient
+                           : Eigen::Vector3d::Zero();
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
           const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
           Eigen::Vector3d motion = Eigen::Vector3d::Zero();
@@ -439,7 +440,7 @@ class DockingNlp {
           for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
             const Eigen::Vector2d normal = face_normal(k, s, f);
-            const double heading = spatial_derivatives(normal, vertex, z[x + kHeading]).heading + braking[f](0);
+            const double heading = spatial_derivatives(normal, vertex, rotation).heading + braking[f](0);
             if (path_row(s)) {
               // Every pose of interval k: the bound's and the slope's, the face's own at its node.
               const int j = s + 1;
@@ -593,9 +594,9 @@ class DockingNlp {
   // face's margin of the vertex, and the motion margin that keeps the vertex inside between the
   // nodes (Transcription::motion_margin; zero without it), the same for every face of a vertex.
   template <class Scalar>
-  Scalar face_row(int k, int s, int v, int f, const Scalar* x) const {
+  Scalar face_row(int k, int s, int v, int f, const Scalar* x, const Rotation<Scalar>& rotation) const {
     return spatial_margin(face_normal(k, s, f), face_offset(k, s, f), model_.safety_boundary()[v], x[kNorth], x[kEast],
-                          x[kHeading]);
+                          rotation);
   }
   template <class Scalar>
   Scalar vertex_motion_margin(int k, int s, int v, const Scalar* x) const {
@@ -609,9 +610,10 @@ class DockingNlp {
   template <class Scalar, class Visit>
   void for_each_row_value(int k, int s, const Scalar* z, const IntervalPath<Scalar>& path, Visit&& visit) const {
     const Scalar* x = z + layout_.state(layout_.spatial_node(k, s));
+    const Rotation<Scalar> rotation = rotation_of(x[kHeading]);
     std::array<Scalar, kMaxFaces> braking;
     for (int f = 0; f < face_capacity_; ++f)
-      braking[f] = envelope_acting() ? braking_distance(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway])
+      braking[f] = envelope_acting() ? braking_distance(envelope_, face_normal(k, s, f), rotation, x[kSurge], x[kSway])
                                        : Scalar(0.0);
     const bool on_path = path_row(s);
     const PathPoint<Scalar> point = on_path ? path_point(path_scheme_, grid_.length(k), s + 1, path.pose.data()) : PathPoint<Scalar>{};
@@ -619,7 +621,7 @@ class DockingNlp {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
       const Scalar motion = vertex_motion_margin(k, s, v, x);
       for (int f = 0; f < face_capacity_; ++f) {
-        Scalar value = face_row(k, s, v, f, x) + motion + braking[f];
+        Scalar value = face_row(k, s, v, f, x, rotation) + motion + braking[f];
         if (on_path)
           value += path_margin(path_scheme_, grid_.length(k), point, face_normal(k, s, f), vertex, path.translation, path.rotation);
         visit(v, f, value);
@@ -666,6 +668,7 @@ class DockingNlp {
   void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, StateMatrix& hxx) const {
     const double* x = z + layout_.state(layout_.spatial_node(k, s));
     const double spacing = node_motion_margin() ? node_spacing(k, s) : 0.0;
+    const Rotation<double> rotation = rotation_of(x[kHeading]);
     double sum = 0.0;
     std::array<double, kMaxFaces> face_sum{};  // the braking distance is the same in every vertex's row of a face
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
@@ -673,7 +676,7 @@ class DockingNlp {
       double vertex_sum = 0.0;  // the motion margin is the same in every face's row of a vertex
       for (int f = 0; f < face_capacity_; ++f) {
         const double multiplier = multipliers[layout_.spatial(k, s, v, f)];
-        sum += multiplier * spatial_derivatives(face_normal(k, s, f), vertex, x[kHeading]).heading_second;
+        sum += multiplier * spatial_derivatives(face_normal(k, s, f), vertex, rotation).heading_second;
         vertex_sum += multiplier;
         face_sum[f] += multiplier;
       }
@@ -687,7 +690,7 @@ class DockingNlp {
     for (int f = 0; f < face_capacity_; ++f)
       if (face_sum[f] != 0.0)
         hxx.block<3, 3>(kHeading, kHeading) +=
-            face_sum[f] * braking_derivatives(envelope_, face_normal(k, s, f), x[kHeading], x[kSurge], x[kSway]).hessian;
+            face_sum[f] * braking_derivatives(envelope_, face_normal(k, s, f), rotation, x[kSurge], x[kSway]).hessian;
   }
 
   // Adds sum_rows multiplier * the path margin's Hessian over interval k's poses, for the rows of

@@ -28,14 +28,31 @@
 
 namespace dockmpc::internal {
 
+// A heading's cosine and sine, computed once per node: every row of the node (each vertex
+// against each face, and the braking distance towards each face) reads the same rotation.
+template <class Scalar>
+struct Rotation {
+  Scalar cosine, sine;
+};
+
+template <class Scalar>
+Rotation<Scalar> rotation_of(const Scalar& heading) {
+  using std::cos;
+  using std::sin;
+  return {cos(heading), sin(heading)};
+}
+
+template <class Scalar>
+Scalar spatial_margin(const Eigen::Vector2d& normal, double offset, const Eigen::Vector2d& vertex,
+                      const Scalar& north, const Scalar& east, const Rotation<Scalar>& rotation) {
+  const Scalar &c = rotation.cosine, &s = rotation.sine;
+  return normal.x() * (c * vertex.x() - s * vertex.y() + north) +
+         normal.y() * (s * vertex.x() + c * vertex.y() + east) - offset;
+}
 template <class Scalar>
 Scalar spatial_margin(const Eigen::Vector2d& normal, double offset, const Eigen::Vector2d& vertex,
                       const Scalar& north, const Scalar& east, const Scalar& heading) {
-  using std::cos;
-  using std::sin;
-  const Scalar c = cos(heading), s = sin(heading);
-  return normal.x() * (c * vertex.x() - s * vertex.y() + north) +
-         normal.y() * (s * vertex.x() + c * vertex.y() + east) - offset;
+  return spatial_margin(normal, offset, vertex, north, east, rotation_of(heading));
 }
 
 struct SpatialDerivatives {
@@ -52,9 +69,13 @@ std::pair<Scalar, Scalar> heading_terms(const Eigen::Vector2d& normal, const Eig
 }
 
 inline SpatialDerivatives spatial_derivatives(const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex,
-                                              double heading) {
-  const auto [first, second] = heading_terms(normal, vertex, std::cos(heading), std::sin(heading));
+                                              const Rotation<double>& rotation) {
+  const auto [first, second] = heading_terms(normal, vertex, rotation.cosine, rotation.sine);
   return {first, second};
+}
+inline SpatialDerivatives spatial_derivatives(const Eigen::Vector2d& normal, const Eigen::Vector2d& vertex,
+                                              double heading) {
+  return spatial_derivatives(normal, vertex, rotation_of(heading));
 }
 
 // eps of the motion margin: at rest it adds h^2 / 8 * eps (4 cm at the default grid's widest
@@ -106,15 +127,18 @@ struct BrakingEnvelope {
 };
 
 template <class Scalar>
-Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Scalar& heading,
+Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Rotation<Scalar>& rotation,
                         const Scalar& surge, const Scalar& sway) {
-  using std::cos;
-  using std::sin;
   using std::sqrt;
-  const Scalar c = cos(heading), s = sin(heading);
+  const Scalar &c = rotation.cosine, &s = rotation.sine;
   const Scalar towards = normal.x() * (c * surge - s * sway) + normal.y() * (s * surge + c * sway);
   const Scalar q = 0.5 * (towards + sqrt(towards * towards + kBrakingSpeedFloor * kBrakingSpeedFloor));
   return envelope.reaction_time * q + q * q / (2.0 * envelope.deceleration);
+}
+template <class Scalar>
+Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Scalar& heading,
+                        const Scalar& surge, const Scalar& sway) {
+  return braking_distance(envelope, normal, rotation_of(heading), surge, sway);
 }
 
 // The braking distance's gradient and Hessian in (psi, u, v).
@@ -124,8 +148,8 @@ struct BrakingDerivatives {
 };
 
 inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
-                                              double heading, double surge, double sway) {
-  const double c = std::cos(heading), s = std::sin(heading);
+                                              const Rotation<double>& rotation, double surge, double sway) {
+  const double c = rotation.cosine, s = rotation.sine;
   // w = a . R(psi) nu: its gradient in (psi, u, v); d2w/dpsi2 = -w, d2w/dpsi du = dw/dv,
   // d2w/dpsi dv = -dw/du, the rest zero.
   const double du = normal.x() * c + normal.y() * s, dv = -normal.x() * s + normal.y() * c;
@@ -142,6 +166,10 @@ inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, c
   // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
   const double first = slope * dq, second = dq * dq / a + slope * d2q;
   return {first * dw, second * dw * dw.transpose() + first * d2w};
+}
+inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
+                                              double heading, double surge, double sway) {
+  return braking_derivatives(envelope, normal, rotation_of(heading), surge, sway);
 }
 
 // The path margin (docs/formulation.md, "Safe on the whole path"): a bound that holds on the plan's
