@@ -47,7 +47,8 @@ InteriorPointSolver::InteriorPointSolver(ScaledNlp& nlp)
     v->assign(m_, 0.0);
   jacobian_.assign(nlp.jacobian_pattern().size(), 0.0);
   for (int e = 0; e < nlp.jacobian_pattern().size(); ++e)
-    if (is_inequality_[nlp.jacobian_pattern().rows[e]]) inequality_entries_.push_back(e);
+    if (is_inequality_[nlp.jacobian_pattern().rows[e]])
+      inequality_entries_.push_back({e, nlp.jacobian_pattern().rows[e], nlp.jacobian_pattern().cols[e]});
   row_weights_.assign(m_, 0.0);
   hessian_.assign(nlp.hessian_pattern().size(), 0.0);
   zero_hessian_.assign(nlp.hessian_pattern().size(), 0.0);
@@ -233,14 +234,12 @@ double InteriorPointSolver::directional_derivative(double mu) const {
 
 // out[col] -= J(row, col) w[row] over the inequality rows' Jacobian entries.
 void InteriorPointSolver::subtract_inequality_transposed(const double* row_weights, double* out) const {
-  const SparsityPattern& pattern = nlp_.jacobian_pattern();
-  for (int e : inequality_entries_) out[pattern.cols[e]] -= jacobian_[e] * row_weights[pattern.rows[e]];
+  for (const InequalityEntry& e : inequality_entries_) out[e.column] -= jacobian_[e.entry] * row_weights[e.row];
 }
 
 // rows[row] += J(row, col) dz[col] over the inequality rows' Jacobian entries.
 void InteriorPointSolver::add_inequality_product(const double* dz, double* rows) const {
-  const SparsityPattern& pattern = nlp_.jacobian_pattern();
-  for (int e : inequality_entries_) rows[pattern.rows[e]] += jacobian_[e] * dz[pattern.cols[e]];
+  for (const InequalityEntry& e : inequality_entries_) rows[e.row] += jacobian_[e.entry] * dz[e.column];
 }
 
 // Keeps every bound multiplier within a factor kappa_sigma of its primal-dual value mu / distance.

@@ -144,7 +144,12 @@ class InteriorPointSolver {
   std::vector<double> x_lower_, x_upper_, g_lower_, g_upper_;
   std::vector<int> inequality_;  // the inequality rows
   std::vector<char> is_inequality_;
-  std::vector<int> inequality_entries_;  // the Jacobian entries of the inequality rows
+  // The Jacobian entries of the inequality rows with their row and column, in pattern order: the
+  // condensation's products read them as one stream.
+  struct InequalityEntry {
+    int entry, row, column;
+  };
+  std::vector<InequalityEntry> inequality_entries_;
   // Iterate.
   std::vector<double> x_, s_, lambda_, z_lower_, z_upper_, v_lower_, v_upper_;
   double f_ = 0.0;

@@ -436,7 +436,7 @@ class DockingNlp {
           const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
           Eigen::Vector3d motion = Eigen::Vector3d::Zero();
           if (node_motion_margin())
-            motion = motion_margin_derivatives(spacing, vertex, z[x + kSurge], z[x + kSway], z[x + kYawRate]).gradient;
+            motion = motion_margin_gradient(spacing, vertex, z[x + kSurge], z[x + kSway], z[x + kYawRate]);
           for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
             const Eigen::Vector2d normal = face_normal(k, s, f);

@@ -97,23 +97,48 @@ struct MotionMarginDerivatives {
   Eigen::Matrix3d hessian;
 };
 
+// q = r^2 |w|^2 and its gradient in (u, v, r), what the margin's gradient and Hessian share.
+struct MotionMarginTerms {
+  Eigen::Vector2d w, dw_dr;
+  double r, speed2, along, scale, root;
+  Eigen::Vector3d dq;
+};
+
+inline MotionMarginTerms motion_margin_terms(double spacing, const Eigen::Vector2d& vertex, double surge, double sway,
+                                             double yaw_rate) {
+  MotionMarginTerms t;
+  t.w = Eigen::Vector2d(surge - yaw_rate * vertex.y(), sway + yaw_rate * vertex.x());
+  t.dw_dr = Eigen::Vector2d(-vertex.y(), vertex.x());
+  const double r = t.r = yaw_rate;
+  t.speed2 = t.w.squaredNorm();
+  t.along = t.w.dot(t.dw_dr);
+  const double q = t.speed2 * r * r;
+  t.dq = Eigen::Vector3d(2.0 * t.w.x() * r * r, 2.0 * t.w.y() * r * r, 2.0 * r * t.speed2 + 2.0 * r * r * t.along);
+  t.scale = spacing * spacing / 8.0;
+  t.root = std::sqrt(q + kMotionMarginFloor * kMotionMarginFloor);
+  return t;
+}
+
+// m = scale sqrt(q + eps^2): dm = scale dq / (2 root). The Jacobian needs only this.
+inline Eigen::Vector3d motion_margin_gradient(const MotionMarginTerms& t) { return t.scale * t.dq / (2.0 * t.root); }
+inline Eigen::Vector3d motion_margin_gradient(double spacing, const Eigen::Vector2d& vertex, double surge, double sway,
+                                              double yaw_rate) {
+  return motion_margin_gradient(motion_margin_terms(spacing, vertex, surge, sway, yaw_rate));
+}
+
 inline MotionMarginDerivatives motion_margin_derivatives(double spacing, const Eigen::Vector2d& vertex, double surge,
                                                          double sway, double yaw_rate) {
-  const Eigen::Vector2d w(surge - yaw_rate * vertex.y(), sway + yaw_rate * vertex.x());
-  const Eigen::Vector2d dw_dr(-vertex.y(), vertex.x());
-  const double r = yaw_rate, speed2 = w.squaredNorm(), along = w.dot(dw_dr);
-  const double q = speed2 * r * r;
-  // q = r^2 |w|^2: its gradient and Hessian in (u, v, r).
-  const Eigen::Vector3d dq(2.0 * w.x() * r * r, 2.0 * w.y() * r * r, 2.0 * r * speed2 + 2.0 * r * r * along);
+  const MotionMarginTerms t = motion_margin_terms(spacing, vertex, surge, sway, yaw_rate);
+  const double r = t.r;
   Eigen::Matrix3d d2q;
-  d2q << 2.0 * r * r, 0.0, 2.0 * dw_dr.x() * r * r + 4.0 * w.x() * r,  //
-      0.0, 2.0 * r * r, 2.0 * dw_dr.y() * r * r + 4.0 * w.y() * r,       //
-      0.0, 0.0, 2.0 * speed2 + 8.0 * r * along + 2.0 * r * r * dw_dr.squaredNorm();
+  d2q << 2.0 * r * r, 0.0, 2.0 * t.dw_dr.x() * r * r + 4.0 * t.w.x() * r,  //
+      0.0, 2.0 * r * r, 2.0 * t.dw_dr.y() * r * r + 4.0 * t.w.y() * r,       //
+      0.0, 0.0, 2.0 * t.speed2 + 8.0 * r * t.along + 2.0 * r * r * t.dw_dr.squaredNorm();
   d2q(2, 0) = d2q(0, 2);
   d2q(2, 1) = d2q(1, 2);
-  const double scale = spacing * spacing / 8.0, root = std::sqrt(q + kMotionMarginFloor * kMotionMarginFloor);
-  // m = scale sqrt(q + eps^2): dm = scale dq / (2 root), d2m = scale (d2q / (2 root) - dq dq' / (4 root^3)).
-  return {scale * dq / (2.0 * root), scale * (d2q / (2.0 * root) - dq * dq.transpose() / (4.0 * root * root * root))};
+  // d2m = scale (d2q / (2 root) - dq dq' / (4 root^3)).
+  const double root = t.root;
+  return {motion_margin_gradient(t), t.scale * (d2q / (2.0 * root) - t.dq * t.dq.transpose() / (4.0 * root * root * root))};
 }
 
 // eps of the braking distance [m/s]: at rest B = t_r eps / 2 (14 cm with t_r = 14 s); its
