@@ -20,26 +20,44 @@ void solve_transposed(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eige
   x.noalias() = lu.permutationP().transpose() * scratch;
 }
 
-// block += sum over the run's rows r of (sigma_r J_r,a) J_r,b, row after row: the run's kernel,
-// with the column count fixed at compile time where Columns > 0 (runtime `columns` otherwise).
+// block += sum over the run's rows r of (sigma_r J_r,a) J_r,b, with the column count fixed at
+// compile time where Columns > 0 (runtime `columns` otherwise). The rows with sigma_r != 0 are
+// gathered first (`values` J_r and `scaled` sigma_r J_r, room for row_count x columns each); then
+// each row a of the block is held in registers while every row's term is added to it, in row
+// order: each entry receives exactly the additions, in the order, of a row-by-row update.
 template <int Columns>
 void add_outer_products(int columns, int row_count, const int* entries, const int* row_numbers, const double* jacobian,
-                        const double* sigma_rows, double* block) {
+                        const double* sigma_rows, double* block, double* values, double* scaled) {
   const int c = Columns > 0 ? Columns : columns;
-  std::array<double, (Columns > 0 ? Columns : 1)> gathered;  // the row's values (fixed size only)
+  int kept = 0;
   for (int r = 0; r < row_count; ++r, entries += c) {
     const double sigma = sigma_rows[row_numbers[r]];
     if (sigma == 0.0) continue;
-    if constexpr (Columns > 0)
-      for (int b = 0; b < Columns; ++b) gathered[b] = jacobian[entries[b]];
-    auto value = [&](int b) {
-      if constexpr (Columns > 0) return gathered[b];
-      else return jacobian[entries[b]];
-    };
-    for (int a = 0; a < c; ++a) {
-      const double scaled = sigma * jacobian[entries[a]];
-      double* out = block + a * c;
-      for (int b = 0; b < c; ++b) out[b] += scaled * value(b);
+    double* value = values + kept * c;
+    double* scaled_value = scaled + kept * c;
+    for (int b = 0; b < c; ++b) {
+      value[b] = jacobian[entries[b]];
+      scaled_value[b] = sigma * value[b];
+    }
+    ++kept;
+  }
+  std::array<double, (Columns > 0 ? Columns : 1)> sum;  // block row a (fixed size only)
+  for (int a = 0; a < c; ++a) {
+    double* out = block + a * c;
+    if constexpr (Columns > 0) {
+      for (int b = 0; b < Columns; ++b) sum[b] = out[b];
+      for (int r = 0; r < kept; ++r) {
+        const double factor = scaled[r * Columns + a];
+        const double* value = values + r * Columns;
+        for (int b = 0; b < Columns; ++b) sum[b] += factor * value[b];
+      }
+      for (int b = 0; b < Columns; ++b) out[b] = sum[b];
+    } else {
+      for (int r = 0; r < kept; ++r) {
+        const double factor = scaled[r * c + a];
+        const double* value = values + r * c;
+        for (int b = 0; b < c; ++b) out[b] += factor * value[b];
+      }
     }
   }
 }
@@ -145,6 +163,7 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
     return std::adjacent_find(key.begin() + 1, key.end()) != key.end();
   };
   int largest = 0;
+  std::size_t largest_rows = 0;  // the most entries in one run
   for (int i = 0; i < inequalities;) {
     const std::vector<int> key = key_of(i);
     int end = i + 1;
@@ -156,10 +175,13 @@ RiccatiKkt::RiccatiKkt(const ScaledNlp& nlp)
       group_columns_.insert(group_columns_.end(), key.begin() + 1, key.end());
       for (int r = i; r < end; ++r) group_entries_.insert(group_entries_.end(), entries_of[r].begin(), entries_of[r].end());
       largest = std::max(largest, columns);
+      largest_rows = std::max(largest_rows, static_cast<std::size_t>(end - i) * columns);
     }
     i = end;
   }
   group_block_.assign(static_cast<std::size_t>(largest) * largest, 0.0);
+  group_values_.assign(largest_rows, 0.0);
+  group_scaled_.assign(largest_rows, 0.0);
 
   // The structural entries of each stage Hessian: one assembly with positive values everywhere
   // (no cancellation) marks every entry an assembly can touch.
@@ -236,17 +258,18 @@ void RiccatiKkt::assemble(const double* hessian, const double* jacobian, const d
       for (int b = 0; b < c; ++b) block[a * c + b] = H(columns[a], columns[b]);
     const int* entries = group_entries_.data() + group.first_entry;
     const int* row_numbers = rows.data() + group.first_row;
+    double *values = group_values_.data(), *scaled = group_scaled_.data();
     // The spatial rows' sizes at compile time: the reference case's 6 (7 soft); with the path
     // margin 12 (13 soft) and the first node's 3; with the path margin and the fault envelope 15 (16 soft).
     switch (c) {
-      case 3: add_outer_products<3>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 6: add_outer_products<6>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 7: add_outer_products<7>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 12: add_outer_products<12>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 13: add_outer_products<13>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 15: add_outer_products<15>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      case 16: add_outer_products<16>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
-      default: add_outer_products<0>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block); break;
+      case 3: add_outer_products<3>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 6: add_outer_products<6>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 7: add_outer_products<7>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 12: add_outer_products<12>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 13: add_outer_products<13>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 15: add_outer_products<15>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      case 16: add_outer_products<16>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
+      default: add_outer_products<0>(c, group.rows, entries, row_numbers, jacobian, sigma_rows, block, values, scaled); break;
     }
     for (int a = 0; a < c; ++a)
       for (int b = 0; b < c; ++b) H(columns[a], columns[b]) = block[a * c + b];

@@ -117,6 +117,7 @@ class RiccatiKkt {
   std::vector<CondensationGroup> groups_;
   std::vector<int> group_columns_, group_entries_;
   std::vector<double> group_block_;  // scratch: the largest group's columns^2
+  std::vector<double> group_values_, group_scaled_;  // scratch: the most entries of one group
 };
 
 }  // namespace dockmpc::internal
