@@ -231,6 +231,10 @@ struct Controller::Implementation {
     const int iterations = iteration_limit_override ? iteration_limit : (warm ? warm_iterations : options.cold_iterations);
     solver.set_limits(iterations, warm ? options.max_solve_time : options.cold_solve_time);
     guess.barrier = warm ? options.warm_start_barrier : 0.0;
+    // Real-time iterations are one Newton iteration spread over the samples: each continues the
+    // last one's regularisation (Trondheim in current run 48: started afresh every sample, the
+    // ladder 1e-4, 1e-2, 1 overshot what the Hessian needed and the plan crept the last 15 m for 250 s).
+    guess.hessian_perturbation = real_time ? hessian_perturbation : 0.0;
     return real_time && !iteration_limit_override;
   }
 
@@ -290,6 +294,7 @@ struct Controller::Implementation {
       reject_if_far_out(state, result);
     }
     if (result.succeeded()) thrusters_changed = false;
+    hessian_perturbation = result.hessian_perturbation;
     return result;
   }
 
@@ -325,6 +330,7 @@ struct Controller::Implementation {
       more.upper_bound_multipliers = result.upper_bound_multipliers;
       more.first_interval_s = result.first_interval_s;
       configure(warm, more);
+      more.hessian_perturbation = result.hessian_perturbation;
       solve_again(more);
     }
     if (off_the_dynamics(result) || !usable(result)) {
@@ -636,6 +642,9 @@ struct Controller::Implementation {
   bool left_region_recovery = false, plan_rejected = false;
   // This step's real-time iterate was too far from the dynamics and took more Newton steps.
   bool iterate_corrected = false;
+  // The Hessian regularisation the last solve ended with, where the next real-time iterate's
+  // inertia correction starts (InitialGuess::hessian_perturbation).
+  double hessian_perturbation = 0.0;
   double replan_after = -1e300;
   int own_solve_iterations = 0;  // of the last solve_from's own solve (ControllerOutput::own_solve_iterations)
   // This step's solve failed where the controller would give up, and the other guesses were
@@ -706,6 +715,7 @@ void Controller::reset() {
   implementation_->has_measurement_time = false;
   implementation_->consecutive_failures = 0;
   implementation_->has_stall_reference = false;
+  implementation_->hessian_perturbation = 0.0;
   implementation_->replan_after = -1e300;
   implementation_->reach_retry_after = -1e300;
   implementation_->regions.reset();

@@ -372,6 +372,7 @@ SolveResult DockingSolver::solve(const Eigen::VectorXd& initial_state, const Ini
     start.upper_multipliers = guess.upper_bound_multipliers.data();
   }
   start.barrier = guess.barrier;
+  start.hessian_perturbation = guess.hessian_perturbation;
   result = im.solve_with(*im.backend, start);
   const bool gave_up = result.status == SolveStatus::kNoProgress || result.status == SolveStatus::kFailed;
   if (!gave_up || im.backend == im.ipopt.get() || !im.ipopt) return result;
@@ -402,6 +403,7 @@ SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver,
   result.solve_time_s = end.solve_time_s;
   result.callback_time_s = end.callback_time_s;
   result.barrier = end.barrier;
+  result.hessian_perturbation = end.hessian_perturbation;
   if (end.primal) fill_solution(end, result);
   return result;
 }

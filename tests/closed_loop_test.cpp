@@ -690,7 +690,9 @@ TEST(ThrusterFailures, RealTimeIterationsConvergeAgainAfterAFault) {
 // plan's dynamics rows were off by 2-29 (scaled), one Newton step a sample never closed them,
 // and the vessel flew those iterates until no plan could keep S_b inside (1.215 m out). An
 // iterate further from the dynamics than real_time_max_violation (1, scaled) now takes more
-// Newton steps at its step until it is within.
+// Newton steps at its step until it is within. Since each step continues the last one's
+// regularisation (session 27) the iterates stay nearer the dynamics and the run keeps S_b
+// inside without the rule too (1.530 m); the rule still acts where an iterate is off.
 TEST(RealTimeIterations, AnIterateOffTheDynamicsTakesMoreNewtonSteps) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/trondheim_current_run68_rti1.json");
   ASSERT_EQ(s.controller.real_time_iterations, 1);
@@ -709,23 +711,46 @@ TEST(RealTimeIterations, AnIterateOffTheDynamicsTakesMoreNewtonSteps) {
               summary.corrected_iterates, summary.steps, real_time_steps);
   EXPECT_EQ(flagged, summary.corrected_iterates);
   EXPECT_TRUE(summary.success);
-  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 1.453 m
-  EXPECT_LT(summary.time_to_dock_s, 400.0);           // measured: 234.6 s (232.9 s without the rule)
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 0.958 m
+  EXPECT_LT(summary.time_to_dock_s, 400.0);           // measured: 142.6 s (234.6 s with a fresh regularisation every step)
   EXPECT_GE(summary.corrected_iterates, 1);
-  // Measured: 18 of 246 steps corrected (one of them, at 74 s, converged from its start after
-  // 20 rounds) and 243 real-time iterates flown; the bounds say the correction is the exception
-  // and one step a sample the rule.
+  // Measured: 13 of 154 steps corrected and 152 real-time iterates flown; the bounds say the
+  // correction is the exception and one step a sample the rule.
   EXPECT_LE(summary.corrected_iterates, 60);
-  EXPECT_GE(real_time_steps, 150);
+  EXPECT_GE(real_time_steps, summary.steps * 9 / 10);
 
-  // Without the rule (a bound no iterate reaches) the same run lets S_b out, as it did.
+  // Without the rule (a bound no iterate reaches) no step is corrected.
   ControllerOptions without = options;
   without.real_time_max_violation = 1e12;
   const ClosedLoopSummary before = run_closed_loop(s.problem, s.solver, without, s.simulation, s.initial_state).summary;
   std::printf("without the rule: S_b %.3f m inside, %d corrected iterates\n", before.min_boundary_distance_m,
               before.corrected_iterates);
   EXPECT_EQ(before.corrected_iterates, 0);
-  EXPECT_LT(before.min_boundary_distance_m, 0.0);  // measured: -1.215 m
+  EXPECT_TRUE(before.success);  // measured: S_b 1.530 m inside
+}
+
+// Trondheim in current's run 48 with one real-time iteration per sample (tests/data/
+// trondheim_current_run48_rti1.json): when each step searched its Hessian regularisation afresh
+// (1e-4, 1e-2, 1), near the berth every step took 1 where the Hessian needed far less, each
+// Newton step was a short gradient step, and the plan crept the last 15 m from 135 s to 390 s:
+// docked at 406.8 s, where the converged loop docks at 168.2 s. Each step now continues the last
+// one's regularisation, as the iterations of one solve do.
+TEST(RealTimeIterations, EachStepContinuesTheLastRegularisation) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/trondheim_current_run48_rti1.json");
+  ASSERT_EQ(s.controller.real_time_iterations, 1);
+  const ControllerOptions options = testing::generous_budget(s.controller);
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  int real_time_steps = 0;
+  for (const Sample& sample : run.samples) real_time_steps += sample.status == ControllerStatus::kRealTimeIterate;
+  std::printf("docked %d at %.1f s, S_b %.3f m inside, %d corrected iterates, %d of %d steps real-time\n", summary.docked,
+              summary.time_to_dock_s, summary.min_boundary_distance_m, summary.corrected_iterates, real_time_steps,
+              summary.steps);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);  // measured: 1.988 m
+  // Measured: 168.7 s; a bound halfway to the 406.8 s of a fresh search every step.
+  EXPECT_LT(summary.time_to_dock_s, 260.0);
+  EXPECT_GE(real_time_steps, summary.steps - 10);  // measured: 177 of 180 (3 corrected)
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),

@@ -45,6 +45,40 @@ TEST(InteriorPoint, StaysAtIpoptsKktPoint) {
               stayed.iterations, stayed.objective, reference.objective);
 }
 
+// The inertia correction's search starts where a guess says (InitialGuess::hessian_perturbation,
+// real-time iterations carry it from step to step). Afresh, the first iteration of the cold
+// reference solve that needs a regularisation takes one on Ipopt's first ladder (1e-4 times a
+// power of 100); continuing a regularisation 8 times that, the same iteration's search first
+// tries a third of it, and takes it. The Ipopt backend reports none.
+TEST(InteriorPoint, TheRegularisationSearchStartsWhereTheGuessSays) {
+  const Scenario s = testing::reference_scenario();
+  DockingSolver riccati(s.problem, with_backend(s.solver, SolverBackend::kRiccati));
+  InitialGuess fresh;
+  fresh.primal = riccati.trivial_guess(s.initial_state);
+  SolveResult first;
+  int limit = 0;
+  while (!(first.hessian_perturbation > 0.0) && limit < 50) {
+    riccati.set_limits(++limit, 60.0);
+    first = riccati.solve(s.initial_state, fresh);
+  }
+  ASSERT_EQ(first.status, SolveStatus::kMaximumIterations);
+  ASSERT_GT(first.hessian_perturbation, 0.0);
+  const double rungs = std::log(first.hessian_perturbation / 1e-4) / std::log(100.0);
+  EXPECT_NEAR(rungs, std::round(rungs), 1e-9) << first.hessian_perturbation;
+  // The iterations before `limit` needed none, so they are the same; the last one differs.
+  InitialGuess continued = fresh;
+  continued.hessian_perturbation = 8.0 * first.hessian_perturbation;
+  const SolveResult again = riccati.solve(s.initial_state, continued);
+  ASSERT_EQ(again.status, SolveStatus::kMaximumIterations);
+  EXPECT_DOUBLE_EQ(again.hessian_perturbation, continued.hessian_perturbation / 3.0);
+  std::printf("iteration %d afresh: delta_w %.3e; continuing %.3e: %.3e\n", limit, first.hessian_perturbation,
+              continued.hessian_perturbation, again.hessian_perturbation);
+
+  DockingSolver ipopt(s.problem, with_backend(s.solver, SolverBackend::kIpopt));
+  ipopt.set_limits(limit, 60.0);
+  EXPECT_EQ(ipopt.solve(s.initial_state, continued).hessian_perturbation, 0.0);
+}
+
 struct Case {
   const char* name;
   const char* scenario;

@@ -92,6 +92,12 @@ struct InitialGuess {
   // RiccatiOptions::barrier_init; Ipopt's values of those options: its defaults or the user's).
   // An Ipopt hand-over leaves Ipopt's start options as the user gave them, whatever the guess says.
   double barrier = 0.0;
+  // Riccati backend: the Hessian regularisation delta_w its inertia correction starts from. > 0:
+  // the last one of the solve this one continues (SolveResult::hessian_perturbation), as Ipopt
+  // carries it from one iteration to the next, so that a plan improved a Newton step per sample
+  // is regularised as one long solve would be; 0: a fresh search (1e-4, then 100 times larger
+  // until the factorisation has the right inertia). Ipopt ignores it.
+  double hessian_perturbation = 0.0;
   // The length of the first collocation interval [s]; 0 is the uniform T / N. A receding horizon
   // on a fixed grid shortens it by each sample (shifted_guess with fixed_grid).
   double first_interval_s = 0.0;
@@ -132,6 +138,9 @@ struct SolveResult {
   double solve_time_s = 0.0;      // wall time of the whole solve
   double callback_time_s = 0.0;   // of which in dockmpc's function and derivative evaluations
   double barrier = 0.0;           // the barrier parameter mu at the end
+  // Riccati backend: the last nonzero Hessian regularisation delta_w of the solve (0: none was
+  // needed, or the Ipopt backend), for InitialGuess::hessian_perturbation.
+  double hessian_perturbation = 0.0;
   double first_interval_s = 0.0;  // [s] the grid it was solved on: the first interval's length
   Eigen::VectorXd primal;
   Eigen::VectorXd constraint_multipliers;

@@ -16,6 +16,7 @@ struct BackendStart {
   const double* lower_multipliers = nullptr;
   const double* upper_multipliers = nullptr;
   double barrier = 0.0;  // InitialGuess::barrier: > 0 a warm start at this mu, 0 a cold start
+  double hessian_perturbation = 0.0;  // InitialGuess::hessian_perturbation
   // This solve continues another backend's failed one from the same guess, whose barrier is
   // where that one failed: a backend's own start options stay as the user gave them.
   bool hand_over = false;
@@ -31,6 +32,7 @@ struct BackendEnd {
   double solve_time_s = 0.0;
   double callback_time_s = 0.0;
   double barrier = 0.0;
+  double hessian_perturbation = 0.0;  // SolveResult::hessian_perturbation
   // The final iterate (scaled primal, Ipopt's multiplier convention), valid until the next
   // solve; all null when the solver returned none.
   const double* primal = nullptr;

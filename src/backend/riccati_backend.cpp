@@ -47,6 +47,7 @@ void RiccatiBackend::set_limits(int max_iterations, double max_cpu_time) {
 BackendEnd RiccatiBackend::solve(const BackendStart& start) {
   InteriorPointStart from;
   from.primal = start.primal;
+  from.hessian_perturbation = start.hessian_perturbation;
   if (start.with_multipliers()) {
     from.constraint_multipliers = start.constraint_multipliers;
     from.lower_multipliers = start.lower_multipliers;
@@ -64,6 +65,7 @@ BackendEnd RiccatiBackend::solve(const BackendStart& start) {
   end.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   end.callback_time_s = solver_.evaluation_time_s();
   end.barrier = solver_.barrier();
+  end.hessian_perturbation = solver_.hessian_perturbation();
   describe(status, end);
   end.iterations = solver_.iterations();
   end.damped_steps = solver_.recoveries();

@@ -254,7 +254,7 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   start_time_ = std::chrono::steady_clock::now();
   iterations_ = inertia_corrections_ = 0;
   evaluation_time_s_ = linear_algebra_time_s_ = 0.0;
-  last_delta_w_ = 0.0;
+  last_delta_w_ = std::isfinite(start.hessian_perturbation) ? std::max(0.0, start.hessian_perturbation) : 0.0;
   recovery_damping_ = 0.0;
   recoveries_ = 0;
   relax_bounds(options);

@@ -67,6 +67,8 @@ struct InteriorPointStart {
   const double* constraint_multipliers = nullptr;
   const double* lower_multipliers = nullptr;
   const double* upper_multipliers = nullptr;
+  // The last regularisation delta_w of the solve this one continues (0: a fresh search).
+  double hessian_perturbation = 0.0;
 };
 
 class InteriorPointSolver {
@@ -82,6 +84,8 @@ class InteriorPointSolver {
   const std::vector<double>& upper_multipliers() const { return z_upper_; }
   int iterations() const { return iterations_; }
   double barrier() const { return mu_; }
+  // The last nonzero regularisation delta_w (InteriorPointStart::hessian_perturbation of a solve that continues this one).
+  double hessian_perturbation() const { return last_delta_w_; }
   double evaluation_time_s() const { return evaluation_time_s_; }
   double linear_algebra_time_s() const { return linear_algebra_time_s_; }
   // Regularised factorisations over the last solve (inertia corrections).
