@@ -47,6 +47,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(real_time_max_violation > 0.0) || !std::isfinite(real_time_max_violation))
     return fail("closed_loop.real_time_max_violation: must be finite and > 0, got " +
                 format_number(real_time_max_violation));
+  if (!(real_time_short_step >= 0.0 && real_time_short_step <= 1.0))
+    return fail("closed_loop.real_time_short_step: must lie within [0, 1], got " + format_number(real_time_short_step));
   if (max_consecutive_failures < 0)
     return fail("closed_loop.max_consecutive_failures: must be >= 0, got " + std::to_string(max_consecutive_failures));
   if (!(speed_slack_penalty >= 0.0) || !std::isfinite(speed_slack_penalty))
@@ -269,6 +271,7 @@ struct Controller::Implementation {
     }
     SolveResult result = solver.solve(state, guess);
     if (real_time && off_the_dynamics(result)) result = corrected(state, warm, guess, std::move(result));
+    else if (real_time && cut_short(result)) result = lengthened(state, warm, std::move(result));
     own_solve_iterations = result.iterations;
     // Holding, the plan is flown as solved: no recovery from other guesses.
     if (!holding && usable(result)) {
@@ -308,6 +311,41 @@ struct Controller::Implementation {
     return result.status == SolveStatus::kMaximumIterations && !(result.constraint_violation <= options.real_time_max_violation);
   }
 
+  // A real-time step whose last Newton step was cut short (real_time_short_step, off by default)
+  // takes real_time_iterations more from its iterate, once, and flies it if it is usable.
+  // Measured (one step a sample): Trondheim in current's first 100 dock at a median of 207.3 s
+  // against 215.4 s; the reference with faults' first 200 let S_b out in 4 runs against 2
+  // (docs/benchmarks.md, session 27).
+  bool cut_short(const SolveResult& result) const {
+    return result.status == SolveStatus::kMaximumIterations && result.step_size < options.real_time_short_step;
+  }
+  SolveResult lengthened(const Eigen::VectorXd& state, bool warm, SolveResult result) {
+    InitialGuess more = continuation(warm, result);
+    SolveResult next = solver.solve(state, more);
+    if (!usable(next)) {
+      result.solve_time_s += next.solve_time_s;
+      result.iterations += next.iterations;
+      return result;
+    }
+    next.solve_time_s += result.solve_time_s;
+    next.iterations += result.iterations;
+    return next;
+  }
+
+  // The start of more Newton steps from a real-time iterate: its primal and dual values, its
+  // grid and its regularisation.
+  InitialGuess continuation(bool warm, const SolveResult& result) {
+    InitialGuess more;
+    more.primal = result.primal;
+    more.constraint_multipliers = result.constraint_multipliers;
+    more.lower_bound_multipliers = result.lower_bound_multipliers;
+    more.upper_bound_multipliers = result.upper_bound_multipliers;
+    more.first_interval_s = result.first_interval_s;
+    configure(warm, more);
+    more.hessian_perturbation = result.hessian_perturbation;
+    return more;
+  }
+
   // An iterate off the dynamics is not a plan to fly: more Newton steps from it (its primal and
   // dual values), real_time_iterations at a time, until it is within the bound (at most
   // kCorrectionRounds rounds and max_iterations in all); failing that, the step converges from
@@ -323,15 +361,7 @@ struct Controller::Implementation {
     };
     for (int round = 0; round < kCorrectionRounds && off_the_dynamics(result) && iterations < options.max_iterations;
          ++round) {
-      InitialGuess more;
-      more.primal = result.primal;
-      more.constraint_multipliers = result.constraint_multipliers;
-      more.lower_bound_multipliers = result.lower_bound_multipliers;
-      more.upper_bound_multipliers = result.upper_bound_multipliers;
-      more.first_interval_s = result.first_interval_s;
-      configure(warm, more);
-      more.hessian_perturbation = result.hessian_perturbation;
-      solve_again(more);
+      solve_again(continuation(warm, result));
     }
     if (off_the_dynamics(result) || !usable(result)) {
       configure(warm, guess, true);

@@ -333,6 +333,7 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
   co.max_iterations = c.integer("max_iterations", co.max_iterations);
   co.real_time_iterations = c.integer("real_time_iterations", co.real_time_iterations);
   co.real_time_max_violation = c.number("real_time_max_violation", co.real_time_max_violation);
+  co.real_time_short_step = c.number("real_time_short_step", co.real_time_short_step);
   co.cold_solve_time = c.number("cold_solve_time_s", co.cold_solve_time);
   co.cold_iterations = c.integer("cold_iterations", co.cold_iterations);
   co.max_consecutive_failures = c.integer("max_consecutive_failures", co.max_consecutive_failures);

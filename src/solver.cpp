@@ -404,6 +404,7 @@ SolveResult DockingSolver::Implementation::solve_with(internal::Backend& solver,
   result.callback_time_s = end.callback_time_s;
   result.barrier = end.barrier;
   result.hessian_perturbation = end.hessian_perturbation;
+  result.step_size = end.step_size;
   if (end.primal) fill_solution(end, result);
   return result;
 }

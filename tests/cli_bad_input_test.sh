@@ -46,6 +46,8 @@ sed 's/"transcription": {/"closed_loop": {"real_time_iterations": 101}, "transcr
 refuses "$work/rti.json: closed_loop.real_time_iterations: must lie within [0, 100], got 101" dock "$work/rti.json"
 sed 's/"transcription": {/"closed_loop": {"real_time_max_violation": 0}, "transcription": {/' "$reference" > "$work/rti_violation.json"
 refuses "$work/rti_violation.json: closed_loop.real_time_max_violation: must be finite and > 0, got 0" dock "$work/rti_violation.json"
+sed 's/"transcription": {/"closed_loop": {"real_time_short_step": 1.5}, "transcription": {/' "$reference" > "$work/rti_short.json"
+refuses "$work/rti_short.json: closed_loop.real_time_short_step: must lie within [0, 1], got 1.5" dock "$work/rti_short.json"
 sed 's/"transcription": {/"closed_loop": {"safe_stop": "coast"}, "transcription": {/' "$reference" > "$work/safe_stop.json"
 refuses "$work/safe_stop.json: closed_loop.safe_stop: must be \"brake\" or \"zero_thrust\", got \"coast\"" dock "$work/safe_stop.json"
 refuses "unknown option --lgo for dock" dock "$reference" --lgo x.csv

@@ -116,11 +116,13 @@ TEST_P(ClosedLoop, AdvancedStepDocksTheReferenceCase) {
 // Real-time iterations: each warm step is n Newton steps from the shifted plan, its iterate
 // flown (status real_time_iterate), at the measurement or, with the advanced step, as the
 // preparation whose sensitivity takes in the measurement. Measured on the reference case
-// (Riccati, session 26, with the rule that corrects an iterate too far from the dynamics): one
-// step per sample docks at 87.6 s, 0.375 m off at the dwell's end (session 18, before the rule:
-// 90.4 s, 0.38 m; converged: 88.4 s, 0.024 m); two steps 88.3-88.4 s and 0.019-0.024 m. Ipopt's
-// one-step iterates dock at 97.0 s (its two steps and its advanced step are left to the Riccati
-// run: Ipopt's 30 ms per step make this the slow half).
+// (Riccati, session 27: the rule that corrects an iterate too far from the dynamics and the
+// regularisation continued): one step per sample docks at 88.6 s, 0.039 m off at the dwell's end
+// (session 26, the regularisation searched afresh every step: 87.6 s, 0.375 m; converged: 88.4
+// s, 0.024 m); two steps 88.3 s and 0.016-0.019 m. Ipopt's one-step iterates dock at 97.0 s (its
+// two steps and its advanced step are left to the Riccati run: Ipopt's 30 ms per step make this
+// the slow half). A second round for a step cut short (real_time_short_step, an option) may
+// double a step's iterations.
 TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
   const Scenario s = scenario();
   const std::vector<int> step_counts = GetParam() == SolverBackend::kIpopt ? std::vector<int>{1} : std::vector<int>{1, 2};
@@ -147,21 +149,24 @@ TEST_P(ClosedLoop, RealTimeIterationsDockTheReferenceCase) {
       // The stage cost along the flown path: measured 0.38 % below the converged loop's with one
       // step (it docks later, so it pays its last metres more slowly), 0.02 % with two (Riccati).
       EXPECT_NEAR(summary.closed_loop_cost, converged_cost, 0.04 * converged_cost) << what;
-      int iterates = 0, over = 0;
+      int iterates = 0, over = 0, second_rounds = 0;
       for (std::size_t i = 1; i < run.samples.size(); ++i) {
         iterates += run.samples[i].status == ControllerStatus::kRealTimeIterate;
-        over += run.samples[i].iterations > steps && !run.samples[i].iterate_corrected;
+        second_rounds += run.samples[i].iterations > steps && !run.samples[i].iterate_corrected;
+        over += run.samples[i].iterations > 2 * steps && !run.samples[i].iterate_corrected;
         expect_within_limits(s.problem.vessel, run.samples[i]);
       }
-      // No warm step beyond its n (no recovery solve in this run) but the few whose iterate was
-      // too far from the dynamics (measured: 1 with one step, Riccati and Ipopt; none with two).
+      // No warm step beyond its n and a second round for a step cut short (real_time_short_step;
+      // no recovery solve in this run) but the few whose iterate was too far from the dynamics
+      // (measured: 1-2 with one or two steps, Riccati; none with Ipopt).
       EXPECT_EQ(over, 0) << what;
       EXPECT_LE(summary.corrected_iterates, 10) << what;
       EXPECT_GT(iterates, summary.steps / 2) << what;
       std::printf("%s: docked in %.1f s, %.3f m off, %d of %d steps real-time iterates, %d corrected their "
-                  "iterate, solve median %.4f s, cost %.6g (converged %.6g)\n",
+                  "iterate, %d a second round, solve median %.4f s, cost %.6g (converged %.6g)\n",
                   what.c_str(), summary.time_to_dock_s, summary.final_position_error_m, iterates, summary.steps,
-                  summary.corrected_iterates, summary.solve_time_median_s, summary.closed_loop_cost, converged_cost);
+                  summary.corrected_iterates, second_rounds, summary.solve_time_median_s, summary.closed_loop_cost,
+                  converged_cost);
     }
   }
 }
@@ -751,6 +756,38 @@ TEST(RealTimeIterations, EachStepContinuesTheLastRegularisation) {
   // Measured: 168.7 s; a bound halfway to the 406.8 s of a fresh search every step.
   EXPECT_LT(summary.time_to_dock_s, 260.0);
   EXPECT_GE(real_time_steps, summary.steps - 10);  // measured: 177 of 180 (3 corrected)
+}
+
+// Trondheim in current's run 25 with one real-time iteration per sample (tests/data/
+// trondheim_current_run25_rti1.json): after the estimator's first updates and on the approach
+// the fraction to the boundary cut the one Newton step a sample to 0.0007-0.04, and with every
+// step flown as cut (real_time_short_step 0) the vessel docks at 305.9 s, where the converged
+// loop docks at 217.2 s. With real_time_short_step 1 (an option) a step not taken in full
+// takes one more round.
+TEST(RealTimeIterations, AStepCutShortTakesOneMoreRound) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/trondheim_current_run25_rti1.json");
+  ASSERT_EQ(s.controller.real_time_iterations, 1);
+  ASSERT_EQ(s.controller.real_time_short_step, 0.0);  // the default: off
+  ControllerOptions options = testing::generous_budget(s.controller);
+  options.real_time_short_step = 1.0;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, s.simulation, s.initial_state);
+  int two_step = 0, real_time_steps = 0;
+  for (const Sample& sample : run.samples) {
+    real_time_steps += sample.status == ControllerStatus::kRealTimeIterate;
+    two_step += sample.status == ControllerStatus::kRealTimeIterate && !sample.iterate_corrected && sample.iterations == 2;
+  }
+  ControllerOptions never = options;
+  never.real_time_short_step = 0.0;
+  const ClosedLoopSummary flown = run_closed_loop(s.problem, s.solver, never, s.simulation, s.initial_state).summary;
+  std::printf("docked %d at %.1f s (every step flown as cut: %.1f s), S_b %.3f m inside; %d of %d real-time steps "
+              "took a second round\n",
+              run.summary.docked, run.summary.time_to_dock_s, flown.time_to_dock_s, run.summary.min_boundary_distance_m,
+              two_step, real_time_steps);
+  EXPECT_TRUE(run.summary.success);
+  EXPECT_GE(run.summary.min_boundary_distance_m, 0.0);  // measured: 2.015 m
+  EXPECT_GE(two_step, 1);
+  // Measured: 243.7 s against 305.9 s; the converged loop 217.2 s.
+  EXPECT_LT(run.summary.time_to_dock_s, flown.time_to_dock_s - 20.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, ClosedLoop, ::testing::Values(SolverBackend::kRiccati, SolverBackend::kIpopt),

@@ -105,6 +105,12 @@ struct ControllerOptions {
   // that far from the dynamics, and one Newton step a sample from it need not come back
   // (docs/formulation.md, "Real-time iterations").
   double real_time_max_violation = 1.0;
+  // A real-time step whose last Newton step was cut below this length (SolveResult::step_size:
+  // the fraction to the boundary, or the line search) takes real_time_iterations more from its
+  // iterate, once; 1: any step not taken in full, 0 (the default): never. After the estimator's
+  // first updates and on the approach, a step cut to a few per cent barely moves the plan; off by
+  // default while it lets S_b out in more fault runs (docs/formulation.md, "Real-time iterations").
+  double real_time_short_step = 0.0;
   // Budget of a cold solve (the first step, or after reset): planning before getting under way.
   double cold_solve_time = 20.0;   // [s]
   int cold_iterations = 1000;

@@ -141,6 +141,9 @@ struct SolveResult {
   // Riccati backend: the last nonzero Hessian regularisation delta_w of the solve (0: none was
   // needed, or the Ipopt backend), for InitialGuess::hessian_perturbation.
   double hessian_perturbation = 0.0;
+  // The primal step length alpha of the solve's last iteration (Ipopt's alpha_pr; 0: none
+  // taken); a real-time iterate's says whether its Newton step was cut short.
+  double step_size = 0.0;
   double first_interval_s = 0.0;  // [s] the grid it was solved on: the first interval's length
   Eigen::VectorXd primal;
   Eigen::VectorXd constraint_multipliers;

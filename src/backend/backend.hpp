@@ -33,6 +33,7 @@ struct BackendEnd {
   double callback_time_s = 0.0;
   double barrier = 0.0;
   double hessian_perturbation = 0.0;  // SolveResult::hessian_perturbation
+  double step_size = 0.0;             // SolveResult::step_size
   // The final iterate (scaled primal, Ipopt's multiplier convention), valid until the next
   // solve; all null when the solver returned none.
   const double* primal = nullptr;

@@ -66,6 +66,7 @@ BackendEnd RiccatiBackend::solve(const BackendStart& start) {
   end.callback_time_s = solver_.evaluation_time_s();
   end.barrier = solver_.barrier();
   end.hessian_perturbation = solver_.hessian_perturbation();
+  end.step_size = solver_.step_size();
   describe(status, end);
   end.iterations = solver_.iterations();
   end.damped_steps = solver_.recoveries();

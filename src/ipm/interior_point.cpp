@@ -257,6 +257,7 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
   last_delta_w_ = std::isfinite(start.hessian_perturbation) ? std::max(0.0, start.hessian_perturbation) : 0.0;
   recovery_damping_ = 0.0;
   recoveries_ = 0;
+  step_size_ = 0.0;
   relax_bounds(options);
   std::copy(start.primal, start.primal + n_, x_.begin());
   push_into_bounds(options);
@@ -478,6 +479,7 @@ bool InteriorPointSolver::recover(double tau, const FilterEnvelope& envelope, do
 // Accept the trial point: primal and lambda with the primal step length, bound multipliers with
 // the dual one.
 void InteriorPointSolver::take_step(double alpha, double alpha_dual) {
+  step_size_ = alpha;
   for (int i = 0; i < n_; ++i) {
     x_[i] = x_trial_[i];
     z_lower_[i] += alpha_dual * dz_lower_[i];

@@ -92,6 +92,8 @@ class InteriorPointSolver {
   int inertia_corrections() const { return inertia_corrections_; }
   // Iterations whose step came from recover() (the line search had rejected the Newton step).
   int recoveries() const { return recoveries_; }
+  // The primal step length alpha of the last iteration (0 before the first).
+  double step_size() const { return step_size_; }
 
   // The barrier KKT matrix at a primal-dual point (scaled z, Ipopt's multipliers), factored by
   // the Riccati recursion, with the slack distances taken from g(z) as the sensitivity does
@@ -184,6 +186,7 @@ class InteriorPointSolver {
   double delta_w_ = 0.0, last_delta_w_ = 0.0;
   double recovery_damping_ = 0.0;  // the least delta_w of the factorisation (recover())
   int recoveries_ = 0;
+  double step_size_ = 0.0;  // alpha of the last step taken
   double mu_ = 0.1;
   int iterations_ = 0, inertia_corrections_ = 0;
   double evaluation_time_s_ = 0.0, linear_algebra_time_s_ = 0.0;

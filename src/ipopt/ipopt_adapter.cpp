@@ -119,6 +119,7 @@ void IpoptAdapter::finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n,
                                      const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
   final_status_ = status;
   final_barrier_ = ip_data ? ip_data->curr_mu() : 0.0;
+  final_step_size_ = ip_data ? ip_data->info_alpha_primal() : 0.0;
   final_primal_.assign(x, x + n);
   final_z_lower_.assign(z_L, z_L + n);
   final_z_upper_.assign(z_U, z_U + n);

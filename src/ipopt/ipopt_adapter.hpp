@@ -32,6 +32,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   const std::vector<double>& final_lower_multipliers() const { return final_z_lower_; }
   const std::vector<double>& final_upper_multipliers() const { return final_z_upper_; }
   double final_barrier() const { return final_barrier_; }
+  double final_step_size() const { return final_step_size_; }  // the last iteration's alpha_pr
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override;
@@ -63,6 +64,7 @@ class IpoptAdapter : public Ipopt::TNLP {
   Ipopt::SolverReturn final_status_ = Ipopt::UNASSIGNED;
   double callback_seconds_ = 0.0;
   double final_barrier_ = 0.0;
+  double final_step_size_ = 0.0;
 };
 
 }  // namespace dockmpc::internal

@@ -196,6 +196,7 @@ BackendEnd IpoptBackend::solve(const BackendStart& start) {
   end.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   end.callback_time_s = adapter.callback_seconds();
   end.barrier = adapter.final_barrier();
+  end.step_size = adapter.final_step_size();
   end.detail = status_name(status);
   end.status = outcome_of(status);
   if (Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = s.application->Statistics(); Ipopt::IsValid(statistics))
