@@ -100,7 +100,7 @@ struct MotionMarginDerivatives {
 // q = r^2 |w|^2 and its gradient in (u, v, r), what the margin's gradient and Hessian share.
 struct MotionMarginTerms {
   Eigen::Vector2d w, dw_dr;
-  double r, speed2, along, scale, root;
+  double speed2, along, scale, root;
   Eigen::Vector3d dq;
 };
 
@@ -109,7 +109,7 @@ inline MotionMarginTerms motion_margin_terms(double spacing, const Eigen::Vector
   MotionMarginTerms t;
   t.w = Eigen::Vector2d(surge - yaw_rate * vertex.y(), sway + yaw_rate * vertex.x());
   t.dw_dr = Eigen::Vector2d(-vertex.y(), vertex.x());
-  const double r = t.r = yaw_rate;
+  const double r = yaw_rate;
   t.speed2 = t.w.squaredNorm();
   t.along = t.w.dot(t.dw_dr);
   const double q = t.speed2 * r * r;
@@ -129,7 +129,7 @@ inline Eigen::Vector3d motion_margin_gradient(double spacing, const Eigen::Vecto
 inline MotionMarginDerivatives motion_margin_derivatives(double spacing, const Eigen::Vector2d& vertex, double surge,
                                                          double sway, double yaw_rate) {
   const MotionMarginTerms t = motion_margin_terms(spacing, vertex, surge, sway, yaw_rate);
-  const double r = t.r;
+  const double r = yaw_rate;
   Eigen::Matrix3d d2q;
   d2q << 2.0 * r * r, 0.0, 2.0 * t.dw_dr.x() * r * r + 4.0 * t.w.x() * r,  //
       0.0, 2.0 * r * r, 2.0 * t.dw_dr.y() * r * r + 4.0 * t.w.y() * r,       //
