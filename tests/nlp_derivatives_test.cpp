@@ -5,6 +5,7 @@
 
 #include <numbers>
 #include <set>
+#include <string>
 
 #include "derivative_check.hpp"
 #include "nlp/docking_nlp.hpp"
@@ -556,6 +557,34 @@ TEST(NlpLayout, BlocksCoverVariablesAndConstraintsWithoutOverlap) {
     for (int use : variable_use) EXPECT_EQ(use, 1);
     for (int use : constraint_use) EXPECT_EQ(use, 1);
   }
+}
+
+// Traces name a variable by its block (print_level 2's largest step): every variable gets the
+// name of the helper that indexes it, and no two share one.
+TEST(NlpLayout, DescribesEveryVariableByItsBlock) {
+  const internal::NlpLayout layout(3, 2, 8, 5, 4, 5, SpatialPlacement::kCollocationPointsAndIntervalEnds, true, {3, 4});
+  auto name = [](const std::string& block, std::vector<int> arguments, int element) {
+    std::string out = block + "(";
+    for (std::size_t a = 0; a < arguments.size(); ++a) out += std::to_string(arguments[a]) + (a + 1 < arguments.size() ? "," : ")");
+    return element < 0 ? out : out + "[" + std::to_string(element) + "]";
+  };
+  std::vector<std::string> expected(layout.variable_count());
+  for (int k = 0; k < layout.intervals(); ++k) {
+    for (int j = 0; j <= layout.degree(); ++j)
+      for (int i = 0; i < layout.state_size(); ++i) expected[layout.state(k, j) + i] = name("X", {k, j}, i);
+    for (int i = 0; i < layout.control_size(); ++i) expected[layout.control(k) + i] = name("U", {k}, i);
+    for (int s = 0; s < layout.spatial_nodes_per_interval(); ++s) expected[layout.slack(k, s)] = name("slack", {k, s}, -1);
+    for (int s = 0; s < layout.speed_nodes_per_interval(); ++s)
+      for (int c = 0; c < layout.speed_count(); ++c) expected[layout.speed_slack(k, s, c)] = name("speed_slack", {k, s, c}, -1);
+  }
+  for (int i = 0; i < layout.state_size(); ++i) expected[layout.final_state() + i] = name("X", {layout.intervals(), 0}, i);
+  std::set<std::string> distinct;
+  for (int index = 0; index < layout.variable_count(); ++index) {
+    EXPECT_EQ(layout.describe_variable(index), expected[index]) << "variable " << index;
+    distinct.insert(layout.describe_variable(index));
+  }
+  EXPECT_EQ(static_cast<int>(distinct.size()), layout.variable_count());
+  EXPECT_EQ(layout.describe_variable(layout.state(1, 0) + 6), "X(1,0)[6]");  // the azimuth angle alpha_1
 }
 
 }  // namespace

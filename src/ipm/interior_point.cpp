@@ -301,8 +301,14 @@ InteriorPointStatus InteriorPointSolver::solve(const InteriorPointOptions& optio
     bool f_type = false;
     if (!line_search(tau, envelope, alpha, f_type) && !recover(tau, envelope, alpha, alpha_dual, f_type))
       return InteriorPointStatus::kRestorationNeeded;
-    if (options.print_level > 1)
+    if (options.print_level > 1) {
       std::fprintf(stderr, "      alpha %.3e (max %.3e) dual %.3e %s\n", alpha, alpha_max, alpha_dual, f_type ? "f" : "h");
+      const int largest = static_cast<int>(std::max_element(dx_.begin(), dx_.end(), [](double a, double b) {
+                                              return std::abs(a) < std::abs(b);
+                                            }) - dx_.begin());
+      std::fprintf(stderr, "      largest step %.3e in %s (at %.3e, scaled)\n", dx_[largest],
+                   nlp_.nlp().layout().describe_variable(largest).c_str(), x_[largest]);
+    }
     take_step(alpha, alpha_dual);
   }
 }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cassert>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -93,6 +94,27 @@ class NlpLayout {
   int speed_slack(int interval, int s, int speed) const {
     assert(interval >= 0 && interval < intervals_ && s >= 0 && s <= degree_ && speed >= 0 && speed < speed_count());
     return first_speed_slack() + (interval * speed_nodes_per_interval() + s) * speed_count() + speed;
+  }
+
+  // A variable by the block it belongs to, for traces: "X(k,j)[i]", "U(k)[i]", "slack(k,s)",
+  // "speed_slack(k,s,c)" (i the state's or control's index, c the limited speed's).
+  std::string describe_variable(int index) const {
+    assert(index >= 0 && index < variable_count());
+    auto text = [](const char* name, const std::vector<int>& arguments, int element) {
+      std::string out = std::string(name) + "(";
+      for (std::size_t a = 0; a < arguments.size(); ++a) out += std::to_string(arguments[a]) + (a + 1 < arguments.size() ? "," : ")");
+      return element < 0 ? out : out + "[" + std::to_string(element) + "]";
+    };
+    if (index >= first_speed_slack()) {
+      const int offset = index - first_speed_slack(), per_interval = speed_nodes_per_interval() * speed_count();
+      return text("speed_slack", {offset / per_interval, offset % per_interval / speed_count(), offset % speed_count()}, -1);
+    }
+    if (index >= first_slack())
+      return text("slack", {(index - first_slack()) / spatial_nodes_per_interval_, (index - first_slack()) % spatial_nodes_per_interval_}, -1);
+    const int interval = index / variable_stride_, offset = index % variable_stride_;
+    if (interval == intervals_ || offset < (degree_ + 1) * state_size_)
+      return text("X", {interval, offset / state_size_}, offset % state_size_);
+    return text("U", {interval}, offset - (degree_ + 1) * state_size_);
   }
 
   // Constraints.
