@@ -1,7 +1,8 @@
 find_package(benchmark REQUIRED CONFIG)
 # Built with the tests; run by hand (scripts/benchmarks.py, docs/benchmarks.md), and by ctest
 # only in the smoke mode below.
-add_executable(dockmpc_benchmarks solve_benchmark.cpp sensitivity_benchmark.cpp region_benchmark.cpp)
+add_executable(dockmpc_benchmarks solve_benchmark.cpp sensitivity_benchmark.cpp region_benchmark.cpp
+                                  stage_kernel_benchmark.cpp)
 target_link_libraries(dockmpc_benchmarks PRIVATE dockmpc PkgConfig::IPOPT nlohmann_json::nlohmann_json benchmark::benchmark)
 target_include_directories(dockmpc_benchmarks PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(dockmpc_benchmarks PRIVATE DOCKMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
