@@ -160,6 +160,36 @@ TEST(BrakingEnvelope, ThePlanCanStopTowardsEveryFaceWithWhatAFaultLeaves) {
   EXPECT_LT(free_room, -3.0);
 }
 
+// With a back-off, the stop after a failure may use it (BrakingEnvelope::room): every row then
+// holds a . p - b + m + smooth max(B - backoff, 0) <= -backoff, so the plan keeps the exact
+// stopping distance from every face (S_b stops inside its region) and, apart, the back-off at
+// every node. Before, it kept the stopping distance beyond the back-off, and at a berth by a
+// quay's face the last metre became an exponential approach with a time constant near t_r
+// (docs/benchmarks.md, session 28: Trondheim in current, 0.49 m from the berth when docked).
+// Measured: the least room to stop 0.0045 m (the back-off is used; the old rows kept at least
+// 1.5 m), the least clearance at the nodes 24.48 m (the reference's region does not bind it).
+TEST(BrakingEnvelope, TheBackOffIsRoomToStopIn) {
+  Scenario s = testing::reference_scenario();
+  const double reaction = 14.2, deceleration = 0.15, backoff = 1.5;
+  s.problem.transcription.braking_deceleration = deceleration;
+  s.problem.transcription.braking_reaction_time = reaction;
+  s.problem.transcription.spatial_backoff = backoff;
+  DockingSolver solver(s.problem, s.solver);
+  const SolveResult plan = solver.solve(s.initial_state);
+  ASSERT_TRUE(plan.succeeded()) << plan.detail;
+  const ConvexRegion region = ConvexRegion::from_vertices(s.problem.region, "region");
+  const std::vector<Eigen::Vector2d> boundary = VesselModel(s.problem.vessel).safety_boundary();
+  double clearance = std::numeric_limits<double>::infinity();
+  for (int n = 1; n < plan.trajectory.states.rows(); ++n)
+    for (const Eigen::Vector2d& p : placed(boundary, plan.trajectory.states.row(n).head<3>().transpose()))
+      clearance = std::min(clearance, -region.margin(p));
+  const double room = least_braking_room(plan, s.problem, reaction, deceleration);
+  std::printf("least room to stop %.4f m, least clearance at the nodes %.4f m (back-off %.1f m)\n", room, clearance, backoff);
+  EXPECT_GE(room, -1e-6);
+  EXPECT_GE(clearance, backoff - 1e-6);
+  EXPECT_LT(room, 0.5 * backoff);  // the stop uses the back-off: the old rows kept room >= backoff
+}
+
 // The envelope guards against the first failure only. Reference fault run 29 with the envelope
 // (session 18's thousand): running astern at 3.3 m/s when azimuth 2 was lost at 56 s, the NLP
 // kept the braking distance for a further failure; every closed-loop solve then failed and the

@@ -310,6 +310,32 @@ TEST(ModelDerivatives, BrakingDistanceMatchesAutodiffAndFiniteDifferences) {
   }
 }
 
+// With room (the spatial back-off the stop may use): B~ = smooth max(B - room, 0), its derivatives
+// against autodiff and central differences where B is below the room, near it and beyond it, and
+// what it promises: never below max(B - room, 0), at most eps / 2 above it, and nothing at rest.
+TEST(ModelDerivatives, BrakingDistanceWithRoomMatchesAutodiffAndFiniteDifferences) {
+  const internal::BrakingEnvelope envelope{14.2, 0.15, 1.5};
+  const Eigen::Vector2d normal = Eigen::Vector2d(0.6, -0.8);
+  // w = 0, about -0.1 (B below the room), about 0.1 (B - room near 0: 14.2 x 0.1 + 0.033 = 1.45 m),
+  // 0.2 and fast towards the face.
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector3d(0.0, -0.06, 0.08),
+                                   Eigen::Vector3d(0.0, 0.06, -0.08), Eigen::Vector3d(0.0, 0.12, -0.16),
+                                   Eigen::Vector3d(0.7, 1.2, -0.4), Eigen::Vector3d(-2.6, -6.5, 0.0)})
+    expect_derivatives_match(
+        [&](const auto& psi, const auto& u, const auto& v) { return internal::braking_distance(envelope, normal, psi, u, v); },
+        [&](double psi, double u, double v) { return internal::braking_derivatives(envelope, normal, psi, u, v); }, x,
+        1e-12, 1e-10, "braking distance with room");
+  const internal::BrakingEnvelope without_room{envelope.reaction_time, envelope.deceleration};
+  for (double w = -3.0; w <= 3.0; w += 0.01) {
+    const double stop = internal::braking_distance(without_room, Eigen::Vector2d(1.0, 0.0), 0.0, w, 0.0);
+    const double smooth = internal::braking_distance(envelope, Eigen::Vector2d(1.0, 0.0), 0.0, w, 0.0);
+    EXPECT_GE(smooth, std::max(stop - envelope.room, 0.0)) << w;
+    EXPECT_LE(smooth - std::max(stop - envelope.room, 0.0), 0.5 * internal::kBrakingRoomFloor + 1e-12) << w;
+  }
+  // At rest the room takes the 14 cm of the speed floor: eps^2 / (4 (room - B)) is under 1 mm.
+  EXPECT_LT(internal::braking_distance(envelope, normal, 0.3, 0.0, 0.0), 1e-3);
+}
+
 TEST(VesselModel, RejectsBadParametersNamingTheField) {
   VesselParameters p = northern_clipper();
   p.thrusters[1].max_force = -1.0;

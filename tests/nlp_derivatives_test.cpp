@@ -107,6 +107,7 @@ struct Case {
   bool braking = false;           // the fault envelope (Transcription::braking_deceleration 0.15, 14.2 s)
   bool path_margin = false;       // Transcription::path_margin (replaces the motion margin)
   int degree = 0;                 // > 0: the collocation degree (else the small problem's)
+  double backoff = 0.0;           // Transcription::spatial_backoff [m] (the envelope's room)
 };
 
 // Cost node n's target: a point of a made-up route, its heading beyond +-pi for the later nodes.
@@ -134,6 +135,7 @@ TEST_P(SmallNlpDerivatives, MatchAutodiffFiniteDifferencesAndPattern) {
   problem.transcription.motion_margin = c.motion_margin;
   problem.transcription.path_margin = c.path_margin;
   if (c.degree > 0) problem.transcription.degree = c.degree;
+  problem.transcription.spatial_backoff = c.backoff;
   if (c.braking) {
     problem.transcription.braking_deceleration = 0.15;
     problem.transcription.braking_reaction_time = 14.2;
@@ -268,6 +270,11 @@ INSTANTIATE_TEST_SUITE_P(
                            Eigen::Vector3d::Zero(), -1, false, false, true, NAN, -1.0, false, true},
                       Case{"path_margin_soft_regions_envelope", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN,
                            1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), -1, true, false, true, 0.37, -1.0, true, true},
+                      // The envelope with room: a back-off of 10 m, within the random points' braking
+                      // distances (0.14 m at rest to tens of metres), so both sides of its smooth max.
+                      Case{"braking_envelope_with_room", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN,
+                           1e4, 0.0, 1.0, Eigen::Vector3d::Zero(), -1, true, false, true, 0.37, -1.0, true, true, 0,
+                           10.0},
                       Case{"path_margin_degree_2", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 1e4, 0.0,
                            1.0, Eigen::Vector3d::Zero(), -1, false, false, true, NAN, -1.0, false, true, 2},
                       Case{"path_margin_degree_5", SpatialPlacement::kCollocationPointsAndIntervalEnds, NAN, NAN, 0.0, 0.0,

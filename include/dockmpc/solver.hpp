@@ -50,7 +50,7 @@ struct SolverOptions {
   double tolerance = 1e-8;         // Ipopt's tol: the overall scaled KKT error, for both backends
   int max_iterations = 500;
   double max_cpu_time = 1e6;       // [s]
-  int print_level = 0;             // Ipopt's print_level; > 0 prints the Riccati backend's iterations
+  int print_level = 0;             // Ipopt's print_level; > 0 prints the Riccati backend's iterations, 2 also each step's length and largest component
   Scaling scaling;
   RiccatiOptions riccati;
   // Any other Ipopt option, passed through by name (the constructor refuses one Ipopt refuses;

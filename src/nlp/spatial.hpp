@@ -145,9 +145,18 @@ inline MotionMarginDerivatives motion_margin_derivatives(double spacing, const E
 // curvature at w = 0 is t_r / (2 eps) + 1 / (4 a_b).
 inline constexpr double kBrakingSpeedFloor = 0.02;
 
+// eps of the smooth max(B - room, 0) [m]: it adds at most eps / 2 to the stopping distance, and
+// about eps^2 / (4 room) at rest.
+inline constexpr double kBrakingRoomFloor = 0.05;
+
 struct BrakingEnvelope {
   double reaction_time = 0.0;  // t_r [s]
   double deceleration = 0.0;   // a_b [m/s^2]; 0: no envelope
+  // The spatial back-off [m] (Transcription::spatial_backoff), which the stop after a failure
+  // may use: the rows add B~ = smooth max(B - room, 0) >= max(B - room, 0), so that
+  // a . p - b + m + B~ <= -room keeps both a . p - b + m <= -room (the plan's back-off) and
+  // a . p - b + m + B <= 0 (after the failure S_b stops inside its region). 0: B~ = B.
+  double room = 0.0;
   bool enabled() const { return deceleration > 0.0; }
 };
 
@@ -158,7 +167,10 @@ Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& 
   const Scalar &c = rotation.cosine, &s = rotation.sine;
   const Scalar towards = normal.x() * (c * surge - s * sway) + normal.y() * (s * surge + c * sway);
   const Scalar q = 0.5 * (towards + sqrt(towards * towards + kBrakingSpeedFloor * kBrakingSpeedFloor));
-  return envelope.reaction_time * q + q * q / (2.0 * envelope.deceleration);
+  const Scalar stop = envelope.reaction_time * q + q * q / (2.0 * envelope.deceleration);
+  if (envelope.room == 0.0) return stop;
+  const Scalar beyond = stop - envelope.room;
+  return 0.5 * (beyond + sqrt(beyond * beyond + kBrakingRoomFloor * kBrakingRoomFloor));
 }
 template <class Scalar>
 Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Scalar& heading,
@@ -190,7 +202,14 @@ inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, c
   const double a = envelope.deceleration, slope = envelope.reaction_time + q / a;
   // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
   const double first = slope * dq, second = dq * dq / a + slope * d2q;
-  return {first * dw, second * dw * dw.transpose() + first * d2w};
+  BrakingDerivatives stop{first * dw, second * dw * dw.transpose() + first * d2w};
+  if (envelope.room == 0.0) return stop;
+  // B~ = h(B - room), h(x) = (x + sqrt(x^2 + eps^2)) / 2: h' grad B, h'' grad B grad B' + h' hess B.
+  const double beyond = envelope.reaction_time * q + q * q / (2.0 * a) - envelope.room;
+  const double root_room = std::sqrt(beyond * beyond + kBrakingRoomFloor * kBrakingRoomFloor);
+  const double dh = 0.5 * (1.0 + beyond / root_room);
+  const double d2h = 0.5 * kBrakingRoomFloor * kBrakingRoomFloor / (root_room * root_room * root_room);
+  return {dh * stop.gradient, d2h * stop.gradient * stop.gradient.transpose() + dh * stop.hessian};
 }
 inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
                                               double heading, double surge, double sway) {
