@@ -630,13 +630,35 @@ TEST(ThrusterFailures, AFarBerthBeyondTheHorizonIsNotOutOfReach) {
 }
 
 // The reference fault campaign's run 16 with the fault envelope: the plans came to rest in a
-// corner of the region from the start (a local minimum, not the thrust), so after azimuth 2 was
-// lost none reached the berth and the controller held the vessel 202 m from it. Before holding,
-// the other guesses are now tried: one reaches, and the run docks (measured: 1 try, docked at
-// 130.3 s, S_b 0.33 m inside). With both azimuths lost the tries find nothing and the vessel is
-// still held (ThrusterFailures.BerthOutOfReachHoldsTheVesselInsideTheRegion).
-TEST(ThrusterFailures, PlansStuckInACornerAreTriedFromOtherGuessesBeforeHolding) {
+// corner of the region from the start, so after azimuth 2 was lost none reached the berth and,
+// before the other guesses were tried, the controller held the vessel 202 m from it (then: one
+// try, docked at 152.2 s). The corner was the back-off counted twice: the rows kept the stopping
+// distance beyond it. With the stop allowed to use it (BrakingEnvelope::room) the plans reach the
+// berth from the start (measured: no try, docked at 90.3 s, S_b 1.07 m inside).
+TEST(ThrusterFailures, TheEnvelopesCornerWasTheBackOffCountedTwice) {
   const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run16_envelope.json");
+  ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
+  ASSERT_GT(s.controller.spatial_backoff, 0.0);
+  ASSERT_EQ(s.simulation.faults.size(), 1u);
+  const ClosedLoopRun run =
+      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("docked %d at %.1f s, %d tries before holding, held %d, S_b %.3f m inside\n", summary.docked,
+              summary.time_to_dock_s, summary.reach_recoveries, summary.held, summary.min_boundary_distance_m);
+  EXPECT_EQ(summary.reach_recoveries, 0);
+  EXPECT_FALSE(summary.held);
+  EXPECT_TRUE(summary.success);
+  EXPECT_LT(summary.time_to_dock_s, 120.0);  // the double-counted back-off's: 152.2 s
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+}
+
+// Plans that do not reach the berth after a fault are tried from other guesses before the
+// controller holds: the path margin and envelope thousand's run 697 (session 28), azimuth 1
+// stuck at 5.0 s, 263 m from the berth (measured: 1 try, docked at 105.0 s, S_b 9.97 m inside).
+// With both azimuths lost the tries find nothing and the vessel is still held
+// (ThrusterFailures.BerthOutOfReachHoldsTheVesselInsideTheRegion).
+TEST(ThrusterFailures, PlansThatDoNotReachAfterAFaultAreTriedFromOtherGuessesBeforeHolding) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run697_path_envelope.json");
   ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
   ASSERT_EQ(s.simulation.faults.size(), 1u);
   const ClosedLoopRun run =
