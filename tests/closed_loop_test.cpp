@@ -629,6 +629,21 @@ TEST(ThrusterFailures, AFarBerthBeyondTheHorizonIsNotOutOfReach) {
   EXPECT_FALSE(ends_only.docked);
 }
 
+// A recorded fault run with the fault envelope (tests/data/NAME.json), in closed loop with a
+// generous budget; its summary printed.
+ClosedLoopSummary envelope_fault_run(const std::string& name) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/" + name + ".json");
+  EXPECT_GT(s.problem.transcription.braking_deceleration, 0.0);
+  EXPECT_GT(s.controller.spatial_backoff, 0.0);
+  EXPECT_EQ(s.simulation.faults.size(), 1u);
+  const ClosedLoopSummary summary =
+      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state).summary;
+  std::printf("%s: docked %d at %.1f s, %d tries before holding, held %d, S_b %.3f m inside\n", name.c_str(),
+              summary.docked, summary.time_to_dock_s, summary.reach_recoveries, summary.held,
+              summary.min_boundary_distance_m);
+  return summary;
+}
+
 // The reference fault campaign's run 16 with the fault envelope: the plans came to rest in a
 // corner of the region from the start, so after azimuth 2 was lost none reached the berth and,
 // before the other guesses were tried, the controller held the vessel 202 m from it (then: one
@@ -636,15 +651,7 @@ TEST(ThrusterFailures, AFarBerthBeyondTheHorizonIsNotOutOfReach) {
 // distance beyond it. With the stop allowed to use it (BrakingEnvelope::room) the plans reach the
 // berth from the start (measured: no try, docked at 90.3 s, S_b 1.07 m inside).
 TEST(ThrusterFailures, TheEnvelopesCornerWasTheBackOffCountedTwice) {
-  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run16_envelope.json");
-  ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
-  ASSERT_GT(s.controller.spatial_backoff, 0.0);
-  ASSERT_EQ(s.simulation.faults.size(), 1u);
-  const ClosedLoopRun run =
-      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
-  const ClosedLoopSummary& summary = run.summary;
-  std::printf("docked %d at %.1f s, %d tries before holding, held %d, S_b %.3f m inside\n", summary.docked,
-              summary.time_to_dock_s, summary.reach_recoveries, summary.held, summary.min_boundary_distance_m);
+  const ClosedLoopSummary summary = envelope_fault_run("reference_faults_run16_envelope");
   EXPECT_EQ(summary.reach_recoveries, 0);
   EXPECT_FALSE(summary.held);
   EXPECT_TRUE(summary.success);
@@ -658,14 +665,7 @@ TEST(ThrusterFailures, TheEnvelopesCornerWasTheBackOffCountedTwice) {
 // With both azimuths lost the tries find nothing and the vessel is still held
 // (ThrusterFailures.BerthOutOfReachHoldsTheVesselInsideTheRegion).
 TEST(ThrusterFailures, PlansThatDoNotReachAfterAFaultAreTriedFromOtherGuessesBeforeHolding) {
-  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run697_path_envelope.json");
-  ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
-  ASSERT_EQ(s.simulation.faults.size(), 1u);
-  const ClosedLoopRun run =
-      run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
-  const ClosedLoopSummary& summary = run.summary;
-  std::printf("docked %d at %.1f s, %d tries before holding, held %d, S_b %.3f m inside\n", summary.docked,
-              summary.time_to_dock_s, summary.reach_recoveries, summary.held, summary.min_boundary_distance_m);
+  const ClosedLoopSummary summary = envelope_fault_run("reference_faults_run697_path_envelope");
   EXPECT_GE(summary.reach_recoveries, 1);
   EXPECT_LE(summary.reach_recoveries, 5);  // measured: 1
   EXPECT_FALSE(summary.held);
