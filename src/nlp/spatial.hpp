@@ -141,6 +141,22 @@ inline MotionMarginDerivatives motion_margin_derivatives(double spacing, const E
   return {motion_margin_gradient(t), t.scale * (d2q / (2.0 * root) - t.dq * t.dq.transpose() / (4.0 * root * root * root))};
 }
 
+// smooth max(x, 0) = (x + sqrt(x^2 + eps^2)) / 2: never below max(x, 0), at most eps / 2 above
+// it, twice differentiable. The envelope's speed towards a face and its room, and the path
+// margin's slope term, are each one with their own eps.
+template <class Scalar>
+Scalar smooth_positive(const Scalar& x, double eps) {
+  using std::sqrt;
+  return 0.5 * (x + sqrt(x * x + eps * eps));
+}
+struct SmoothPositive {
+  double value, first, second;  // h(x), h'(x) = (1 + x / S) / 2, h''(x) = eps^2 / (2 S^3), S = sqrt(x^2 + eps^2)
+};
+inline SmoothPositive smooth_positive_derivatives(double x, double eps) {
+  const double root = std::sqrt(x * x + eps * eps);
+  return {0.5 * (x + root), 0.5 * (1.0 + x / root), 0.5 * eps * eps / (root * root * root)};
+}
+
 // eps of the braking distance [m/s]: at rest B = t_r eps / 2 (14 cm with t_r = 14 s); its
 // curvature at w = 0 is t_r / (2 eps) + 1 / (4 a_b).
 inline constexpr double kBrakingSpeedFloor = 0.02;
@@ -166,11 +182,10 @@ Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& 
   using std::sqrt;
   const Scalar &c = rotation.cosine, &s = rotation.sine;
   const Scalar towards = normal.x() * (c * surge - s * sway) + normal.y() * (s * surge + c * sway);
-  const Scalar q = 0.5 * (towards + sqrt(towards * towards + kBrakingSpeedFloor * kBrakingSpeedFloor));
+  const Scalar q = smooth_positive(towards, kBrakingSpeedFloor);
   const Scalar stop = envelope.reaction_time * q + q * q / (2.0 * envelope.deceleration);
   if (envelope.room == 0.0) return stop;
-  const Scalar beyond = stop - envelope.room;
-  return 0.5 * (beyond + sqrt(beyond * beyond + kBrakingRoomFloor * kBrakingRoomFloor));
+  return smooth_positive(Scalar(stop - envelope.room), kBrakingRoomFloor);
 }
 template <class Scalar>
 Scalar braking_distance(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal, const Scalar& heading,
@@ -196,20 +211,16 @@ inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, c
   d2w << -w, dv, -du,  //
       dv, 0.0, 0.0,     //
       -du, 0.0, 0.0;
-  const double root = std::sqrt(w * w + kBrakingSpeedFloor * kBrakingSpeedFloor);
-  const double q = 0.5 * (w + root), dq = 0.5 * (1.0 + w / root);
-  const double d2q = 0.5 * kBrakingSpeedFloor * kBrakingSpeedFloor / (root * root * root);
-  const double a = envelope.deceleration, slope = envelope.reaction_time + q / a;
+  const SmoothPositive q = smooth_positive_derivatives(w, kBrakingSpeedFloor);
+  const double a = envelope.deceleration, slope = envelope.reaction_time + q.value / a;
   // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
-  const double first = slope * dq, second = dq * dq / a + slope * d2q;
+  const double first = slope * q.first, second = q.first * q.first / a + slope * q.second;
   BrakingDerivatives stop{first * dw, second * dw * dw.transpose() + first * d2w};
   if (envelope.room == 0.0) return stop;
-  // B~ = h(B - room), h(x) = (x + sqrt(x^2 + eps^2)) / 2: h' grad B, h'' grad B grad B' + h' hess B.
-  const double beyond = envelope.reaction_time * q + q * q / (2.0 * a) - envelope.room;
-  const double root_room = std::sqrt(beyond * beyond + kBrakingRoomFloor * kBrakingRoomFloor);
-  const double dh = 0.5 * (1.0 + beyond / root_room);
-  const double d2h = 0.5 * kBrakingRoomFloor * kBrakingRoomFloor / (root_room * root_room * root_room);
-  return {dh * stop.gradient, d2h * stop.gradient * stop.gradient.transpose() + dh * stop.hessian};
+  // B~ = h(B - room): h' grad B, h'' grad B grad B' + h' hess B.
+  const double beyond = envelope.reaction_time * q.value + q.value * q.value / (2.0 * a) - envelope.room;
+  const SmoothPositive h = smooth_positive_derivatives(beyond, kBrakingRoomFloor);
+  return {h.first * stop.gradient, h.second * stop.gradient * stop.gradient.transpose() + h.first * stop.hessian};
 }
 inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
                                               double heading, double surge, double sway) {
@@ -368,12 +379,6 @@ Scalar path_slope(const PathPoint<Scalar>& p, const Eigen::Vector2d& normal, con
   return normal.x() * p.north_rate + normal.y() * p.east_rate + p.turn_rate * heading_terms(normal, vertex, p.cosine, p.sine).first;
 }
 
-template <class Scalar>
-Scalar smooth_positive(const Scalar& w) {
-  using std::sqrt;
-  return 0.5 * (w + sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor));
-}
-
 // m_j of row (normal, vertex) at collocation point p.point, from M's parts.
 template <class Scalar>
 Scalar path_margin(const PathMarginScheme& scheme, double h, const PathPoint<Scalar>& p, const Eigen::Vector2d& normal,
@@ -382,8 +387,8 @@ Scalar path_margin(const PathMarginScheme& scheme, double h, const PathPoint<Sca
   Scalar margin = scheme.curvature(j) * h * h * (translation + vertex.norm() * rotation);
   if (scheme.first_gap(j) > 0.0 || scheme.last_gap(j) > 0.0) {
     const Scalar slope = path_slope(p, normal, vertex);
-    if (scheme.first_gap(j) > 0.0) margin += h * scheme.first_gap(j) * smooth_positive(Scalar(-slope));
-    if (scheme.last_gap(j) > 0.0) margin += h * scheme.last_gap(j) * smooth_positive(slope);
+    if (scheme.first_gap(j) > 0.0) margin += h * scheme.first_gap(j) * smooth_positive(Scalar(-slope), kPathSlopeFloor);
+    if (scheme.last_gap(j) > 0.0) margin += h * scheme.last_gap(j) * smooth_positive(slope, kPathSlopeFloor);
   }
   return margin;
 }
@@ -479,8 +484,8 @@ inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h,
     const double gap = side == 0 ? scheme.first_gap(j) : scheme.last_gap(j);
     if (!(gap > 0.0)) continue;
     const double sign = side == 0 ? -1.0 : 1.0, w = sign * slope;
-    const double root = std::sqrt(w * w + kPathSlopeFloor * kPathSlopeFloor);
-    const double dq = 0.5 * (1.0 + w / root), d2q = 0.5 * kPathSlopeFloor * kPathSlopeFloor / (root * root * root);
+    const SmoothPositive q = smooth_positive_derivatives(w, kPathSlopeFloor);
+    const double dq = q.first, d2q = q.second;
     const double scale = weight * h * gap;
     if (gradient) *gradient += (scale * dq * sign) * slope_gradient;
     if (!hessian) continue;
