@@ -102,7 +102,8 @@ bool StallOptions::IsValid(std::string* error) const {
     return false;
   };
   return check("time_s", time) && check("distance_m", distance) && check("progress_m", progress) &&
-         check("plan_reach_m", plan_reach);
+         check("plan_reach_m", plan_reach) && check("berth_position_m", berth_position) &&
+         check("berth_heading_deg", berth_heading * 180.0 / std::numbers::pi);
 }
 
 CostWeights with_berth_pull(CostWeights weights, const ControllerOptions& options) {
@@ -425,6 +426,8 @@ struct Controller::Implementation {
     const double advance = regions.route() ? regions.route_progress() : -distance;
     const Trajectory& plan_path = result.trajectory;
     const bool near = distance <= options.stall.distance;
+    if (!has_stall_reference || !near) off_berth_since = time;
+    else if (rests_off_the_berth(time, state, plan_path)) return true;
     if (!has_stall_reference || advance > stall_advance + options.stall.progress || (near && regions.route())) {
       has_stall_reference = true;
       stall_advance = advance;
@@ -457,6 +460,27 @@ struct Controller::Implementation {
     if (regions.route()) return false;
     if (promised_distance >= distance - reach) return true;  // this plan's own word, just remembered
     return promise_broken;
+  }
+
+  // Near the berth but off it, a plan that means to close less than half the way for
+  // stall.time is a rest, not an approach: the reference with faults and the fault envelope,
+  // run 104, came to rest 0.32 m and 6.1 deg off with every thrust at zero, each plan "solved"
+  // (an idle azimuth's saddle: at zero thrust its angle is free). A vessel swinging through the
+  // berth (reference calm run 231) plans to it, so it is not one.
+  bool rests_off_the_berth(double time, const Eigen::VectorXd& state, const Trajectory& plan) {
+    const double error = berth_error(state.head<3>());
+    const double planned = berth_error(plan.states.bottomRows<1>().leftCols<3>().transpose());
+    if (error <= 1.0 || planned < 0.5 * error) off_berth_since = time;
+    if (time - off_berth_since < options.stall.time) return false;
+    off_berth_since = time;  // the next one after another stall.time
+    return true;
+  }
+
+  // How far `pose` is from the berth in units of the stall rule's berth tolerances (1: at them).
+  double berth_error(const Eigen::Vector3d& pose) const {
+    const double position = (pose.head<2>() - problem_dock_pose.head<2>()).norm() / options.stall.berth_position;
+    const double heading = std::abs(wrap_heading(pose(2) - problem_dock_pose(2))) / options.stall.berth_heading;
+    return std::max(position, heading);
   }
 
   // Where `plan` puts the vessel `after` seconds from its start (its first node at or beyond).
@@ -664,7 +688,7 @@ struct Controller::Implementation {
   // Stall detection: the progress measured at progress_since, the last time it grew by
   // stall.progress; stall_since is that time or the last stall found since.
   bool has_stall_reference = false, stall_recovery = false;
-  double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0;
+  double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0, off_berth_since = 0.0;
   // The plan's word at stall_since: at promised_time, promised_distance from the berth (the
   // vessel was promised_from it then).
   double promised_time = 0.0, promised_distance = 0.0, promised_from = 0.0;

@@ -366,6 +366,8 @@ void read_closed_loop(ObjectReader& c, ControllerOptions& co, SimulationSettings
     co.stall.distance = st.number("distance_m", co.stall.distance);
     co.stall.progress = st.number("progress_m", co.stall.progress);
     co.stall.plan_reach = st.number("plan_reach_m", co.stall.plan_reach);
+    co.stall.berth_position = st.number("berth_position_m", co.stall.berth_position);
+    co.stall.berth_heading = st.number("berth_heading_deg", co.stall.berth_heading / kDegree) * kDegree;
   });
   simulation.time_limit = c.number("time_limit_s", simulation.time_limit);
   simulation.max_substep = c.number("max_substep_s", simulation.max_substep);

@@ -42,6 +42,8 @@ grep -q no_such_option "$work/ipopt_option.json" || { echo "the test's scenario 
 refuses "$work/ipopt_option.json: solver.ipopt.no_such_option: Ipopt has no such option or refuses the value \"yes\"" solve "$work/ipopt_option.json"
 sed 's/"transcription": {/"closed_loop": {"hold_progress_m": -1}, "transcription": {/' "$reference" > "$work/hold.json"
 refuses "$work/hold.json: closed_loop.hold_progress_m: must be finite and > 0, got -1" dock "$work/hold.json"
+sed 's/"transcription": {/"closed_loop": {"stall": {"berth_heading_deg": -2}}, "transcription": {/' "$reference" > "$work/stall.json"
+refuses "$work/stall.json: closed_loop.stall.berth_heading_deg: must be finite and > 0, got -2" dock "$work/stall.json"
 sed 's/"transcription": {/"closed_loop": {"real_time_iterations": 101}, "transcription": {/' "$reference" > "$work/rti.json"
 refuses "$work/rti.json: closed_loop.real_time_iterations: must lie within [0, 100], got 101" dock "$work/rti.json"
 sed 's/"transcription": {/"closed_loop": {"real_time_max_violation": 0}, "transcription": {/' "$reference" > "$work/rti_violation.json"

@@ -109,6 +109,18 @@ TEST(SwingingThroughTheBerth, IsAStallAndTheRunDocks) {
                                 300.0);  // between the measured 229.4 s and the swinging run's 380.9 s
 }
 
+// A vessel at rest near the berth but off it: the reference fault campaign with the path margin
+// and the fault envelope, run 104 (session 28). Azimuth 2 stuck at 55 s; from 250 s the vessel
+// rested 0.32 m and 6.1 deg off the berth with every thrust at zero, each plan "solved" and
+// resting too, to the 600 s limit: within stall.distance of the berth was no stall. A rest off the
+// berth tolerances whose plans mean to close less than half of it for stall.time is one now
+// (measured: one stall, docked at 297.7 s).
+TEST(RestOffTheBerth, IsAStallAndTheRunDocks) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/reference_faults_run104_path_envelope.json");
+  ASSERT_EQ(s.simulation.faults.size(), 1u);
+  expect_stall_found_and_docked(s, 450.0);  // between the measured 297.7 s and the time limit the rest ran to
+}
+
 // The channel water campaign's run 452: the corridor's last region held the berth's S_b only
 // 0.24 m inside one face, where the plan keeps its 1.5 m back-off, and the vessel stopped 2.5 m
 // short of the berth for 1200 s, every step "solved" (not docked in 1800 s). Now the chain goes on

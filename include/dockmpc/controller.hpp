@@ -85,6 +85,10 @@ struct StallOptions {
   double distance = 3.0;     // [m] from the berth
   double progress = 2.0;     // [m] that counts as progress
   double plan_reach = 5.0;   // [m]
+  // Nearer the berth than `distance` but off it by more than these (the docking tolerances'
+  // defaults), a vessel whose plans mean to close less than half of that for `time` is stalled.
+  double berth_position = 1.0;                                  // [m]
+  double berth_heading = 2.0 * 3.14159265358979323846 / 180.0;  // [rad]
   bool IsValid(std::string* error) const;
 };
 
