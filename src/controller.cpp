@@ -418,7 +418,8 @@ struct Controller::Implementation {
   }
 
   // Progress is the route's (or the fall of the distance to the berth); a stall is no progress
-  // for stall.time, far from the berth, with a plan that stays (or, without a route, waits).
+  // for stall.time, far from the berth, with a plan that stays (or, without a route, waits);
+  // near the berth, a rest off it (rests_off_the_berth).
   bool stalled(double time, const Eigen::VectorXd& state, const SolveResult& result) {
     const Eigen::Vector2d position = state.head<2>();
     const Eigen::Vector2d berth = problem_dock_pose.head<2>();
@@ -686,7 +687,9 @@ struct Controller::Implementation {
   ConvexRegion given_region;  // the problem's (for current_region with RegionSource::kGiven)
   int unreachable_plans = 0;  // in a row, since the last failure
   // Stall detection: the progress measured at progress_since, the last time it grew by
-  // stall.progress; stall_since is that time or the last stall found since.
+  // stall.progress; stall_since is that time or the last stall found since; off_berth_since the
+  // last time the vessel was not near the berth, within its tolerances or planned to close half
+  // its error (or the last rest off the berth found).
   bool has_stall_reference = false, stall_recovery = false;
   double stall_advance = 0.0, stall_since = 0.0, progress_since = 0.0, off_berth_since = 0.0;
   // The plan's word at stall_since: at promised_time, promised_distance from the berth (the
