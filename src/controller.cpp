@@ -479,9 +479,17 @@ struct Controller::Implementation {
 
   // How far `pose` is from the berth in units of the stall rule's berth tolerances (1: at them).
   double berth_error(const Eigen::Vector3d& pose) const {
-    const double position = (pose.head<2>() - problem_dock_pose.head<2>()).norm() / options.stall.berth_position;
-    const double heading = std::abs(wrap_heading(pose(2) - problem_dock_pose(2))) / options.stall.berth_heading;
-    return std::max(position, heading);
+    const BerthOffset offset = berth_offset(pose);
+    return std::max(offset.distance / options.stall.berth_position, offset.heading / options.stall.berth_heading);
+  }
+
+  // `pose`'s distance [m] and heading error [rad, >= 0] from the berth.
+  struct BerthOffset {
+    double distance, heading;
+  };
+  BerthOffset berth_offset(const Eigen::Vector3d& pose) const {
+    const Eigen::Vector3d& dock = problem_dock_pose;
+    return {std::hypot(pose(kNorth) - dock(0), pose(kEast) - dock(1)), std::abs(wrap_heading(pose(kHeading) - dock(2)))};
   }
 
   // Where `plan` puts the vessel `after` seconds from its start (its first node at or beyond).
@@ -610,10 +618,8 @@ struct Controller::Implementation {
   }
 
   bool reaches_berth(const SolveResult& result) const {
-    const Eigen::VectorXd end = result.trajectory.states.bottomRows<1>().transpose();
-    const Eigen::Vector3d& dock = problem_dock_pose;
-    return std::hypot(end(kNorth) - dock(0), end(kEast) - dock(1)) <= options.hold_distance &&
-           std::abs(wrap_heading(end(kHeading) - dock(2))) <= options.hold_heading;
+    const BerthOffset end = berth_offset(result.trajectory.states.bottomRows<1>().leftCols<3>().transpose());
+    return end.distance <= options.hold_distance && end.heading <= options.hold_heading;
   }
 
   // The sensitivity of a fresh solution (when the options use it); its time goes to `output`.
