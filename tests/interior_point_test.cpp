@@ -5,9 +5,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
+#include "ipm/interior_point_parts.hpp"
 #include "nlp_fixtures.hpp"
 
 namespace dockmpc {
@@ -156,6 +160,55 @@ INSTANTIATE_TEST_SUITE_P(
 // From a guess scrambled by up to 50 in the poses, the Riccati backend gives up and hands the
 // same guess to Ipopt, which solves it (measured: handed over, 1091 iterations in all). The
 // hand-over is the path this test exists for, so it asserts that it ran.
+// The quality function's fraction to the boundary skips the division where a bound cannot block;
+// it must still return the plain loop's value bit for bit, also where quotients tie or differ by
+// an ulp, at zero distances and zero or positive steps, since the cold solve follows rounding.
+TEST(InteriorPoint, PackedFractionToBoundaryIsThePlainLoopBitForBit) {
+  auto plain = [](const std::vector<double>& d, const std::vector<double>& da, const std::vector<double>& dc,
+                  double mu, double tau) {
+    double alpha = 1.0;
+    for (std::size_t b = 0; b < d.size(); ++b) {
+      const double step = da[b] + mu * dc[b];
+      if (step < 0.0) alpha = std::min(alpha, -tau * d[b] / step);
+    }
+    return alpha;
+  };
+  std::mt19937_64 random(30);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto log_uniform = [&](double lo, double hi) { return std::exp(std::log(lo) + unit(random) * std::log(hi / lo)); };
+  int blocked = 0, differing_plain_steps = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int count = 1 + static_cast<int>(unit(random) * 400);
+    std::vector<double> d(count), da(count), dc(count);
+    for (int b = 0; b < count; ++b) {
+      const double kind = unit(random);
+      d[b] = kind < 0.05 ? 0.0 : log_uniform(1e-12, 1e4);
+      da[b] = (unit(random) < 0.5 ? -1.0 : 1.0) * log_uniform(1e-12, 1e6);
+      dc[b] = kind < 0.1 ? 0.0 : (unit(random) < 0.5 ? -1.0 : 1.0) * log_uniform(1e-12, 1e6);
+      if (kind > 0.9 && b > 0) {  // a copy of an earlier bound, or one ulp from its quotient
+        const int earlier = static_cast<int>(unit(random) * b);
+        d[b] = d[earlier];
+        da[b] = da[earlier];
+        dc[b] = dc[earlier];
+        if (kind > 0.95) d[b] = std::nextafter(d[b], unit(random) < 0.5 ? 0.0 : 1e300);
+      }
+    }
+    const double mu = unit(random) < 0.2 ? 0.0 : log_uniform(1e-12, 1e2);
+    const double tau = unit(random) < 0.5 ? 0.99 : 1.0 - log_uniform(1e-12, 1e-2);
+    const double expected = plain(d, da, dc, mu, tau);
+    const double packed =
+        internal::interior_point_parts::packed_fraction_to_boundary(d.data(), da.data(), dc.data(), mu, tau, count);
+    EXPECT_EQ(std::memcmp(&expected, &packed, sizeof(double)), 0)
+        << "trial " << trial << ": plain " << expected << ", packed " << packed;
+    if (expected < 1.0) ++blocked;
+    if (expected != plain(d, da, dc, mu, std::nextafter(tau, 0.0))) ++differing_plain_steps;
+  }
+  // The cases are not all trivial: most trials are blocked by some bound, and the last bit of
+  // tau changes the plain loop's result in some of them.
+  EXPECT_GT(blocked, 1000);
+  EXPECT_GT(differing_plain_steps, 100);
+}
+
 TEST(InteriorPoint, BadGuessIsHandedOverToIpoptAndSolved) {
   const Scenario s = testing::reference_scenario();
   SolverOptions options = with_backend(s.solver, SolverBackend::kRiccati);

@@ -101,12 +101,8 @@ double InteriorPointSolver::quality_function_barrier(double mu_floor, double mu_
   const double* zc = packed_multiplier_centre_.data();
   auto quality = [&](double mu) {
     const double tau = std::max(kTauMin, 1.0 - mu);
-    double ap = 1.0, ad = 1.0;
-    for (int b = 0; b < count; ++b) {
-      const double step = da[b] + mu * dc[b], multiplier_step = za[b] + mu * zc[b];
-      if (step < 0.0) ap = std::min(ap, -tau * d[b] / step);
-      if (multiplier_step < 0.0) ad = std::min(ad, -tau * z[b] / multiplier_step);
-    }
+    const double ap = packed_fraction_to_boundary(d, da, dc, mu, tau, count);
+    const double ad = packed_fraction_to_boundary(z, za, zc, mu, tau, count);
     double compl_sq = 0.0;
     for (int b = 0; b < count; ++b) {
       const double product = (d[b] + ap * (da[b] + mu * dc[b])) * (z[b] + ad * (za[b] + mu * zc[b]));

@@ -41,6 +41,30 @@ inline constexpr double kKktReduction = 0.9999;     // adaptive_mu_kkterror_red_
 
 inline bool finite_bound(double b) { return std::isfinite(b); }
 
+// The fraction to the boundary of the packed step (affine + mu centre): the same value, to the
+// last bit, as the plain loop `if (step < 0) alpha = min(alpha, -tau distance / step)` (a
+// minimum is exact in any order). A quotient q = x / s below alpha needs x > alpha s (1 + 2u)
+// for s < 0 (u the unit roundoff, normal numbers), so a test against alpha (1 + 1e-10) s passes
+// every bound that can lower alpha and almost no other: the loop divides only there and its one
+// branch is almost never taken, where the plain loop's sign test is a coin toss over thousands
+// of bounds (session 30's profile: the quality function, 11.6 % of a cold solve, mostly that
+// test and its divisions).
+inline double packed_fraction_to_boundary(const double* distance, const double* affine, const double* centre, double mu,
+                                          double tau, int count) {
+  constexpr double kLooser = 1.0 + 1e-10;
+  double alpha = 1.0, alpha_looser = kLooser;
+  for (int b = 0; b < count; ++b) {
+    const double step = affine[b] + mu * centre[b], reach = -tau * distance[b];
+    if (reach > alpha_looser * step) [[unlikely]] {
+      if (step < 0.0 && reach / step < alpha) {
+        alpha = reach / step;
+        alpha_looser = kLooser * alpha;
+      }
+    }
+  }
+  return alpha;
+}
+
 }  // namespace dockmpc::internal::interior_point_parts
 
 namespace dockmpc::internal {
