@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "cli/campaign.hpp"
 #include "dockmpc/region.hpp"
@@ -46,6 +47,32 @@ TEST(Campaign, ARunIsAPureFunctionOfTheSpecAndItsIndex) {
   EXPECT_NEAR(a.inputs["current_direction_deg"].get<double>(), 283.83271507852146, 1e-9);
   EXPECT_GE(a.inputs["current_speed_m_s"].get<double>(), 0.0);
   EXPECT_LE(a.inputs["current_speed_m_s"].get<double>(), 0.3);
+}
+
+// Every scenario and campaign the repository ships is read as a user would run it (a campaign's
+// base among the scenarios, its run 0 drawn into a complete scenario that reads again), and
+// their names, which the campaign records carry, are distinct.
+TEST(Campaign, EveryShippedScenarioAndSpecReadsAndDraws) {
+  namespace fs = std::filesystem;
+  std::set<std::string> scenario_names, scenario_files, campaign_names;
+  for (const fs::directory_entry& entry : fs::directory_iterator(kData)) {
+    if (entry.path().extension() != ".json") continue;
+    const Scenario scenario = load_scenario(entry.path().string());
+    EXPECT_TRUE(scenario_names.insert(scenario.name).second) << entry.path() << ": the name " << scenario.name;
+    scenario_files.insert(fs::canonical(entry.path()).string());
+  }
+  int campaigns = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(kData + "/campaigns")) {
+    if (entry.path().extension() != ".json") continue;
+    const CampaignSpec spec = load_campaign_spec(entry.path().string());
+    EXPECT_TRUE(campaign_names.insert(spec.name).second) << entry.path() << ": the name " << spec.name;
+    EXPECT_EQ(scenario_files.count(fs::canonical(spec.base_path).string()), 1u) << entry.path() << ": base " << spec.base_path;
+    const DrawnRun run = draw_run(spec, 0);
+    EXPECT_NO_THROW(parse_scenario(run.scenario.dump(), entry.path().string() + " run 0")) << entry.path();
+    ++campaigns;
+  }
+  EXPECT_GE(scenario_names.size(), 14u);  // data/*.json: 14 in session 30
+  EXPECT_GE(campaigns, 22);               // data/campaigns/*.json: 22 in session 30
 }
 
 TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
