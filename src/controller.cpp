@@ -477,16 +477,17 @@ struct Controller::Implementation {
     return true;
   }
 
+  // `pose`'s distance [m] and heading error [rad, >= 0] from the berth.
+  struct BerthOffset {
+    double distance, heading;
+  };
+
   // How far `pose` is from the berth in units of the stall rule's berth tolerances (1: at them).
   double berth_error(const Eigen::Vector3d& pose) const {
     const BerthOffset offset = berth_offset(pose);
     return std::max(offset.distance / options.stall.berth_position, offset.heading / options.stall.berth_heading);
   }
 
-  // `pose`'s distance [m] and heading error [rad, >= 0] from the berth.
-  struct BerthOffset {
-    double distance, heading;
-  };
   BerthOffset berth_offset(const Eigen::Vector3d& pose) const {
     const Eigen::Vector3d& dock = problem_dock_pose;
     return {std::hypot(pose(kNorth) - dock(0), pose(kEast) - dock(1)), std::abs(wrap_heading(pose(kHeading) - dock(2)))};

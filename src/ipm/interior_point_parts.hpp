@@ -55,9 +55,10 @@ inline double packed_fraction_to_boundary(const double* distance, const double* 
   double alpha = 1.0, alpha_looser = kLooser;
   for (int b = 0; b < count; ++b) {
     const double step = affine[b] + mu * centre[b], reach = -tau * distance[b];
-    if (reach > alpha_looser * step) [[unlikely]] {
-      if (step < 0.0 && reach / step < alpha) {
-        alpha = reach / step;
+    if (reach > alpha_looser * step && step < 0.0) [[unlikely]] {
+      const double quotient = reach / step;
+      if (quotient < alpha) {
+        alpha = quotient;
         alpha_looser = kLooser * alpha;
       }
     }
