@@ -55,6 +55,7 @@ target_compile_options(dockmpc_model INTERFACE ${DOCKMPC_ARCH_FLAGS})
 add_library(dockmpc
   src/closed_loop.cpp
   src/braking_stop.cpp
+  src/fault_stop_sweep.cpp
   src/controller.cpp
   src/problem.cpp
   src/region.cpp

@@ -27,6 +27,22 @@ double reachable_target(double angle, double target, double lower, double upper)
   return best;
 }
 
+// The turn of alpha* within the limits nearest the azimuth; where none lies within them (alpha*
+// = pi between limits of +-170 deg), the limit nearer the azimuth, not the clamp of alpha*
+// (which may lie across zero from it).
+double pushing_angle(double angle, double target, double lower, double upper) {
+  double best = std::abs(lower - angle) < std::abs(upper - angle) ? lower : upper;
+  bool within = false;
+  for (int k = -2; k <= 2; ++k) {
+    const double candidate = target + 2.0 * std::numbers::pi * k;
+    if (candidate >= lower && candidate <= upper && (!within || std::abs(candidate - angle) < std::abs(best - angle))) {
+      best = candidate;
+      within = true;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 Command braking_command(const VesselModel& model, const std::vector<ThrusterStatus>& status, const Eigen::VectorXd& state) {
@@ -103,6 +119,42 @@ Command braking_command(const VesselModel& model, const std::vector<ThrusterStat
       command.azimuth_rates(a) = applied_rate(model, a, kBrakingTurnGain * (goal - angle), status[i]);
     }
   }
+  return command;
+}
+
+Command face_stop_command(const VesselModel& model, const std::vector<ThrusterStatus>& status,
+                          const Eigen::VectorXd& state, const Eigen::Vector2d& face_normal) {
+  const int n = model.thruster_count();
+  Command command;
+  command.forces = Eigen::VectorXd::Zero(n);
+  command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
+  if (state.size() != model.state_size() || !state.allFinite() || static_cast<int>(status.size()) != n ||
+      !face_normal.allFinite() || !(face_normal.norm() > 0.0))
+    return command;
+  const std::vector<Thruster>& thrusters = model.parameters().thrusters;
+  const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
+  const Eigen::Vector2d normal = face_normal.normalized();
+  const Eigen::Vector2d body_normal(c * normal.x() + s * normal.y(), -s * normal.x() + c * normal.y());
+  const double towards = body_normal.dot(state.segment<2>(kSurge));
+  if (!(towards > 0.0)) return command;
+  const double wanted = std::atan2(-body_normal.y(), -body_normal.x());
+  double moment = 0.0;
+  for (int a = 0; a < model.azimuth_count(); ++a) {
+    const int i = model.azimuth_thruster(a);
+    const double angle = model.thruster_angle(state, i);
+    const double goal = pushing_angle(angle, wanted, thrusters[i].min_angle, thrusters[i].max_angle);
+    command.azimuth_rates(a) = applied_rate(model, a, kBrakingTurnGain * (goal - angle), status[i]);
+    const double force = std::cos(angle - wanted) > kFaceStopCosine ? thrusters[i].max_force : 0.0;
+    command.forces(i) = applied_force(model, i, force, status[i]);
+    moment += command.forces(i) * model.thrust_column(i, angle)(2);
+  }
+  // The fixed thrusters share out the azimuths' moment in proportion to their own arms.
+  double arms = 0.0;
+  for (int i = 0; i < n; ++i)
+    if (model.angle_state(i) < 0 && status[i] != ThrusterStatus::kLost) arms += std::pow(model.thrust_column(i, thrusters[i].fixed_angle)(2), 2);
+  for (int i = 0; i < n; ++i)
+    if (model.angle_state(i) < 0 && arms > 0.0)
+      command.forces(i) = applied_force(model, i, -moment * model.thrust_column(i, thrusters[i].fixed_angle)(2) / arms, status[i]);
   return command;
 }
 

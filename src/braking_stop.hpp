@@ -27,9 +27,23 @@ inline constexpr double kBrakingTurnGain = 1.0;    // [1/s] azimuth rate per rad
 inline constexpr double kBrakingForceWeight = 1e-6;  // epsilon
 inline constexpr int kBrakingMaxThrusters = 8;     // every active set tried up to this many (3^8)
 
+inline constexpr double kFaceStopCosine = 0.5;     // an azimuth pushes once within 60 deg of its face-stop angle
+
 // The braking command for `state` (PROBLEM.md's [x, y, psi, u, v, r, alpha...]); the zero command
 // for a state that is not finite or not of the model's size, or a vessel of more than
 // kBrakingMaxThrusters thrusters.
 Command braking_command(const VesselModel& model, const std::vector<ThrusterStatus>& status, const Eigen::VectorXd& state);
+
+// A stop towards one face (`face_normal`, NED, pointing out of the region): the motion along it is
+// taken out as fast as this simple law can, whatever it does across it. Every working azimuth
+// turns at up to kBrakingTurnGain per radian (its rate limit) towards pushing straight against
+// the normal (to the nearer angle limit where that lies beyond them) and pushes at full thrust
+// once within 60 deg of it; a stuck azimuth pushes likewise at its frozen angle; the fixed-angle
+// thrusters cancel the azimuths' yaw moment as far as they can. Zero once the vessel no longer
+// moves towards the face. What it is for: a stop that exists, so that the distance it takes is an
+// upper bound on the least stopping distance (src/fault_stop_sweep.hpp). The zero command for a
+// state that is not finite or not of the model's size.
+Command face_stop_command(const VesselModel& model, const std::vector<ThrusterStatus>& status,
+                          const Eigen::VectorXd& state, const Eigen::Vector2d& face_normal);
 
 }  // namespace dockmpc::internal

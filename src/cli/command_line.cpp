@@ -12,6 +12,7 @@ const char* const kUsage =
     "       dockmpc sensitivity SCENARIO.json [--json]\n"
     "       dockmpc campaign SPEC.json --out DIR [--runs N] [--shard I/N] [--jobs J] [--quiet]\n"
     "       dockmpc report DIR [--json] [--figures DIR]\n"
+    "       dockmpc braking SCENARIO.json [--json]\n"
     "  solve   one open-loop optimal docking from the trivial guess\n"
     "  dock    the closed loop: NMPC on a simulated plant until docked or the time limit;\n"
     "          without a scenario it docks at Trondheim (embedded) and writes its figures to out/trondheim;\n"
@@ -22,7 +23,11 @@ const char* const kUsage =
     "  campaign  Monte-Carlo dockings drawn from SPEC (docs/scenarios.md); run i depends only on the\n"
     "          spec and i. --shard I/N runs the i with i % N == I (for a scheduler across machines),\n"
     "          --jobs J runs J processes here; a campaign interrupted resumes where it stopped\n"
-    "  report  merges a campaign's shards: success rate, percentiles, worst runs, figures\n";
+    "  report  merges a campaign's shards: success rate, percentiles, worst runs, figures\n"
+    "  braking  how far S_b travels towards a face before the vessel stops, after each single\n"
+    "          thruster failure, from every direction and azimuth angle on a grid (the plant and a\n"
+    "          simple stop law: an upper bound on the least distance), against the scenario's speed\n"
+    "          envelope, and the reaction times that cover it\n";
 
 namespace {
 
@@ -49,11 +54,13 @@ const Grammar& grammar(const std::string& command) {
   static const Grammar sensitivity{true, {"--json"}, {}};
   static const Grammar campaign{true, {"--quiet"}, {"--out", "--runs", "--shard", "--jobs"}};
   static const Grammar report{true, {"--json"}, {"--figures"}};
+  static const Grammar braking{true, {"--json"}, {}};
   if (command == "solve") return solve;
   if (command == "dock") return dock;
   if (command == "sensitivity") return sensitivity;
   if (command == "campaign") return campaign;
   if (command == "report") return report;
+  if (command == "braking") return braking;
   throw UsageError("unknown command \"" + command + "\"");
 }
 

@@ -16,7 +16,7 @@ struct UsageError : std::runtime_error {
 extern const char* const kUsage;
 
 struct CommandLine {
-  std::string command;      // solve, dock, sensitivity, campaign, report or help
+  std::string command;      // solve, dock, sensitivity, campaign, report, braking or help
   std::string input;        // the scenario, the campaign spec or the campaign folder ("" for the embedded one)
   bool json = false;        // --json
   std::string trajectory;   // solve --trajectory FILE

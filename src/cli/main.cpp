@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "dockmpc/region.hpp"
 #include "dockmpc/solver.hpp"
 #include "dockmpc/vessel.hpp"
+#include "fault_stop_sweep.hpp"
 #include "cli/log_files.hpp"
 #include "regions/geometry.hpp"
 #include "statistics.hpp"
@@ -457,6 +459,68 @@ std::string own_path(const char* argv0) {
   return error ? std::string(argv0) : path.string();
 }
 
+// The fault stops of the scenario's vessel (src/fault_stop_sweep.hpp) against its speed envelope.
+int run_braking(const CommandLine& line) {
+  const dockmpc::Scenario scenario = dockmpc::load_scenario(line.input);
+  const dockmpc::Transcription& transcription = scenario.problem.transcription;
+  const double deceleration = transcription.braking_deceleration, reaction = transcription.braking_reaction_time;
+  const dockmpc::internal::FaultStopSweepOptions options;
+  const std::vector<dockmpc::internal::FaultStopRow> rows = dockmpc::internal::sweep_fault_stops(scenario.problem.vessel, options);
+  auto envelope = [&](double w) { return deceleration > 0.0 ? reaction * w + w * w / (2.0 * deceleration) : 0.0; };
+  const std::vector<double> decelerations = {0.05, 0.1, 0.15, 0.2, 0.3};
+  constexpr double kDegree = 180.0 / std::numbers::pi;
+  if (line.json) {
+    nlohmann::json out_rows = nlohmann::json::array();
+    for (const auto& row : rows) {
+      std::vector<double> angles;
+      for (double a : row.worst.angles) angles.push_back(a * kDegree);
+      out_rows.push_back({{"failure", row.failure}, {"speed_m_s", row.speed}, {"cases", row.cases},
+                          {"not_stopped", row.not_stopped}, {"travel_m", row.worst.travel},
+                          {"direction_deg", row.worst.direction * kDegree}, {"azimuth_angles_deg", angles},
+                          {"stop_time_s", row.worst.stop_time}, {"turned_deg", row.worst.turned * kDegree},
+                          {"envelope_m", deceleration > 0.0 ? nlohmann::json(envelope(row.speed)) : nlohmann::json(nullptr)}});
+    }
+    nlohmann::json covering = nlohmann::json::array();
+    for (double a : decelerations)
+      covering.push_back({{"deceleration_m_s2", a}, {"reaction_time_s", dockmpc::internal::covering_reaction_time(rows, a)}});
+    nlohmann::json out = {{"scenario", scenario.name}, {"rows", out_rows}, {"covering", covering},
+                          {"braking_deceleration", deceleration}, {"braking_reaction_time_s", reaction},
+                          {"covering_reaction_time_s", deceleration > 0.0 ? nlohmann::json(dockmpc::internal::covering_reaction_time(rows, deceleration))
+                                                                           : nlohmann::json(nullptr)}};
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("scenario   %s (vessel %s)\n", scenario.name.c_str(), scenario.problem.vessel.name.c_str());
+  std::printf("grid       directions every %.0f deg, azimuth angles every %.0f deg, commands held %.1f s\n",
+              options.direction_step * kDegree, options.angle_step * kDegree, options.sample_period);
+  if (deceleration > 0.0)
+    std::printf("envelope   B = %.1f s w + w^2 / (2 x %.3f m/s^2)\n", reaction, deceleration);
+  else
+    std::printf("envelope   none (transcription.braking_deceleration 0)\n");
+  std::printf("%-20s %6s %6s %9s %9s  %s\n", "failure", "speed", "cases", "travel", "envelope", "worst case");
+  for (const auto& row : rows) {
+    std::string angles;
+    for (double a : row.worst.angles) {
+      if (!angles.empty()) angles += ' ';
+      angles += std::to_string(std::lround(a * kDegree));
+    }
+    char envelope_text[32] = "-";
+    if (deceleration > 0.0) std::snprintf(envelope_text, sizeof envelope_text, "%.1f m", envelope(row.speed));
+    std::printf("%-20s %4.1f m/s %5d %7.1f m %9s  moving %.0f deg, azimuths at %s deg, stopped at %.1f s, turned %.1f deg",
+                row.failure.c_str(), row.speed, row.cases, row.worst.travel, envelope_text, row.worst.direction * kDegree,
+                angles.c_str(), row.worst.stop_time, row.worst.turned * kDegree);
+    if (row.not_stopped > 0) std::printf(", %d cases not stopped", row.not_stopped);
+    std::printf("\n");
+  }
+  std::printf("reaction times that cover every case:");
+  for (double a : decelerations) std::printf(" %.1f s at %.2f m/s^2;", dockmpc::internal::covering_reaction_time(rows, a), a);
+  std::printf("\n");
+  if (deceleration > 0.0)
+    std::printf("the scenario's deceleration %.3f m/s^2 needs %.1f s (it has %.1f s)\n", deceleration,
+                dockmpc::internal::covering_reaction_time(rows, deceleration), reaction);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -471,6 +535,7 @@ int main(int argc, char** argv) {
     if (line.command == "dock") return run_dock(line);
     if (line.command == "sensitivity") return run_sensitivity(line);
     if (line.command == "campaign") return dockmpc::cli::run_campaign(line, own_path(argv[0]));
+    if (line.command == "braking") return run_braking(line);
     return dockmpc::cli::run_report(line);
   } catch (const UsageError& e) {
     std::cerr << "dockmpc: " << e.what() << "\n";

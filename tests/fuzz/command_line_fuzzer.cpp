@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     const dockmpc::cli::CommandLine line = dockmpc::cli::parse_command_line(arguments);
-    const std::vector<std::string> commands = {"help", "solve", "dock", "sensitivity", "campaign", "report"};
+    const std::vector<std::string> commands = {"help", "solve", "dock", "sensitivity", "campaign", "report", "braking"};
     expect(std::find(commands.begin(), commands.end(), line.command) != commands.end(), "unknown command accepted: " + line.command);
     expect(line.shard_count >= 1 && line.shard_index >= 0 && line.shard_index < line.shard_count, "shard out of range");
     expect(line.jobs >= 1 && line.jobs <= 256, "jobs out of range");
