@@ -91,8 +91,8 @@ FaultStop fault_stop(const VesselParameters& vessel, int failed, ThrusterStatus 
   PlantSimulator plant(vessel, Disturbances{});
   plant.reset(state);
   if (failed >= 0) {
+    plant.set_thruster_status(failed, status);  // throws for a thruster out of range
     statuses[failed] = status;
-    plant.set_thruster_status(failed, status);
   }
   const double start = reach(model, state, normal), start_heading = state(kHeading);
   FaultStop stop;

@@ -30,7 +30,8 @@ struct FaultStopSweepOptions {
   double time_limit = 300.0;   // [s] a case not stopped by then counts as not stopped
 };
 
-// Both throw std::invalid_argument for options that are not positive and finite.
+// Both throw std::invalid_argument for options that are not positive and finite (fault_stop also
+// for a failed thruster out of range or a stuck one that is not an azimuth).
 
 // One stop: from `state` (the plant's layout) with `failed` thruster (-1: none) in `status`,
 // face_stop_command held over each sample towards the face of NED normal `normal`.
