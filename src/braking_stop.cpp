@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "command_limits.hpp"
+#include "dockmpc/geometry.hpp"
 
 namespace dockmpc::internal {
 namespace {
@@ -132,9 +133,7 @@ Command face_stop_command(const VesselModel& model, const std::vector<ThrusterSt
       !face_normal.allFinite() || !(face_normal.norm() > 0.0))
     return command;
   const std::vector<Thruster>& thrusters = model.parameters().thrusters;
-  const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
-  const Eigen::Vector2d normal = face_normal.normalized();
-  const Eigen::Vector2d body_normal(c * normal.x() + s * normal.y(), -s * normal.x() + c * normal.y());
+  const Eigen::Vector2d body_normal = to_body(state(kHeading), face_normal.normalized());
   const double towards = body_normal.dot(state.segment<2>(kSurge));
   if (!(towards > 0.0)) return command;
   const double wanted = std::atan2(-body_normal.y(), -body_normal.x());

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "braking_stop.hpp"
+#include "dockmpc/geometry.hpp"
 #include "dockmpc/simulator.hpp"
 
 namespace dockmpc::internal {
@@ -64,12 +65,9 @@ std::vector<std::vector<double>> angle_grid(const VesselModel& model, double ste
 
 // The farthest S_b vertex along `normal` (NED) for the pose in `state`.
 double reach(const VesselModel& model, const Eigen::VectorXd& state, const Eigen::Vector2d& normal) {
-  const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
   double farthest = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector2d& v : model.safety_boundary()) {
-    const Eigen::Vector2d world(state(kNorth) + c * v.x() - s * v.y(), state(kEast) + s * v.x() + c * v.y());
-    farthest = std::max(farthest, normal.dot(world));
-  }
+  for (const Eigen::Vector2d& v : model.safety_boundary())
+    farthest = std::max(farthest, normal.dot(placed(v, state.head<3>())));
   return farthest;
 }
 
@@ -102,9 +100,7 @@ FaultStop fault_stop(const VesselParameters& vessel, int failed, ThrusterStatus 
     const Eigen::VectorXd& now = plant.state();
     stop.travel = std::max(stop.travel, reach(model, now, normal) - start);
     stop.turned = std::max(stop.turned, std::abs(now(kHeading) - start_heading));
-    const double c = std::cos(now(kHeading)), s = std::sin(now(kHeading));
-    const Eigen::Vector2d velocity(c * now(kSurge) - s * now(kSway), s * now(kSurge) + c * now(kSway));
-    stop.stopped = !(normal.dot(velocity) > 0.0);
+    stop.stopped = !(normal.dot(to_ned(now(kHeading), now.segment<2>(kSurge))) > 0.0);
     stop.stop_time = plant.time();
   }
   return stop;

@@ -9,6 +9,7 @@
 
 #include "braking_stop.hpp"
 #include "command_limits.hpp"
+#include "dockmpc/geometry.hpp"
 #include "fault_stop_sweep.hpp"
 
 namespace dockmpc {
@@ -67,8 +68,7 @@ TEST(FaultStop, TheLawPushesOnlyAgainstTheFaceAndKeepsEveryLimit) {
     if (failed >= 0) status[failed] = trial % 2 == 0 && failed < 2 ? ThrusterStatus::kStuck : ThrusterStatus::kLost;
     const Command command = internal::face_stop_command(model, status, state, normal);
     ASSERT_EQ(command.forces.size(), n);
-    const double c = std::cos(state(kHeading)), s = std::sin(state(kHeading));
-    const double towards = normal.dot(Eigen::Vector2d(c * state(kSurge) - s * state(kSway), s * state(kSurge) + c * state(kSway)));
+    const double towards = normal.dot(to_ned(state(kHeading), state.segment<2>(kSurge)));
     if (!(towards > 0.0)) {
       EXPECT_EQ(command.forces.norm() + command.azimuth_rates.norm(), 0.0);
       ++idle;
@@ -82,8 +82,8 @@ TEST(FaultStop, TheLawPushesOnlyAgainstTheFaceAndKeepsEveryLimit) {
       const int i = model.azimuth_thruster(a);
       EXPECT_EQ(command.azimuth_rates(a), internal::applied_rate(model, a, command.azimuth_rates(a), status[i]));
       if (command.forces(i) > 0.0) {
-        const double angle = state(kHeading) + state(kFirstAngle + a);  // the thrust's NED direction
-        EXPECT_LT(std::cos(angle) * normal.x() + std::sin(angle) * normal.y(), -0.5 + 1e-12);
+        const Eigen::Vector2d thrust = to_ned(state(kHeading), model.thrust_column(i, state(kFirstAngle + a)).head<2>());
+        EXPECT_LT(thrust.dot(normal), -0.5 + 1e-12);
         ++pushing;
       }
     }
