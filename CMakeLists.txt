@@ -89,7 +89,9 @@ target_link_libraries(dockmpc PUBLIC dockmpc_model PRIVATE PkgConfig::IPOPT dock
 target_compile_options(dockmpc PRIVATE -Wall -Wextra)
 set_target_properties(dockmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The default scenario (Trondheim) is embedded in the program, so `dockmpc dock` needs no file.
+# The default scenario (Trondheim) is embedded in the program, so `dockmpc dock` needs no file;
+# an edit of the file re-runs the configuration, so the program never flies a stale copy.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS data/trondheim.json)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/trondheim.json DOCKMPC_DEFAULT_SCENARIO_JSON)
 configure_file(src/cli/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.hpp @ONLY)
 include(GNUInstallDirs)
