@@ -22,6 +22,11 @@ from plot_docking import draw_harbour, hull_and_limits, outline, save  # noqa: E
 OUTCOMES = [  # (label, colour, test)
     ("docked and settled", "tab:green", lambda r: r.get("success", False)),
     ("held (berth out of reach)", "tab:orange", lambda r: not r.get("success") and r.get("held", False)),
+    # A run that docked and settled but let S_b (or the hull) out is a failure of its own kind,
+    # not one that failed to settle.
+    ("S_b or the hull out", "tab:purple",
+     lambda r: not r.get("success") and not r.get("held")
+     and min(r.get("boundary_clearance_m", 0.0), r.get("hull_clearance_m", 0.0)) < 0.0),
     ("docked, not settled", "tab:olive", lambda r: not r.get("success") and not r.get("held") and r.get("docked", False)),
     ("not docked", "tab:red", lambda r: not r.get("success") and not r.get("held") and not r.get("docked", False)),
 ]
