@@ -123,6 +123,8 @@ ClosedLoopRun run_closed_loop(const DockingProblem& problem, const SolverOptions
     sample.holding = output.holding;
     sample.stall_recovery = output.stall_recovery;
     if (output.stall_recovery) ++summary.stalls;
+    sample.corridor_replanned = output.corridor_replanned;
+    if (output.corridor_replanned) ++summary.corridor_replans;
     sample.left_region_recovery = output.left_region_recovery;
     if (output.left_region_recovery) ++summary.left_region_recoveries;
     sample.plan_rejected = output.plan_rejected;

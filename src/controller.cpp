@@ -257,6 +257,12 @@ struct Controller::Implementation {
     const bool real_time = configure(warm, guess);
     // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
+    corridor_replanned = false;
+    if (corridor_outstayed(time)) {
+      regions.reset();
+      corridor_replanned = true;
+      corridor_replan_after = time + options.regions.corridor.replan_interval;
+    }
     regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan() ? &plan : nullptr, time - plan_time, stuck});
     stall_recovery = false;
     left_region_recovery = false;
@@ -413,6 +419,17 @@ struct Controller::Implementation {
 
   // A plan that lets S_b out of its regions where it need not: the soft constraints' local
   // minimum of a turn swept through a face (breakwater run 125).
+  // The vessel has been held in the safe stop for more than replan_after_safe_stops steps with a
+  // corridor planned before: its regions, not the pose, may be what keeps every solve from
+  // converging (channel run 906 of the fault-tolerant configuration), so a new corridor from here.
+  bool corridor_outstayed(double time) const {
+    const CorridorOptions& corridor = options.regions.corridor;
+    return options.regions.source == RegionSource::kCorridor && corridor.replan_after_safe_stops > 0 &&
+           regions.corridor() != nullptr &&
+           consecutive_failures > options.max_consecutive_failures + corridor.replan_after_safe_stops &&
+           time >= corridor_replan_after;
+  }
+
   bool leaves_region(double time, const SolveResult& result) const {
     return options.replan_slack > 0.0 && result.spatial_slack_m > options.replan_slack && time >= replan_after;
   }
@@ -662,6 +679,7 @@ struct Controller::Implementation {
     output.plan_rejected = plan_rejected;
     output.failure_recovery = failure_recovery;
     output.iterate_corrected = iterate_corrected;
+    output.corridor_replanned = corridor_replanned;
     reach_recovery = false;
     if (!usable(result)) {
       fail(ControllerStatus::kFallback, time, output, &measured);
@@ -755,6 +773,10 @@ struct Controller::Implementation {
   double measurement_time = 0.0;
   bool has_measurement_time = false;
   int consecutive_failures = 0;
+  // The safe stop outstayed the corridor (CorridorOptions::replan_after_safe_stops): when the
+  // next new corridor may be planned, and whether this step's solve planned one.
+  double corridor_replan_after = 0.0;
+  bool corridor_replanned = false;
   // A thruster's status changed and no plan has converged since: a plan prepared before the
   // change (advanced step) is not flown, the next solve is at the measurement, and real-time
   // iterations give way to converged solves until one converges (reference with faults, one
@@ -840,6 +862,7 @@ void Controller::step(double time, const Eigen::VectorXd& measured_state, Contro
   output.plan_rejected = preparation.plan_rejected;
   output.failure_recovery = preparation.failure_recovery;
   output.iterate_corrected = preparation.iterate_corrected;
+  output.corridor_replanned = preparation.corridor_replanned;
   output.sensitivity_time_s += preparation.sensitivity_time_s;
 }
 
@@ -949,6 +972,7 @@ ControllerOutput Controller::prepare() noexcept {
     output.plan_rejected = im.plan_rejected;
     output.failure_recovery = im.failure_recovery;
     output.iterate_corrected = im.iterate_corrected;
+    output.corridor_replanned = im.corridor_replanned;
     output.status = im.usable(result) ? Implementation::solved_status(result) : ControllerStatus::kFallback;
     if (!im.usable(result)) return output;
     im.prepared = std::move(result);

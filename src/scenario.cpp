@@ -209,6 +209,8 @@ RegionSource read_regions(ObjectReader& g, Scenario& s) {
     o.corridor.nominal_speed = c.number("nominal_speed_m_s", o.corridor.nominal_speed);
     o.corridor.final_leg = c.number("final_leg_m", o.corridor.final_leg);
     o.corridor.hand_over_at_pace = c.boolean("hand_over_at_pace", o.corridor.hand_over_at_pace);
+    o.corridor.replan_after_safe_stops = c.integer("replan_after_safe_stops", o.corridor.replan_after_safe_stops);
+    o.corridor.replan_interval = c.number("replan_interval_s", o.corridor.replan_interval);
     c.finish();
     if (!o.corridor.IsValid(&error)) throw std::invalid_argument("regions.corridor." + error);
   } else {

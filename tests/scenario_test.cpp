@@ -137,6 +137,10 @@ TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
   expect_error([](auto& d) { d["solver"] = {{"backend", "fatrop"}}; }, "solver.backend", "fatrop");
   expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_init", -1.0}}}}; }, "solver.riccati.barrier_init", "-1");
   expect_error([](auto& d) { d["closed_loop"] = {{"warm_start", "grid"}}; }, "closed_loop.warm_start", "grid");
+  expect_error([](auto& d) { d["regions"] = {{"corridor", {{"replan_after_safe_stops", -3}}}}; },
+               "regions.corridor.replan_after_safe_stops", "-3");
+  expect_error([](auto& d) { d["regions"] = {{"corridor", {{"replan_interval_s", -1.5}}}}; },
+               "regions.corridor.replan_interval_s", "-1.5");
   expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_oracle", "loqo"}}}}; }, "solver.riccati.barrier_oracle",
                "loqo");
 }

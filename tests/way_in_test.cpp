@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/scenario.hpp"
@@ -322,6 +323,77 @@ TEST(SternFirst, TheBasinFromTheChannelBowAwayBacksUpTheChannel) {
   EXPECT_EQ(summary.safe_stops, 0);
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
   EXPECT_GE(summary.min_hull_distance_m, 0.0);
+}
+
+// A vessel held in the safe stop with a corridor planned before (channel run 906 of the
+// fault-tolerant configuration: every warm solve failed at rest across the east-west leg for 644
+// steps, then a turn let S_b onto the land). With CorridorOptions::replan_after_safe_stops, once
+// the safe stop has lasted that many steps the next solve plans a new corridor from where the
+// vessel is, and at most once per replan_interval after that; without it, never. Every solve is
+// made to fail here, so only the corridor's bookkeeping is under test (no solve runs).
+TEST(CorridorReplan, ALongSafeStopPlansANewCorridorFromWhereTheVesselIs) {
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/channel.json");
+  ASSERT_EQ(s.controller.regions.source, RegionSource::kCorridor);
+  s.controller.estimator.enabled = false;  // the corridor is planned from the measured pose itself
+  Eigen::VectorXd rest = s.initial_state;
+  rest.head<3>() << 419.0, 330.0, -0.82;  // run 906's rest pose in the leg north
+  rest.segment<3>(3).setZero();
+  for (const int after : {0, 20}) {
+    ControllerOptions options = s.controller;
+    options.regions.corridor.replan_after_safe_stops = after;
+    options.regions.corridor.replan_interval = 60.0;
+    Controller controller(s.problem, s.solver, options);
+    controller.inject_solver_failure(true);
+    std::vector<int> replanned;
+    for (int k = 0; k < 100; ++k) {
+      const ControllerOutput output = controller.step(k * options.sample_period, k == 0 ? s.initial_state : rest);
+      EXPECT_EQ(output.status, ControllerStatus::kSafeStop) << k;
+      ASSERT_NE(controller.corridor(), nullptr) << k;
+      if (output.corridor_replanned) replanned.push_back(k);
+    }
+    const Eigen::Vector2d front = controller.corridor()->path.front();
+    std::printf("after %d safe-stop steps: new corridors at %zu steps, path from (%.1f, %.1f)\n", after,
+                replanned.size(), front.x(), front.y());
+    if (after == 0) {
+      EXPECT_TRUE(replanned.empty());
+      EXPECT_LT((front - s.initial_state.head<2>()).norm(), 10.0);  // still the start's (a grid cell off at most)
+    } else {
+      // Failures before step k: k. The safe stop from the (max + 1)-th; a new corridor once more
+      // than `after` further failures have passed, then again replan_interval later.
+      const int first = options.max_consecutive_failures + after + 1;
+      EXPECT_EQ(replanned, (std::vector<int>{first, first + 60}));
+      EXPECT_LT((front - rest.head<2>()).norm(), 10.0);
+    }
+  }
+}
+
+// Channel run 906 of the fault-tolerant configuration, from its scenario file: from the east-west
+// leg every warm solve and recovery failed at rest (644 safe-stop steps), until at 320 s a plan
+// with 200.7 m of slack flew and S_b went 1.23 m onto the north wall. With a new corridor after
+// 20 safe-stop steps it is planned at 134 s and the vessel is under way by 150 s (measured over
+// the whole run: docked at 572.8 s, S_b 2.30 m from land, 1 new corridor; here the first 260 s, at
+// rest 459 m from the berth before).
+TEST(CorridorReplan, TheChannelRunHeldAtRestGetsUnderWay) {
+  Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/channel_path_envelope_run906.json");
+  ASSERT_EQ(s.controller.regions.corridor.replan_after_safe_stops, 0);
+  s.controller.regions.corridor.replan_after_safe_stops = 20;
+  s.simulation.time_limit = 260.0;
+  const ClosedLoopRun run = fly(s);
+  const ClosedLoopSummary& summary = run.summary;
+  const Eigen::Vector2d end = run.samples.back().state.head<2>();
+  const double distance = (end - s.problem.dock_pose.head<2>()).norm();
+  int solved_at_end = 0;
+  for (const Sample& sample : run.samples)
+    solved_at_end += sample.time >= 200.0 && (sample.status == ControllerStatus::kSolved ||
+                                              sample.status == ControllerStatus::kSolvedAcceptably);
+  std::printf("%d new corridors, %d safe-stop steps, at 260 s %.1f m from the berth, %d of the last 60 steps solved, "
+              "S_b %.3f m from land\n",
+              summary.corridor_replans, summary.safe_stops, distance, solved_at_end, summary.min_boundary_distance_m);
+  EXPECT_EQ(summary.corridor_replans, 1);
+  EXPECT_LT(distance, 440.0);       // measured 414 m; at rest without the new corridor: 459 m
+  EXPECT_GE(solved_at_end, 54);     // measured: all 60
+  EXPECT_LE(summary.safe_stops, 60);  // measured 31, all of the run's (before: 644, on to 774 s)
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
 }
 
 }  // namespace

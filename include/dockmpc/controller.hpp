@@ -236,6 +236,10 @@ struct ControllerOutput {
   // real_time_max_violation, and more Newton steps were taken from it until it was within (or
   // the step converged); its iterations and solve time include them all.
   bool iterate_corrected = false;
+  // With a corridor: the vessel had been in the safe stop longer than
+  // CorridorOptions::replan_after_safe_stops, and this step's solve planned a new corridor from
+  // where it is.
+  bool corridor_replanned = false;
 };
 
 // The weights a Controller with these options plans with: the problem's, with the default berth

@@ -43,6 +43,15 @@ struct CorridorOptions {
   // [m] the berth's S_b lies at least this far inside the last region where the water allows
   // (the Controller sets its spatial back-off here, so that the plan can reach the berth).
   double berth_margin = 0.0;
+  // Read by the Controller: a vessel held in the safe stop for more than this many steps in a
+  // row (past ControllerOptions::max_consecutive_failures) forgets its corridor, and the next
+  // step plans one from where the vessel is, at most once per replan_interval [s]. A corridor
+  // planned from the start can leave the vessel, after a disturbance or a fault, where its
+  // regions no longer let any warm solve converge (channel run 906 of the fault-tolerant
+  // configuration: 644 steps at rest, then S_b onto the land; docs/benchmarks.md, "Session 33").
+  // 0: never.
+  int replan_after_safe_stops = 0;
+  double replan_interval = 60.0;  // [s]
   SafeRegionOptions region;
   bool IsValid(std::string* error) const;
 };

@@ -385,6 +385,7 @@ json result_line(const DrawnRun& run, const std::string& scenario_file, const Cl
           {"route_astern", s.route_astern},
           {"faults", s.faults},
           {"stalls", s.stalls},
+          {"corridor_replans", s.corridor_replans},
           {"left_region_recoveries", s.left_region_recoveries},
           {"rejected_plans", s.rejected_plans},
           {"failure_recoveries", s.failure_recoveries},

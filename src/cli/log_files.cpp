@@ -18,8 +18,10 @@ void append(std::string& csv, const char* format, Arguments... arguments) {
   csv += field;
 }
 
-// Which recovery re-planned this step from other guesses (ControllerOutput's flags), or "none".
+// Which recovery re-planned this step from other guesses (ControllerOutput's flags), "corridor"
+// for a new corridor after a long safe stop, or "none".
 const char* recovery_name(const Sample& sample) {
+  if (sample.corridor_replanned) return "corridor";
   if (sample.stall_recovery) return "stall";
   if (sample.left_region_recovery) return "left_region";
   if (sample.failure_recovery) return "failure";

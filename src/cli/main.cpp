@@ -271,6 +271,7 @@ int run_dock(const CommandLine& line) {
                           {"budget_misses", s.budget_misses},
                           {"faults", s.faults},
                           {"stalls", s.stalls},
+                          {"corridor_replans", s.corridor_replans},
                           {"left_region_recoveries", s.left_region_recoveries},
                           {"rejected_plans", s.rejected_plans},
                           {"failure_recoveries", s.failure_recoveries},
@@ -332,6 +333,8 @@ int run_dock(const CommandLine& line) {
     std::printf("fallbacks           %d of %d steps (%d commands corrected by the sensitivity)\n", s.fallbacks, s.steps,
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);
+    if (s.corridor_replans > 0)
+      std::printf("new corridors       %d (planned from where the vessel was, after a long safe stop)\n", s.corridor_replans);
     if (s.reach_recoveries > 0)
       std::printf("before holding      %d (plans that did not reach the berth after a fault: re-planned from other guesses)\n",
                   s.reach_recoveries);

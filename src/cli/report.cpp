@@ -110,7 +110,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
   const int n = static_cast<int>(runs.size());
   int successes = 0, docked = 0, settled = 0, errors = 0, boundary_violations = 0, hull_violations = 0, held = 0, astern = 0,
       with_fallbacks = 0, safe_stops = 0, budget_misses = 0, with_misses = 0, steps = 0, faults = 0,
-      stalls = 0, with_stalls = 0, rejected = 0, failure_recoveries = 0, corrected_iterates = 0, long_warm_solves = 0, with_long_warm_solves = 0;
+      stalls = 0, with_stalls = 0, corridor_replans = 0, rejected = 0, failure_recoveries = 0, corrected_iterates = 0, long_warm_solves = 0, with_long_warm_solves = 0;
   double largest_slack = 0.0;
   for (const json& run : runs) {
     successes += run.value("success", false);
@@ -136,6 +136,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
     faults += run.value("faults", 0);
     stalls += run.value("stalls", 0);
     with_stalls += run.value("stalls", 0) > 0;
+    corridor_replans += run.value("corridor_replans", 0);
     long_warm_solves += run.value("own_solves_over_100", 0);
     with_long_warm_solves += run.value("own_solves_over_100", 0) > 0;
   }
@@ -159,6 +160,7 @@ json summarise(const CampaignResults& results, const std::string& folder) {
                   {"faults", faults},
                   {"stalls", stalls},
                   {"runs_with_stalls", with_stalls},
+                  {"corridor_replans", corridor_replans},
                   {"runs_with_fallbacks", with_fallbacks},
                   {"safe_stop_steps", safe_stops},
                   {"budget_misses", budget_misses},
@@ -252,6 +254,9 @@ int run_report(const CommandLine& line) {
                 summary["corrected_iterates"].get<int>());
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
+  if (summary["corridor_replans"].get<int>() > 0)
+    std::printf("new corridors       %d, planned from where the vessel was after a long safe stop\n",
+                summary["corridor_replans"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),
               summary["safe_stop_steps"].get<int>());
   std::printf("budget misses       %d of %d steps (in %d runs) took longer than the sample period\n",

@@ -234,6 +234,10 @@ bool CorridorOptions::IsValid(std::string* error) const {
   if (!std::isfinite(final_leg)) return fail("final_leg_m: must be finite, got " + format_number(final_leg));
   if (!(berth_margin >= 0.0) || !std::isfinite(berth_margin))
     return fail("berth_margin_m: must be finite and >= 0, got " + format_number(berth_margin));
+  if (replan_after_safe_stops < 0)
+    return fail("replan_after_safe_stops: must be >= 0, got " + std::to_string(replan_after_safe_stops));
+  if (!(replan_interval >= 0.0) || !std::isfinite(replan_interval))
+    return fail("replan_interval_s: must be finite and >= 0, got " + format_number(replan_interval));
   std::string region_error;
   if (!region.IsValid(&region_error)) return fail("region." + region_error);
   return true;
