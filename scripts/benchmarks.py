@@ -101,13 +101,18 @@ def cold_table(medians):
             ratio = "%.1fx" % (per_iteration[("1", intervals)] / ms)
         lines.append("| %s | %s | %.1f | %d | %.3f | %s | %s |" % (backend, intervals, time, iterations, ms, ratio,
                                                                     "yes" if handed else "no"))
+    # The same case with the path margin and the fault envelope (Trondheim's configuration).
+    fields = medians.get("BM_ColdSolveReferencePathEnvelope")
+    if fields:
+        lines.append("| riccati, path margin + fault envelope | 30 | %.1f | %d | %.3f | | |" %
+                     (milliseconds(fields), fields["iterations"], fields["ms_per_iteration"]))
     return lines
 
 
 def small_table(medians):
     lines = ["| benchmark | backend | time [ms] | figures |", "|---|---|---|---|"]
     for name in sorted(medians):
-        if name.startswith("BM_ColdSolveReference/"):
+        if name.startswith("BM_ColdSolveReference"):
             continue
         fields = medians[name]
         backend = fields["label"] or "riccati"  # each benchmark labels its backend; the feedback's is the default

@@ -184,7 +184,9 @@ INSTANTIATE_TEST_SUITE_P(
                       // region to region by the plan's progress (session 12) it docks at 964.2 s
                       // (866.8 s at the nominal pace: the plan reaches each of the 8 overlaps first).
                       LandOnly{"breakwater", RegionSource::kCorridor, SolverBackend::kRiccati, 964.2, 8},
-                      LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 770.3, 4},
+                      // The channel flies the fault-tolerant configuration since session 33
+                      // (docked at 752.2 s; the configuration before: 778.7 s).
+                      LandOnly{"channel", RegionSource::kCorridor, SolverBackend::kRiccati, 752.2, 4},
                       LandOnly{"marina", RegionSource::kCorridor, SolverBackend::kRiccati, 307.7, 2},
                       LandOnly{"basin", RegionSource::kCorridor, SolverBackend::kRiccati, 455.6, 2},
                       LandOnly{"trondheim", RegionSource::kCorridor, SolverBackend::kRiccati, 190.0, 1},

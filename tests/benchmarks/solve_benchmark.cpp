@@ -13,6 +13,11 @@
 namespace {
 
 dockmpc::Scenario reference() { return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference.json"); }
+// The reference case with the path margin and the fault envelope (the configuration Trondheim
+// flies by default): its spatial rows touch every pose of their interval.
+dockmpc::Scenario reference_path_envelope() {
+  return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference_path_envelope.json");
+}
 
 // The cold solve of the reference case by each backend (range(0): 0 Riccati, 1 Ipopt), with
 // range(1) intervals over its 300 s horizon: time, iterations, time per iteration.
@@ -79,9 +84,33 @@ void BM_WarmStepReference(benchmark::State& state) {
 }
 BENCHMARK(BM_WarmStepReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// A point near a solution: the trivial guess with motion and thrust everywhere.
+// The cold solve of the reference case with the path margin and the fault envelope (Riccati):
+// against BM_ColdSolveReference/0/30, what those rows cost per iteration.
+void BM_ColdSolveReferencePathEnvelope(benchmark::State& state) {
+  dockmpc::Scenario scenario = reference_path_envelope();
+  scenario.solver.max_iterations = 3000;
+  dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
+  int iterations = 0;
+  double callbacks = 0.0, total = 0.0;
+  for (auto _ : state) {
+    const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
+    if (!result.succeeded()) state.SkipWithError(result.detail.c_str());
+    iterations = result.iterations;
+    callbacks += result.callback_time_s;
+    total += result.solve_time_s;
+    benchmark::DoNotOptimize(result.objective);
+  }
+  state.counters["iterations"] = iterations;
+  state.counters["ms_per_iteration"] = 1e3 * total / state.iterations() / std::max(1, iterations);
+  state.counters["callback_share"] = callbacks / total;
+}
+BENCHMARK(BM_ColdSolveReferencePathEnvelope)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A point near a solution: the trivial guess with motion and thrust everywhere; range(0) 1: the
+// reference case with the path margin and the fault envelope.
 struct Evaluation {
-  Evaluation() : scenario(reference()), nlp(scenario.problem, dockmpc::Scaling{}) {
+  explicit Evaluation(const benchmark::State& state)
+      : scenario(state.range(0) == 0 ? reference() : reference_path_envelope()), nlp(scenario.problem, dockmpc::Scaling{}) {
     nlp.nlp().set_initial_state(scenario.initial_state);
     std::mt19937 random(5);
     std::uniform_real_distribution<double> uniform(-1.0, 1.0);
@@ -97,14 +126,14 @@ struct Evaluation {
 };
 
 void BM_Objective(benchmark::State& state) {
-  Evaluation e;
+  Evaluation e(state);
   for (auto _ : state) {
     e.nlp.set_point(e.z.data());
     benchmark::DoNotOptimize(e.nlp.objective());
   }
 }
 void BM_Gradient(benchmark::State& state) {
-  Evaluation e;
+  Evaluation e(state);
   for (auto _ : state) {
     e.nlp.set_point(e.z.data());
     e.nlp.gradient(e.out.data());
@@ -112,7 +141,7 @@ void BM_Gradient(benchmark::State& state) {
   }
 }
 void BM_Constraints(benchmark::State& state) {
-  Evaluation e;
+  Evaluation e(state);
   for (auto _ : state) {
     e.nlp.set_point(e.z.data());
     e.nlp.constraints(e.out.data());
@@ -120,24 +149,24 @@ void BM_Constraints(benchmark::State& state) {
   }
 }
 void BM_Jacobian(benchmark::State& state) {
-  Evaluation e;
+  Evaluation e(state);
   for (auto _ : state) {
     e.nlp.set_point(e.z.data());
     benchmark::DoNotOptimize(e.nlp.jacobian_values(e.out.data()));
   }
 }
 void BM_Hessian(benchmark::State& state) {
-  Evaluation e;
+  Evaluation e(state);
   for (auto _ : state) {
     e.nlp.set_point(e.z.data());
     benchmark::DoNotOptimize(e.nlp.hessian_values(1.0, e.lambda.data(), e.out.data()));
   }
 }
-BENCHMARK(BM_Objective)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Gradient)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Constraints)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Jacobian)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Hessian)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Objective)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Gradient)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Constraints)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Jacobian)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Hessian)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
