@@ -417,8 +417,6 @@ struct Controller::Implementation {
                              internal::boundary_distance(*region, model.safety_boundary(), state.head<3>()));
   }
 
-  // A plan that lets S_b out of its regions where it need not: the soft constraints' local
-  // minimum of a turn swept through a face (breakwater run 125).
   // The vessel has been held in the safe stop for more than replan_after_safe_stops steps with a
   // corridor planned before: its regions, not the pose, may be what keeps every solve from
   // converging (channel run 906 of the fault-tolerant configuration), so a new corridor from here.
@@ -430,6 +428,8 @@ struct Controller::Implementation {
            time >= corridor_replan_after;
   }
 
+  // A plan that lets S_b out of its regions where it need not: the soft constraints' local
+  // minimum of a turn swept through a face (breakwater run 125).
   bool leaves_region(double time, const SolveResult& result) const {
     return options.replan_slack > 0.0 && result.spatial_slack_m > options.replan_slack && time >= replan_after;
   }
@@ -775,7 +775,7 @@ struct Controller::Implementation {
   int consecutive_failures = 0;
   // The safe stop outstayed the corridor (CorridorOptions::replan_after_safe_stops): when the
   // next new corridor may be planned, and whether this step's solve planned one.
-  double corridor_replan_after = 0.0;
+  double corridor_replan_after = -1e300;
   bool corridor_replanned = false;
   // A thruster's status changed and no plan has converged since: a plan prepared before the
   // change (advanced step) is not flown, the next solve is at the measurement, and real-time
@@ -804,6 +804,7 @@ void Controller::reset() {
   implementation_->hessian_perturbation = 0.0;
   implementation_->replan_after = -1e300;
   implementation_->reach_retry_after = -1e300;
+  implementation_->corridor_replan_after = -1e300;
   implementation_->regions.reset();
 }
 
