@@ -136,6 +136,7 @@ py::dict summary_dict(const ClosedLoopSummary& s) {
   d["budget_misses"] = s.budget_misses;
   d["faults"] = s.faults;
   d["stalls"] = s.stalls;
+  d["corridor_replans"] = s.corridor_replans;
   d["failure_recoveries"] = s.failure_recoveries;
   d["corrected_iterates"] = s.corrected_iterates;
   d["rejected_plans"] = s.rejected_plans;
