@@ -2,6 +2,7 @@
 // status name and large numbers included.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -63,6 +64,30 @@ TEST(LogFiles, ASafeStopRowKeepsEveryFieldWhole) {
   EXPECT_EQ(value("true_bias_moment_nm"), "0");
   EXPECT_EQ(value("x"), "-123456.789");
   EXPECT_EQ(value("f1"), "-1500000");
+}
+
+// The recovery column names each recovery; a new corridor after a long safe stop is "corridor".
+TEST(LogFiles, TheRecoveryColumnNamesANewCorridor) {
+  const VesselModel model(northern_clipper());
+  ClosedLoopRun run;
+  Sample sample;
+  sample.state = Eigen::VectorXd::Zero(model.state_size());
+  sample.command.forces = Eigen::VectorXd::Zero(model.thruster_count());
+  sample.command.azimuth_rates = Eigen::VectorXd::Zero(model.azimuth_count());
+  for (int which = 0; which < 3; ++which) {
+    sample.corridor_replanned = which == 1;
+    sample.failure_recovery = which == 2;
+    run.samples.push_back(sample);
+  }
+  std::stringstream lines(cli::closed_loop_csv(model, run));
+  std::string header, row;
+  std::getline(lines, header);
+  const std::vector<std::string> names = fields(header);
+  const auto column = std::find(names.begin(), names.end(), "recovery") - names.begin();
+  ASSERT_LT(column, static_cast<long>(names.size()));
+  std::vector<std::string> recoveries;
+  while (std::getline(lines, row)) recoveries.push_back(fields(row).at(column));
+  EXPECT_EQ(recoveries, (std::vector<std::string>{"none", "corridor", "failure"}));
 }
 
 }  // namespace
