@@ -375,8 +375,7 @@ TEST(CorridorReplan, ALongSafeStopPlansANewCorridorFromWhereTheVesselIs) {
 // rest 459 m from the berth before).
 TEST(CorridorReplan, TheChannelRunHeldAtRestGetsUnderWay) {
   Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/channel_path_envelope_run906.json");
-  ASSERT_EQ(s.controller.regions.corridor.replan_after_safe_stops, 0);
-  s.controller.regions.corridor.replan_after_safe_stops = 20;
+  ASSERT_EQ(s.controller.regions.corridor.replan_after_safe_stops, 20);  // the default (the run's file does not set it)
   s.simulation.time_limit = 260.0;
   const ClosedLoopRun run = fly(s);
   const ClosedLoopSummary& summary = run.summary;

@@ -49,8 +49,8 @@ struct CorridorOptions {
   // planned from the start can leave the vessel, after a disturbance or a fault, where its
   // regions no longer let any warm solve converge (channel run 906 of the fault-tolerant
   // configuration: 644 steps at rest, then S_b onto the land; docs/benchmarks.md, "Session 33").
-  // 0: never.
-  int replan_after_safe_stops = 0;
+  // A run whose safe stop is shorter is unchanged. 0: never.
+  int replan_after_safe_stops = 20;
   double replan_interval = 60.0;  // [s]
   SafeRegionOptions region;
   bool IsValid(std::string* error) const;
