@@ -102,8 +102,8 @@ def cold_table(medians):
         lines.append("| %s | %s | %.1f | %d | %.3f | %s | %s |" % (backend, intervals, time, iterations, ms, ratio,
                                                                     "yes" if handed else "no"))
     # The same case with the path margin and the fault envelope (Trondheim's configuration).
-    fields = medians.get("BM_ColdSolveReferencePathEnvelope")
-    if fields:
+    for name in (n for n in medians if n.startswith("BM_ColdSolveReferencePathEnvelope")):
+        fields = medians[name]
         lines.append("| riccati, path margin + fault envelope | 30 | %.1f | %d | %.3f | | |" %
                      (milliseconds(fields), fields["iterations"], fields["ms_per_iteration"]))
     return lines
