@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <random>
+#include <utility>
 
 #include "dockmpc/scenario.hpp"
 #include "dockmpc/solver.hpp"
@@ -19,13 +20,10 @@ dockmpc::Scenario reference_path_envelope() {
   return dockmpc::load_scenario(DOCKMPC_SOURCE_DIR "/data/reference_path_envelope.json");
 }
 
-// The cold solve of the reference case by each backend (range(0): 0 Riccati, 1 Ipopt), with
-// range(1) intervals over its 300 s horizon: time, iterations, time per iteration.
-void BM_ColdSolveReference(benchmark::State& state) {
-  dockmpc::Scenario scenario = reference();
-  scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
+// A cold solve of `scenario` from the trivial guess, timed by the benchmark: time, iterations,
+// time per iteration, the callbacks' share, whether it was handed over to Ipopt.
+void cold_solve(benchmark::State& state, dockmpc::Scenario scenario) {
   scenario.solver.max_iterations = 3000;
-  scenario.problem.transcription.intervals = static_cast<int>(state.range(1));
   dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
   int iterations = 0;
   bool handed_over = false;
@@ -44,6 +42,15 @@ void BM_ColdSolveReference(benchmark::State& state) {
   state.counters["ms_per_iteration"] = 1e3 * total / state.iterations() / std::max(1, iterations);
   state.counters["callback_share"] = callbacks / total;
   state.counters["handed_over"] = handed_over;
+}
+
+// The cold solve of the reference case by each backend (range(0): 0 Riccati, 1 Ipopt), with
+// range(1) intervals over its 300 s horizon.
+void BM_ColdSolveReference(benchmark::State& state) {
+  dockmpc::Scenario scenario = reference();
+  scenario.solver.backend = state.range(0) == 0 ? dockmpc::SolverBackend::kRiccati : dockmpc::SolverBackend::kIpopt;
+  scenario.problem.transcription.intervals = static_cast<int>(state.range(1));
+  cold_solve(state, std::move(scenario));
 }
 BENCHMARK(BM_ColdSolveReference)
     ->ArgsProduct({{0, 1}, {30}})
@@ -86,24 +93,7 @@ BENCHMARK(BM_WarmStepReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The cold solve of the reference case with the path margin and the fault envelope (Riccati):
 // against BM_ColdSolveReference/0/30, what those rows cost per iteration.
-void BM_ColdSolveReferencePathEnvelope(benchmark::State& state) {
-  dockmpc::Scenario scenario = reference_path_envelope();
-  scenario.solver.max_iterations = 3000;
-  dockmpc::DockingSolver solver(scenario.problem, scenario.solver);
-  int iterations = 0;
-  double callbacks = 0.0, total = 0.0;
-  for (auto _ : state) {
-    const dockmpc::SolveResult result = solver.solve(scenario.initial_state);
-    if (!result.succeeded()) state.SkipWithError(result.detail.c_str());
-    iterations = result.iterations;
-    callbacks += result.callback_time_s;
-    total += result.solve_time_s;
-    benchmark::DoNotOptimize(result.objective);
-  }
-  state.counters["iterations"] = iterations;
-  state.counters["ms_per_iteration"] = 1e3 * total / state.iterations() / std::max(1, iterations);
-  state.counters["callback_share"] = callbacks / total;
-}
+void BM_ColdSolveReferencePathEnvelope(benchmark::State& state) { cold_solve(state, reference_path_envelope()); }
 BENCHMARK(BM_ColdSolveReferencePathEnvelope)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // A point near a solution: the trivial guess with motion and thrust everywhere; range(0) 1: the
