@@ -419,25 +419,31 @@ class DockingNlp {
       PathCurvatureDerivatives curvature;
       if (transcription_.path_margin) {
         interval_poses(z, k, pose);
-        path_curvature_derivatives(path_scheme_, h, pose.data(), curvature);
+        path_curvature_derivatives(path_scheme_, h, pose.data(), curvature, false);
       }
       for (int s = 0; s < layout_.spatial_nodes_per_interval(); ++s) {
         const Node node = layout_.spatial_node(k, s);
         const int x = layout_.state(node);
         const double spacing = node_spacing(k, s);
-        const PathPoint<double> point = path_row(s) ? path_point(path_scheme_, h, s + 1, pose.data()) : PathPoint<double>{};
         const Rotation<double> rotation = rotation_of(z[x + kHeading]);
+        // The node is collocation point s + 1: its heading is the pose's there.
+        const PathPoint<double> point =
+            path_row(s) ? path_point(path_scheme_, h, s + 1, pose.data(), rotation) : PathPoint<double>{};
         // The braking distance's gradient in (psi, u, v), per face (the same for every vertex).
         std::array<Eigen::Vector3d, kMaxFaces> braking;
         for (int f = 0; f < face_capacity_; ++f)
-          braking[f] = envelope_acting()
-                           ? braking_derivatives(envelope_, face_normal(k, s, f), rotation, z[x + kSurge], z[x + kSway]).gradient
-                           : Eigen::Vector3d::Zero();
+          braking[f] = envelope_acting() ? braking_gradient(envelope_, face_normal(k, s, f), rotation, z[x + kSurge], z[x + kSway])
+                                         : Eigen::Vector3d::Zero();
         for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
           const Eigen::Vector2d& vertex = model_.safety_boundary()[v];
           Eigen::Vector3d motion = Eigen::Vector3d::Zero();
           if (node_motion_margin())
             motion = motion_margin_gradient(spacing, vertex, z[x + kSurge], z[x + kSway], z[x + kYawRate]);
+          // The bound's gradient over interval k's poses: the same in every face's row of the vertex.
+          PoseVector bound_gradient;
+          if (path_row(s))
+            bound_gradient = path_scheme_.curvature(s + 1) * h * h *
+                             (curvature.translation_gradient + vertex.norm() * curvature.rotation_gradient);
           for (int f = 0; f < face_capacity_; ++f) {
             const int row = layout_.spatial(k, s, v, f);
             const Eigen::Vector2d normal = face_normal(k, s, f);
@@ -445,8 +451,7 @@ class DockingNlp {
             if (path_row(s)) {
               // Every pose of interval k: the bound's and the slope's, the face's own at its node.
               const int j = s + 1;
-              PoseVector gradient = path_scheme_.curvature(j) * h * h *
-                                    (curvature.translation_gradient + vertex.norm() * curvature.rotation_gradient);
+              PoseVector gradient = bound_gradient;
               add_path_slope_derivatives(path_scheme_, h, point, normal, vertex, 1.0, &gradient, nullptr);
               gradient(pose_slot(j, 0)) += normal.x();
               gradient(pose_slot(j, 1)) += normal.y();
@@ -506,11 +511,14 @@ class DockingNlp {
         cost_.add_hessian(x, objective_factor * h * scheme_.quadrature(j), hxx, huu);
         const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + layout_.collocation(k, j), nx);
         add_dynamics_hessian(model_, x, u, disturbance_, lambda, h, hxx, hux);
-        if (spatial_at_collocation_points()) add_spatial_hessian(z, multipliers, k, j - 1, hxx);
+        // The node's heading's rotation, read by its spatial rows and its path rows.
+        const Rotation<double> rotation =
+            spatial_at_collocation_points() || path ? rotation_of(x[kHeading]) : Rotation<double>{1.0, 0.0};
+        if (spatial_at_collocation_points()) add_spatial_hessian(z, multipliers, k, j - 1, rotation, hxx);
         if (path) {
           for (int c = 0; c < 3; ++c)
             for (int r = c; r < 3; ++r) block(pose_slot(j, r), pose_slot(j, c)) += hxx(r, c);
-          add_path_hessian(multipliers, k, j - 1, pose.data(), curvature, block);
+          add_path_hessian(multipliers, k, j - 1, pose.data(), rotation, curvature, block);
         }
         const int first = layout_.state(k, j);
         for (const auto& [r, c] : state_hessian_) sink(first + r, first + c, hxx(r, c));
@@ -518,7 +526,8 @@ class DockingNlp {
       }
       for (const auto& [r, c] : control_hessian_) sink(layout_.control(k) + r, layout_.control(k) + c, huu(r, c));
       hxx.setZero(nx, nx);
-      add_spatial_hessian(z, multipliers, k, layout_.spatial_nodes_per_interval() - 1, hxx);
+      add_spatial_hessian(z, multipliers, k, layout_.spatial_nodes_per_interval() - 1,
+                          rotation_of(z[layout_.state(k + 1, 0) + kHeading]), hxx);
       const int end = layout_.state(k + 1, 0);
       for (const auto& [r, c] : interval_end_hessian_) sink(end + r, end + c, hxx(r, c));
       if (path) {
@@ -666,10 +675,11 @@ class DockingNlp {
 
   // Adds sum_rows multiplier * (d2g/dpsi2 into hxx(psi, psi), and the motion margin's Hessian
   // into the (u, v, r) block) of spatial node s of interval k.
-  void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, StateMatrix& hxx) const {
+  // `rotation`: the node's heading's.
+  void add_spatial_hessian(const double* z, const double* multipliers, int k, int s, const Rotation<double>& rotation,
+                           StateMatrix& hxx) const {
     const double* x = z + layout_.state(layout_.spatial_node(k, s));
     const double spacing = node_motion_margin() ? node_spacing(k, s) : 0.0;
-    const Rotation<double> rotation = rotation_of(x[kHeading]);
     double sum = 0.0;
     std::array<double, kMaxFaces> face_sum{};  // the braking distance is the same in every vertex's row of a face
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
@@ -696,11 +706,12 @@ class DockingNlp {
 
   // Adds sum_rows multiplier * the path margin's Hessian over interval k's poses, for the rows of
   // its collocation point s + 1.
-  void add_path_hessian(const double* multipliers, int k, int s, const double* pose, const PathCurvatureDerivatives& curvature,
-                        PoseMatrix& block) const {
+  // `rotation`: psi_{s+1}'s.
+  void add_path_hessian(const double* multipliers, int k, int s, const double* pose, const Rotation<double>& rotation,
+                        const PathCurvatureDerivatives& curvature, PoseMatrix& block) const {
     const int j = s + 1;
     const double h = grid_.length(k);
-    const PathPoint<double> point = path_point(path_scheme_, h, j, pose);
+    const PathPoint<double> point = path_point(path_scheme_, h, j, pose, rotation);
     double total = 0.0, radius_weighted = 0.0;
     for (int v = 0; v < static_cast<int>(model_.safety_boundary().size()); ++v) {
       const Eigen::Vector2d& vertex = model_.safety_boundary()[v];

@@ -199,27 +199,58 @@ struct BrakingDerivatives {
   Eigen::Matrix3d hessian;
 };
 
+// What the gradient and the Hessian share: w = a . R(psi) nu, its gradient in (psi, u, v) and
+// dB/dw, with q = smooth max(w, 0).
+struct BrakingTerms {
+  double du, dv, w;  // dw/du, dw/dv, w
+  Eigen::Vector3d dw;
+  SmoothPositive q;
+  double slope, first;  // t_r + q / a_b; dB/dw = slope q'
+};
+
+inline BrakingTerms braking_terms(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
+                                  const Rotation<double>& rotation, double surge, double sway) {
+  const double c = rotation.cosine, s = rotation.sine;
+  BrakingTerms t;
+  t.du = normal.x() * c + normal.y() * s;
+  t.dv = -normal.x() * s + normal.y() * c;
+  t.w = t.du * surge + t.dv * sway;
+  t.dw = Eigen::Vector3d(normal.x() * (-s * surge - c * sway) + normal.y() * (c * surge - s * sway), t.du, t.dv);
+  t.q = smooth_positive_derivatives(t.w, kBrakingSpeedFloor);
+  t.slope = envelope.reaction_time + t.q.value / envelope.deceleration;
+  t.first = t.slope * t.q.first;
+  return t;
+}
+
+// B~ = h(B - room)'s h' and h'' (with room > 0).
+inline SmoothPositive braking_room_terms(const BrakingEnvelope& envelope, const BrakingTerms& t) {
+  const double beyond = envelope.reaction_time * t.q.value + t.q.value * t.q.value / (2.0 * envelope.deceleration) - envelope.room;
+  return smooth_positive_derivatives(beyond, kBrakingRoomFloor);
+}
+
+// The gradient alone (what the Jacobian needs).
+inline Eigen::Vector3d braking_gradient(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
+                                        const Rotation<double>& rotation, double surge, double sway) {
+  const BrakingTerms t = braking_terms(envelope, normal, rotation, surge, sway);
+  const Eigen::Vector3d stop = t.first * t.dw;
+  if (envelope.room == 0.0) return stop;
+  return braking_room_terms(envelope, t).first * stop;
+}
+
 inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
                                               const Rotation<double>& rotation, double surge, double sway) {
-  const double c = rotation.cosine, s = rotation.sine;
-  // w = a . R(psi) nu: its gradient in (psi, u, v); d2w/dpsi2 = -w, d2w/dpsi du = dw/dv,
-  // d2w/dpsi dv = -dw/du, the rest zero.
-  const double du = normal.x() * c + normal.y() * s, dv = -normal.x() * s + normal.y() * c;
-  const double w = du * surge + dv * sway;
-  const Eigen::Vector3d dw(normal.x() * (-s * surge - c * sway) + normal.y() * (c * surge - s * sway), du, dv);
+  const BrakingTerms t = braking_terms(envelope, normal, rotation, surge, sway);
+  // d2w/dpsi2 = -w, d2w/dpsi du = dw/dv, d2w/dpsi dv = -dw/du, the rest zero.
   Eigen::Matrix3d d2w;
-  d2w << -w, dv, -du,  //
-      dv, 0.0, 0.0,     //
-      -du, 0.0, 0.0;
-  const SmoothPositive q = smooth_positive_derivatives(w, kBrakingSpeedFloor);
-  const double a = envelope.deceleration, slope = envelope.reaction_time + q.value / a;
+  d2w << -t.w, t.dv, -t.du,  //
+      t.dv, 0.0, 0.0,         //
+      -t.du, 0.0, 0.0;
   // B(q(w)): dB/dw = (t_r + q / a) q', d2B/dw2 = q'^2 / a + (t_r + q / a) q''.
-  const double first = slope * q.first, second = q.first * q.first / a + slope * q.second;
-  BrakingDerivatives stop{first * dw, second * dw * dw.transpose() + first * d2w};
+  const double second = t.q.first * t.q.first / envelope.deceleration + t.slope * t.q.second;
+  BrakingDerivatives stop{t.first * t.dw, second * t.dw * t.dw.transpose() + t.first * d2w};
   if (envelope.room == 0.0) return stop;
   // B~ = h(B - room): h' grad B, h'' grad B grad B' + h' hess B.
-  const double beyond = envelope.reaction_time * q.value + q.value * q.value / (2.0 * a) - envelope.room;
-  const SmoothPositive h = smooth_positive_derivatives(beyond, kBrakingRoomFloor);
+  const SmoothPositive h = braking_room_terms(envelope, t);
   return {h.first * stop.gradient, h.second * stop.gradient * stop.gradient.transpose() + h.first * stop.hessian};
 }
 inline BrakingDerivatives braking_derivatives(const BrakingEnvelope& envelope, const Eigen::Vector2d& normal,
@@ -358,12 +389,12 @@ struct PathPoint {
   Scalar north_rate, east_rate, turn_rate, cosine, sine;
 };
 
+// `rotation`: psi_j's, when the caller has it already (its node's rows read the same one).
 template <class Scalar>
-PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, const Scalar* pose) {
-  using std::cos;
-  using std::sin;
+PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, const Scalar* pose,
+                             const Rotation<Scalar>& rotation) {
   const Scalar zero = 0.0 * pose[0];  // see path_curvature
-  PathPoint<Scalar> p{j, zero, zero, zero, cos(pose[pose_slot(j, 2)]), sin(pose[pose_slot(j, 2)])};
+  PathPoint<Scalar> p{j, zero, zero, zero, rotation.cosine, rotation.sine};
   for (int r = 0; r <= scheme.degree(); ++r) {
     const double c = scheme.slope(r, j) / h;
     p.north_rate += c * pose[pose_slot(r, 0)];
@@ -371,6 +402,10 @@ PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, co
     p.turn_rate += c * pose[pose_slot(r, 2)];
   }
   return p;
+}
+template <class Scalar>
+PathPoint<Scalar> path_point(const PathMarginScheme& scheme, double h, int j, const Scalar* pose) {
+  return path_point(scheme, h, j, pose, rotation_of(pose[pose_slot(j, 2)]));
 }
 
 // g'_j = a . p'(tau_j) + psi'(tau_j) a . R'(psi_j) v, the polynomial's slope of row (normal, vertex).
@@ -404,38 +439,65 @@ struct PathCurvatureDerivatives {
   PoseMatrix translation_hessian, rotation_hessian;
 };
 
+// With `hessians` false only the gradients are written (what the Jacobian needs). Every
+// coefficient row is nonzero in one pose component only, so the Gram and outer-product terms are
+// formed on those components' slots alone: each entry receives the same products in the same
+// order as the dense forms would (the rest are zero), so the values are the dense forms' to the bit.
 inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h, const double* pose,
-                                       PathCurvatureDerivatives& out) {
+                                       PathCurvatureDerivatives& out, bool hessians = true) {
   const int d = scheme.degree(), n = 3 * (d + 1);
   out.translation_gradient.setZero(n);
   out.rotation_gradient.setZero(n);
-  out.translation_hessian.setZero(n, n);
-  out.rotation_hessian.setZero(n, n);
+  if (hessians) {
+    out.translation_hessian.setZero(n, n);
+    out.rotation_hessian.setZero(n, n);
+  }
   // Each Bernstein coefficient c_i = row_i . z (row_i sparse: one component of every node).
   auto coefficient_row = [&](const Eigen::MatrixXd& coefficients, int i, int component, double scale) {
     PoseVector row = PoseVector::Zero(n);
     for (int r = 0; r <= d; ++r) row(pose_slot(r, component)) = coefficients(i, r) * scale;
     return row;
   };
+  // The slots of the given components, in ascending order.
+  auto slots_of = [&](std::initializer_list<int> components, std::array<int, kMaxPoseVariables>& slots) {
+    int count = 0;
+    for (int slot = 0; slot < n; ++slot)
+      for (int component : components)
+        if (slot % 3 == component) slots[count++] = slot;
+    return count;
+  };
   const Eigen::Map<const Eigen::VectorXd> z(pose, n);
   // A and S: sqrt(sum_i c_i^2 + eps^2) has gradient sum c_i row_i / root and Hessian
   // sum row_i row_i' / root - g g' / root with g its gradient.
   const int second = static_cast<int>(scheme.second().rows());
   auto add_root_of_squares = [&](std::initializer_list<int> components, double floor, PoseVector& gradient, PoseMatrix& hessian) {
+    std::array<int, kMaxPoseVariables> slots;
+    const int count = slots_of(components, slots);
     double squares = floor * floor;
     PoseVector sum = PoseVector::Zero(n);
-    PoseMatrix gram = PoseMatrix::Zero(n, n);
+    PoseMatrix gram;
+    if (hessians) gram.setZero(n, n);
     for (int i = 0; i < second; ++i)
       for (int component : components) {
         const PoseVector row = coefficient_row(scheme.second(), i, component, 1.0 / (h * h));
         const double c = row.dot(z);
         squares += c * c;
         sum += c * row;
-        gram.noalias() += row * row.transpose();
+        if (!hessians) continue;
+        for (int b = 0; b <= d; ++b) {
+          const int column = pose_slot(b, component);
+          for (int a = 0; a <= d; ++a) gram(pose_slot(a, component), column) += row(column) * row(pose_slot(a, component));
+        }
       }
     const double root = std::sqrt(squares);
     gradient += sum / root;
-    hessian += gram / root - sum * sum.transpose() / (root * root * root);
+    if (!hessians) return;
+    const double cube = root * root * root;
+    for (int b = 0; b < count; ++b)
+      for (int a = 0; a < count; ++a) {
+        const int row = slots[a], column = slots[b];
+        hessian(row, column) += gram(row, column) / root - sum(row) * sum(column) / cube;
+      }
   };
   add_root_of_squares({0, 1}, kPathAccelerationFloor, out.translation_gradient, out.translation_hessian);
   add_root_of_squares({2}, kPathTurnFloor, out.rotation_gradient, out.rotation_hessian);
@@ -453,10 +515,22 @@ inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h,
   PoseVector cube = PoseVector::Zero(n);
   for (int i = 0; i < first; ++i) {
     cube += 2.0 * beta[i] * beta[i] * beta[i] * rate_rows[i];
-    out.rotation_hessian.noalias() += (6.0 * beta[i] * beta[i] / q) * rate_rows[i] * rate_rows[i].transpose();
+    if (!hessians) continue;
+    const double weight = 6.0 * beta[i] * beta[i] / q;
+    for (int b = 0; b <= d; ++b)
+      for (int a = 0; a <= d; ++a) {
+        const int row = pose_slot(a, 2), column = pose_slot(b, 2);
+        out.rotation_hessian(row, column) += rate_rows[i](column) * (weight * rate_rows[i](row));
+      }
   }
   out.rotation_gradient += cube / q;
-  out.rotation_hessian -= cube * cube.transpose() / (q * q * q);
+  if (!hessians) return;
+  const double q3 = q * q * q;
+  for (int b = 0; b <= d; ++b)
+    for (int a = 0; a <= d; ++a) {
+      const int row = pose_slot(a, 2), column = pose_slot(b, 2);
+      out.rotation_hessian(row, column) -= cube(row) * cube(column) / q3;
+    }
 }
 
 // The slope term's derivatives: h (first q(-g') + last q(g')) at collocation point p.point, added
@@ -491,7 +565,13 @@ inline void add_path_slope_derivatives(const PathMarginScheme& scheme, double h,
     if (!hessian) continue;
     // q'' g'_z g'_z' + q' sign g'_zz, with g'_zz = turning_slope (c e_psi' + e_psi c') - turn_rate turning e_psi e_psi'
     // (c: d psi'(tau_j)/d psi_r in the heading slots).
-    hessian->selfadjointView<Eigen::Lower>().rankUpdate(slope_gradient, scale * d2q);
+    // The lower triangle's rank-one update column by column, as Eigen's rankUpdate forms it
+    // (without its call and its dynamic-size set-up for a 12-vector).
+    const double factor = scale * d2q;
+    for (int c = 0; c < n; ++c) {
+      const double column_factor = factor * slope_gradient(c);
+      for (int r = c; r < n; ++r) (*hessian)(r, c) += column_factor * slope_gradient(r);
+    }
     const double first = scale * dq * sign;
     for (int r = 0; r <= d; ++r) {
       const double c = first * turning_slope * scheme.slope(r, j) / h;
