@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <type_traits>
 
 #include "derivative_check.hpp"
 #include "dockmpc/problem.hpp"
@@ -288,6 +291,20 @@ TEST(ModelDerivatives, MotionMarginMatchesAutodiffAndFiniteDifferences) {
         1e-13, 1e-11, "motion margin");
 }
 
+// The Jacobian's gradient-only braking_gradient gives the gradient of braking_derivatives (the
+// Hessian's) to the bit, over headings and speeds towards and away from the face.
+void expect_braking_gradient_is_the_derivatives_own(const internal::BrakingEnvelope& envelope, const Eigen::Vector2d& normal) {
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> heading(-kPi, kPi), speed(-4.0, 4.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const internal::Rotation<double> rotation = internal::rotation_of(heading(random));
+    const double u = speed(random), v = 0.25 * speed(random);
+    const Eigen::Vector3d gradient = internal::braking_gradient(envelope, normal, rotation, u, v);
+    const Eigen::Vector3d full = internal::braking_derivatives(envelope, normal, rotation, u, v).gradient;
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(gradient(i), full(i)) << "trial " << trial << " component " << i;
+  }
+}
+
 // The fault envelope's braking distance: gradient and Hessian in (psi, u, v) against autodiff of
 // the same templated function and central differences, at rest, moving away from the face, across
 // w = 0 (the rounded kink) and fast towards it.
@@ -301,6 +318,7 @@ TEST(ModelDerivatives, BrakingDistanceMatchesAutodiffAndFiniteDifferences) {
         [&](const auto& psi, const auto& u, const auto& v) { return internal::braking_distance(envelope, normal, psi, u, v); },
         [&](double psi, double u, double v) { return internal::braking_derivatives(envelope, normal, psi, u, v); }, x,
         1e-12, 1e-10, "braking distance");
+  expect_braking_gradient_is_the_derivatives_own(envelope, normal);
   // What it promises: never below the exact braking distance t_r max(w, 0) + max(w, 0)^2 / (2 a_b).
   for (double w = -3.0; w <= 3.0; w += 0.01) {
     const double exact = w > 0.0 ? envelope.reaction_time * w + w * w / (2.0 * envelope.deceleration) : 0.0;
@@ -325,6 +343,7 @@ TEST(ModelDerivatives, BrakingDistanceWithRoomMatchesAutodiffAndFiniteDifference
         [&](const auto& psi, const auto& u, const auto& v) { return internal::braking_distance(envelope, normal, psi, u, v); },
         [&](double psi, double u, double v) { return internal::braking_derivatives(envelope, normal, psi, u, v); }, x,
         1e-12, 1e-10, "braking distance with room");
+  expect_braking_gradient_is_the_derivatives_own(envelope, normal);
   const internal::BrakingEnvelope without_room{envelope.reaction_time, envelope.deceleration};
   for (double w = -3.0; w <= 3.0; w += 0.01) {
     const double stop = internal::braking_distance(without_room, Eigen::Vector2d(1.0, 0.0), 0.0, w, 0.0);
@@ -334,6 +353,66 @@ TEST(ModelDerivatives, BrakingDistanceWithRoomMatchesAutodiffAndFiniteDifference
   }
   // At rest the room takes the 14 cm of the speed floor: eps^2 / (4 (room - B)) is under 1 mm.
   EXPECT_LT(internal::braking_distance(envelope, normal, 0.3, 0.0, 0.0), 1e-3);
+}
+
+// The path margin's bound M = A + l (Q + S) over an interval's 12 poses (degree 3): the gradients
+// and Hessians of A and of Q + S against autodiff of the same templated path_curvature and
+// against central differences, at rest (the floors), turning, and fast with a sharp turn; and the
+// Jacobian's gradient-only mode gives the same gradients to the bit.
+TEST(ModelDerivatives, PathCurvatureMatchesAutodiffAndFiniteDifferences) {
+  const internal::PathMarginScheme scheme{CollocationScheme(3)};
+  const double h = 9.7;
+  const int n = 12;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (double scale : {0.0, 1.0, 20.0}) {
+    Eigen::VectorXd pose(n);
+    for (int r = 0; r <= 3; ++r) {
+      // Node r at time tau_r h moving along a curve, plus a disturbance of size `scale`.
+      const double t = r / 3.0;
+      pose(internal::pose_slot(r, 0)) = 100.0 + scale * (3.0 * t + unit(random));
+      pose(internal::pose_slot(r, 1)) = -40.0 + scale * (t * t + unit(random));
+      pose(internal::pose_slot(r, 2)) = 0.3 + 0.05 * scale * (t + unit(random));
+    }
+    if (scale == 0.0)
+      for (int r = 1; r <= 3; ++r)
+        for (int c = 0; c < 3; ++c) pose(internal::pose_slot(r, c)) = pose(internal::pose_slot(0, c));
+    internal::PathCurvatureDerivatives d, gradients_only;
+    internal::path_curvature_derivatives(scheme, h, pose.data(), d);
+    internal::path_curvature_derivatives(scheme, h, pose.data(), gradients_only, false);
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(gradients_only.translation_gradient(i), d.translation_gradient(i)) << scale << " " << i;
+      EXPECT_EQ(gradients_only.rotation_gradient(i), d.rotation_gradient(i)) << scale << " " << i;
+    }
+    auto part = [&](const auto& z, int which) {
+      using Scalar = std::decay_t<decltype(z(0))>;
+      std::array<Scalar, internal::kMaxPoseVariables> values;
+      for (int i = 0; i < n; ++i) values[i] = z(i);
+      Scalar translation, rotation;
+      internal::path_curvature(scheme, h, values.data(), translation, rotation);
+      return which == 0 ? translation : rotation;
+    };
+    for (int which = 0; which < 2; ++which) {
+      const std::string what = std::string(which == 0 ? "A" : "Q + S") + " at scale " + std::to_string(scale);
+      const Eigen::VectorXd gradient = which == 0 ? Eigen::VectorXd(d.translation_gradient) : Eigen::VectorXd(d.rotation_gradient);
+      const Eigen::MatrixXd hessian = which == 0 ? Eigen::MatrixXd(d.translation_hessian) : Eigen::MatrixXd(d.rotation_hessian);
+      const Eigen::MatrixXd ad = autodiff_jacobian(
+          [&](const ADVector& z) {
+            ADVector g(1);
+            g(0) = part(z, which);
+            return g;
+          },
+          pose);
+      // atol 1e-10: at rest each Bernstein coefficient is a cancellation of poses of about 100
+      // (about 1e-13 left), divided by the floor's root: gradients of about 1e-11 either way.
+      expect_matrix_near(gradient.transpose(), ad, 1e-10, 1e-10, what + " gradient vs autodiff");
+      const Eigen::MatrixXd ad2 = autodiff_hessian([&](const AD2Vector& z) { return part(z, which); }, pose);
+      expect_matrix_near(hessian, ad2, 1e-12, 1e-9, what + " Hessian vs autodiff");
+      const Eigen::MatrixXd fd = finite_difference_jacobian(
+          [&](const Eigen::VectorXd& z) { return Eigen::VectorXd::Constant(1, part(z, which)); }, pose);
+      expect_matrix_near(gradient.transpose(), fd, 1e-7, 1e-5, what + " gradient vs finite differences");
+    }
+  }
 }
 
 TEST(VesselModel, RejectsBadParametersNamingTheField) {
