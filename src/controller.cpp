@@ -258,11 +258,12 @@ struct Controller::Implementation {
     // Stuck (no progress for stall.time), nodes are pushed into the next overlap at the pace (HandOver).
     const bool stuck = options.stall.enabled && has_stall_reference && time - progress_since >= options.stall.time;
     corridor_replanned = false;
-    if (corridor_outstayed(time)) {
+    if (corridor_outstayed(time) || corridor_replan_requested) {
       regions.reset();
       corridor_replanned = true;
       corridor_replan_after = time + options.regions.corridor.replan_interval;
     }
+    corridor_replan_requested = false;
     regions.assign(state, guess.first_interval_s, !holding, solver, {has_plan() ? &plan : nullptr, time - plan_time, stuck});
     stall_recovery = false;
     left_region_recovery = false;
@@ -422,9 +423,12 @@ struct Controller::Implementation {
   // converging (channel run 906 of the fault-tolerant configuration), so a new corridor from here.
   bool corridor_outstayed(double time) const {
     const CorridorOptions& corridor = options.regions.corridor;
-    return options.regions.source == RegionSource::kCorridor && corridor.replan_after_safe_stops > 0 &&
-           regions.corridor() != nullptr &&
-           consecutive_failures > options.max_consecutive_failures + corridor.replan_after_safe_stops &&
+    return corridor_may_replan(time) && corridor.replan_after_safe_stops > 0 &&
+           consecutive_failures > options.max_consecutive_failures + corridor.replan_after_safe_stops;
+  }
+  // A corridor planned before, and none planned anew within replan_interval.
+  bool corridor_may_replan(double time) const {
+    return options.regions.source == RegionSource::kCorridor && regions.corridor() != nullptr &&
            time >= corridor_replan_after;
   }
 
@@ -618,6 +622,13 @@ struct Controller::Implementation {
         return;
       }
     }
+    // The corridor planned before the fault may be what the plans cannot follow with the thrust
+    // left: first a new one from here (CorridorOptions::replan_before_holding).
+    if (corridor_may_replan(time) && options.regions.corridor.replan_before_holding) {
+      corridor_replan_requested = true;
+      unreachable_plans = 0;
+      return;
+    }
     holding = true;
     solver.set_dock_pose(state.head<3>());
   }
@@ -777,6 +788,7 @@ struct Controller::Implementation {
   // next new corridor may be planned, and whether this step's solve planned one.
   double corridor_replan_after = -1e300;
   bool corridor_replanned = false;
+  bool corridor_replan_requested = false;  // check_reach: the next solve plans a new corridor
   // A thruster's status changed and no plan has converged since: a plan prepared before the
   // change (advanced step) is not flown, the next solve is at the measurement, and real-time
   // iterations give way to converged solves until one converges (reference with faults, one
@@ -805,6 +817,7 @@ void Controller::reset() {
   implementation_->replan_after = -1e300;
   implementation_->reach_retry_after = -1e300;
   implementation_->corridor_replan_after = -1e300;
+  implementation_->corridor_replan_requested = false;
   implementation_->regions.reset();
 }
 

@@ -211,6 +211,7 @@ RegionSource read_regions(ObjectReader& g, Scenario& s) {
     o.corridor.hand_over_at_pace = c.boolean("hand_over_at_pace", o.corridor.hand_over_at_pace);
     o.corridor.replan_after_safe_stops = c.integer("replan_after_safe_stops", o.corridor.replan_after_safe_stops);
     o.corridor.replan_interval = c.number("replan_interval_s", o.corridor.replan_interval);
+    o.corridor.replan_before_holding = c.boolean("replan_before_holding", o.corridor.replan_before_holding);
     c.finish();
     if (!o.corridor.IsValid(&error)) throw std::invalid_argument("regions.corridor." + error);
   } else {

@@ -395,5 +395,34 @@ TEST(CorridorReplan, TheChannelRunHeldAtRestGetsUnderWay) {
   EXPECT_GE(summary.min_boundary_distance_m, 0.0);
 }
 
+// Marina run 48 of data/campaigns/marina_faults.json (azimuth 1 lost at 16.6 s): on the corridor
+// planned from the start the vessel came to rest in front of the slip, 121 m from the berth, and
+// the plans no longer reached it, so the controller held there for good. With
+// CorridorOptions::replan_before_holding it first plans a new corridor from there, and docks
+// (measured: at 345.0 s, one new corridor, S_b 2.53 m from land); without it, held (at 240 s,
+// to the time limit).
+TEST(CorridorReplan, AFaultedVesselPlansANewCorridorBeforeItHolds) {
+  for (const bool replan : {true, false}) {
+    Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/tests/data/marina_faults_run48.json");
+    s.controller.regions.corridor.replan_before_holding = replan;
+    s.simulation.time_limit = 420.0;
+    const ClosedLoopSummary summary = fly(s).summary;
+    std::printf("new corridor before holding %s: docked %d at %.1f s, held %d, new corridors %d, S_b %.3f m from land\n",
+                replan ? "on" : "off", summary.docked, summary.time_to_dock_s, summary.held, summary.corridor_replans,
+                summary.min_boundary_distance_m);
+    EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+    if (replan) {
+      EXPECT_TRUE(summary.docked);
+      EXPECT_FALSE(summary.held);
+      EXPECT_EQ(summary.corridor_replans, 1);
+      EXPECT_LT(summary.time_to_dock_s, 400.0);  // measured 345.0 s
+    } else {
+      EXPECT_FALSE(summary.docked);
+      EXPECT_TRUE(summary.held);
+      EXPECT_EQ(summary.corridor_replans, 0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dockmpc

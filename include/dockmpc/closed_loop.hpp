@@ -122,7 +122,7 @@ struct ClosedLoopSummary {
   int budget_misses = 0;                  // steps whose solve took longer than the sample period
   int faults = 0;                         // thruster failures that happened during the run
   int stalls = 0;                         // steps that found a stall and re-planned (ControllerOutput::stall_recovery)
-  int corridor_replans = 0;               // new corridors after a long safe stop (ControllerOutput::corridor_replanned)
+  int corridor_replans = 0;               // new corridors after a long safe stop or before holding (ControllerOutput::corridor_replanned)
   int left_region_recoveries = 0;         // steps whose plan let S_b out and were re-planned (ControllerOutput::left_region_recovery)
   int failure_recoveries = 0;             // steps that tried other guesses before the safe stop (ControllerOutput::failure_recovery)
   int rejected_plans = 0;                 // steps whose solved plan was not flown (ControllerOutput::plan_rejected)

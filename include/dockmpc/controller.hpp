@@ -237,7 +237,8 @@ struct ControllerOutput {
   // the step converged); its iterations and solve time include them all.
   bool iterate_corrected = false;
   // With a corridor: the vessel had been in the safe stop longer than
-  // CorridorOptions::replan_after_safe_stops, and this step's solve planned a new corridor from
+  // CorridorOptions::replan_after_safe_stops, or after a fault the controller would have held
+  // (CorridorOptions::replan_before_holding), and this step's solve planned a new corridor from
   // where it is.
   bool corridor_replanned = false;
 };
