@@ -141,6 +141,8 @@ TEST(Scenario, BadFieldsAreNamedWithTheirValue) {
                "regions.corridor.replan_after_safe_stops", "-3");
   expect_error([](auto& d) { d["regions"] = {{"corridor", {{"replan_interval_s", -1.5}}}}; },
                "regions.corridor.replan_interval_s", "-1.5");
+  expect_error([](auto& d) { d["regions"] = {{"corridor", {{"replan_before_holding", "sometimes"}}}}; },
+               "regions.corridor.replan_before_holding", "sometimes");
   expect_error([](auto& d) { d["solver"] = {{"riccati", {{"barrier_oracle", "loqo"}}}}; }, "solver.riccati.barrier_oracle",
                "loqo");
 }
