@@ -57,7 +57,7 @@ struct CorridorOptions {
   // from where the vessel is (at most once per replan_interval), and holds only if the plans
   // from that one do not reach either. The corridor planned before the fault can be what they
   // cannot follow with the thrust that is left (marina runs 18, 23, 24, 37, 46, 48 of
-  // data/campaigns/marina_faults.json, azimuth 1 lost or stuck: held at rest 110-160 m off the
+  // data/campaigns/marina_faults.json, azimuth 1 lost or stuck: held 13-160 m off the
   // berth, which each reaches from there on a new corridor; docs/benchmarks.md, "Session 34").
   // A run that never comes to hold is unchanged. false: hold at once.
   bool replan_before_holding = true;
