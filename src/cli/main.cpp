@@ -334,7 +334,7 @@ int run_dock(const CommandLine& line) {
                 s.sensitivity_corrected);
     if (s.stalls > 0) std::printf("stalls              %d (re-planned from other guesses)\n", s.stalls);
     if (s.corridor_replans > 0)
-      std::printf("new corridors       %d (planned from where the vessel was, after a long safe stop)\n", s.corridor_replans);
+      std::printf("new corridors       %d (planned from where the vessel was, after a long safe stop or before holding)\n", s.corridor_replans);
     if (s.reach_recoveries > 0)
       std::printf("before holding      %d (plans that did not reach the berth after a fault: re-planned from other guesses)\n",
                   s.reach_recoveries);

@@ -255,7 +255,7 @@ int run_report(const CommandLine& line) {
   std::printf("stalls              %d (in %d runs), each re-planned from other guesses\n", summary["stalls"].get<int>(),
               summary["runs_with_stalls"].get<int>());
   if (summary["corridor_replans"].get<int>() > 0)
-    std::printf("new corridors       %d, planned from where the vessel was after a long safe stop\n",
+    std::printf("new corridors       %d, planned from where the vessel was after a long safe stop or before holding\n",
                 summary["corridor_replans"].get<int>());
   std::printf("fallbacks           in %d runs; %d safe-stop steps\n", summary["runs_with_fallbacks"].get<int>(),
               summary["safe_stop_steps"].get<int>());
