@@ -58,12 +58,12 @@ def starts_figure(name, scenario, runs, path):
     save(fig, path)
 
 
-def histogram(values, xlabel, title, path, marker=None):
+def histogram(values, xlabel, title, path, marker=None, marker_label="region boundary"):
     fig, ax = plt.subplots(figsize=(7, 4))
     if values:
         ax.hist(values, bins=min(40, max(5, len(values) // 5)), color="tab:blue", alpha=0.8)
     if marker is not None:
-        ax.axvline(marker, color="tab:red", ls="--", lw=1.2, label="region boundary")
+        ax.axvline(marker, color="tab:red", ls="--", lw=1.2, label=marker_label)
         ax.legend(fontsize=8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("runs")
@@ -106,8 +106,13 @@ def main(argv):
     histogram(docked, "time to dock [s]", f"{name}: time to dock ({len(docked)} of {len(runs)} docked)",
               paths["time_to_dock"])
     clearance = [r["hull_clearance_m"] for r in runs if "hull_clearance_m" in r]
-    histogram(clearance, "smallest distance of the hull $S_v$ to the region's boundary [m]",
-              f"{name}: clearance of the hull over each run", paths["clearance"], marker=0.0)
+    # Regions other than the given one are drawn from the land, and the clearance is measured to it
+    # (closed_loop.cpp: from_land).
+    from_land = scenario.get("regions", {}).get("source", "given") != "given"
+    boundary = "the land" if from_land else "the region's boundary"
+    histogram(clearance, f"smallest distance of the hull $S_v$ to {boundary} [m]",
+              f"{name}: clearance of the hull over each run", paths["clearance"], marker=0.0,
+              marker_label="land" if from_land else "region boundary")
     solve_time_figure(name, runs, sample_period, paths["solve_time"])
     for path in paths.values():
         print(path)
