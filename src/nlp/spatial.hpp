@@ -458,21 +458,11 @@ inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h,
     for (int r = 0; r <= d; ++r) row(pose_slot(r, component)) = coefficients(i, r) * scale;
     return row;
   };
-  // The slots of the given components, in ascending order.
-  auto slots_of = [&](std::initializer_list<int> components, std::array<int, kMaxPoseVariables>& slots) {
-    int count = 0;
-    for (int slot = 0; slot < n; ++slot)
-      for (int component : components)
-        if (slot % 3 == component) slots[count++] = slot;
-    return count;
-  };
   const Eigen::Map<const Eigen::VectorXd> z(pose, n);
   // A and S: sqrt(sum_i c_i^2 + eps^2) has gradient sum c_i row_i / root and Hessian
   // sum row_i row_i' / root - g g' / root with g its gradient.
   const int second = static_cast<int>(scheme.second().rows());
   auto add_root_of_squares = [&](std::initializer_list<int> components, double floor, PoseVector& gradient, PoseMatrix& hessian) {
-    std::array<int, kMaxPoseVariables> slots;
-    const int count = slots_of(components, slots);
     double squares = floor * floor;
     PoseVector sum = PoseVector::Zero(n);
     PoseMatrix gram;
@@ -493,11 +483,13 @@ inline void path_curvature_derivatives(const PathMarginScheme& scheme, double h,
     gradient += sum / root;
     if (!hessians) return;
     const double cube = root * root * root;
-    for (int b = 0; b < count; ++b)
-      for (int a = 0; a < count; ++a) {
-        const int row = slots[a], column = slots[b];
-        hessian(row, column) += gram(row, column) / root - sum(row) * sum(column) / cube;
-      }
+    for (int column_component : components)
+      for (int row_component : components)
+        for (int b = 0; b <= d; ++b)
+          for (int a = 0; a <= d; ++a) {
+            const int row = pose_slot(a, row_component), column = pose_slot(b, column_component);
+            hessian(row, column) += gram(row, column) / root - sum(row) * sum(column) / cube;
+          }
   };
   add_root_of_squares({0, 1}, kPathAccelerationFloor, out.translation_gradient, out.translation_hessian);
   add_root_of_squares({2}, kPathTurnFloor, out.rotation_gradient, out.rotation_hessian);
