@@ -8,6 +8,9 @@
 
 #include "dockmpc/closed_loop.hpp"
 #include "dockmpc/controller.hpp"
+#include "dockmpc/geometry.hpp"
+#include "dockmpc/region.hpp"
+#include "dockmpc/vessel.hpp"
 #include "nlp/docking_nlp.hpp"
 #include "nlp_fixtures.hpp"
 
@@ -562,6 +565,98 @@ INSTANTIATE_TEST_SUITE_P(
                       Failure{2, 80, ThrusterStatus::kLost}, Failure{0, 55, ThrusterStatus::kStuck},
                       Failure{1, 55, ThrusterStatus::kStuck}),
     [](const auto& info) { return failure_name(info.param); });
+
+// A thruster lost (or an azimuth stuck) at the worst moment of the reference approach, flown with
+// the fault-tolerant configuration (data/reference_path_envelope.json: the path margin and the
+// fault envelope). The worst moment is found, not chosen: in the approach flown without a fault,
+// the sample at which some vertex of S_b moves towards a face fastest for the room it has left,
+// i.e. at which stopping short of the face takes the largest deceleration w^2 / (2 d). Measured:
+// at 50 s, the stern running at 7.17 m/s towards the face x = -50 m, 201.6 m from it (0.127 m/s^2
+// to stop, the envelope's 0.15 after its reaction time). Each single failure there: docked, S_b
+// and the hull inside at every plant sub-step (measured: S_b at least 24.42 m inside, the berth's
+// own clearance, in all five). The reference case as stated (data/reference.json) reaches
+// 9.97 m/s towards that face 143.5 m from it (0.346 m/s^2) at 42 s, and azimuth 2 lost there leaves
+// S_b 0.26 m from the face (`dockmpc dock` of each, docs/benchmarks.md, "Session 35").
+struct FailureMode {
+  int thruster;
+  ThrusterStatus mode;
+};
+
+class WorstMomentFailure : public ::testing::TestWithParam<FailureMode> {};
+
+double worst_moment(const ClosedLoopRun& run, const DockingProblem& problem, double* deceleration) {
+  const ConvexRegion region = ConvexRegion::from_vertices(problem.region, "region");
+  const std::vector<Eigen::Vector2d> boundary = VesselModel(problem.vessel).safety_boundary();
+  double worst_time = 0.0;
+  *deceleration = 0.0;
+  for (const Sample& sample : run.samples) {
+    const Eigen::VectorXd& x = sample.state;
+    const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
+    for (const Eigen::Vector2d& b : boundary) {
+      const Eigen::Vector2d position = placed(b, x.head<3>());
+      // The vertex's velocity: the body velocity plus r x b, turned into the world frame.
+      const double surge = x(kSurge) - x(kYawRate) * b.y(), sway = x(kSway) + x(kYawRate) * b.x();
+      const Eigen::Vector2d velocity(c * surge - s * sway, s * surge + c * sway);
+      for (int f = 0; f < region.face_count(); ++f) {
+        const Eigen::Vector2d normal = region.normals().row(f).transpose();
+        const double towards = normal.dot(velocity), room = region.offsets()(f) - normal.dot(position);
+        if (towards <= 0.0) continue;
+        const double needed = towards * towards / (2.0 * std::max(room, 1e-3));
+        if (needed > *deceleration) *deceleration = needed, worst_time = sample.time;
+      }
+    }
+  }
+  return worst_time;
+}
+
+TEST_P(WorstMomentFailure, FaultTolerantReferenceKeepsTheHullInside) {
+  const Scenario s = load_scenario(DOCKMPC_SOURCE_DIR "/data/reference_path_envelope.json");
+  ASSERT_GT(s.problem.transcription.braking_deceleration, 0.0);
+  ASSERT_TRUE(s.problem.transcription.path_margin);
+  const ControllerOptions options = testing::generous_budget(s.controller);
+  const ClosedLoopRun intact = run_closed_loop(s.problem, s.solver, options, s.simulation, s.initial_state);
+  ASSERT_TRUE(intact.summary.success);
+  double deceleration = 0.0;
+  const double moment = worst_moment(intact, s.problem, &deceleration);
+  // The envelope's own deceleration bounds what the plan asks of a stop (measured 0.127 m/s^2).
+  EXPECT_GT(moment, 0.0);
+  EXPECT_LE(deceleration, s.problem.transcription.braking_deceleration);
+
+  const FailureMode f = GetParam();
+  SimulationSettings settings = s.simulation;
+  settings.faults.push_back({f.thruster, moment, f.mode});
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("worst moment %.1f s (%.3f m/s^2 to stop); thruster %d %s there: docked %d at %.1f s, S_b %.3f m, hull %.3f m inside\n",
+              moment, deceleration, f.thruster, to_string(f.mode), summary.docked, summary.time_to_dock_s,
+              summary.min_boundary_distance_m, summary.min_hull_distance_m);
+  EXPECT_EQ(summary.faults, 1);
+  EXPECT_TRUE(summary.success);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0) << "S_b left the region";
+  EXPECT_GE(summary.min_hull_distance_m, 0.0) << "the hull left the region";
+  EXPECT_GE(summary.min_boundary_distance_m, 2.4);  // a tenth of the measured 24.42 m
+}
+
+// Without the envelope the same search finds a moment no stop after a failure can be sure of:
+// the reference case as stated asks 0.346 m/s^2 at 42 s (measured), beyond the 0.15 m/s^2 that
+// the envelope allows for what a single failure leaves.
+TEST(WorstMoment, TheReferenceAsStatedAsksMoreOfAStopThanAFailureLeaves) {
+  const Scenario s = testing::reference_scenario();
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
+  ASSERT_TRUE(run.summary.success);
+  double deceleration = 0.0;
+  const double moment = worst_moment(run, s.problem, &deceleration);
+  std::printf("reference as stated: worst moment %.1f s, %.3f m/s^2 to stop\n", moment, deceleration);
+  EXPECT_GT(deceleration, 0.15 * 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Reference, WorstMomentFailure,
+                         ::testing::Values(FailureMode{0, ThrusterStatus::kLost}, FailureMode{1, ThrusterStatus::kLost},
+                                           FailureMode{2, ThrusterStatus::kLost}, FailureMode{0, ThrusterStatus::kStuck},
+                                           FailureMode{1, ThrusterStatus::kStuck}),
+                         [](const auto& info) {
+                           return northern_clipper().thrusters[info.param.thruster].name + "_" + to_string(info.param.mode);
+                         });
 
 // Both azimuths lost before getting under way: the tunnel thruster alone cannot bring the vessel
 // to the berth. It makes way towards it as long as its plans do (ControllerOptions::hold_progress),
