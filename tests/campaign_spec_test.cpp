@@ -72,7 +72,7 @@ TEST(Campaign, EveryShippedScenarioAndSpecReadsAndDraws) {
     ++campaigns;
   }
   EXPECT_GE(scenario_names.size(), 14u);  // data/*.json: 14 in session 30
-  EXPECT_GE(campaigns, 27);               // data/campaigns/*.json: 27 in session 34
+  EXPECT_GE(campaigns, 29);               // data/campaigns/*.json: 29 in session 35
 }
 
 TEST(Campaign, StartsKeepTheSafetyBoundaryInsideTheRegionAndSpreadOverIt) {
