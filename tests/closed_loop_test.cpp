@@ -695,6 +695,42 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   EXPECT_LT(std::hypot(end(3), end(4)), 0.05);
 }
 
+// The same in a current the tunnel alone cannot hold (0.1 m/s towards the north, along the hull
+// at the berth's heading): the controller makes way with the estimated current in its model,
+// holds where its plans stop making way, and the vessel then drifts, slower than the water,
+// inside the region (measured: held from 514 s, 51.0 m off the berth at the end, drifting
+// 0.043 m/s over the last 300 s; S_b at least 24.42 m inside, its start's clearance, at every
+// plant sub-step). A held vessel that cannot hold still keeps its region: the
+// plan under the estimated disturbance keeps the spatial rows.
+TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 900.0;
+  settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
+  settings.disturbances.current = Eigen::Vector2d(0.1, 0.0);
+  ControllerOptions options = testing::generous_budget(s.controller);
+  ASSERT_TRUE(options.estimator.enabled);
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ClosedLoopSummary& summary = run.summary;
+  EXPECT_FALSE(summary.docked);
+  EXPECT_TRUE(summary.held);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+  EXPECT_GE(summary.min_boundary_distance_m, 2.4);  // a tenth of the measured 24.42 m
+  const Sample& end = run.samples.back();
+  const Sample* before = &run.samples.front();
+  for (const Sample& sample : run.samples)
+    if (sample.time <= end.time - 300.0) before = &sample;
+  ASSERT_TRUE(before->holding);
+  const double drift = std::hypot(end.state(0) - before->state(0), end.state(1) - before->state(1)) / (end.time - before->time);
+  double first_hold = -1.0;
+  for (const Sample& sample : run.samples)
+    if (sample.holding && first_hold < 0.0) first_hold = sample.time;
+  std::printf("held in a 0.1 m/s current from %.0f s: %.1f m from the berth at the end, drifting %.3f m/s over the last %.0f s, S_b %.2f m inside\n",
+              first_hold, std::hypot(end.state(0), end.state(1)), drift, end.time - before->time, summary.min_boundary_distance_m);
+  EXPECT_LT(drift, 0.1);  // slower than the water (measured 0.04 m/s)
+}
+
 // A berth beyond the horizon is not out of reach: with a 60 s horizon the reference plans cannot
 // end at the berth 381 m away, and after azimuth 1 is lost at 5 s the plans that only had to end
 // at the berth made the controller hold the vessel at its start (measured: 379.8 m off at 400 s);
