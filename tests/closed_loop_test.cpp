@@ -731,6 +731,28 @@ TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
   EXPECT_LT(drift, 0.1);  // slower than the water (measured 0.04 m/s)
 }
 
+// And where that current carries the vessel straight at a face: the same faults and current from a
+// start 38 m off the north-east face, broadside to the current (x = 360 m, y = -100 m, heading
+// 90 deg), 1500 s. The tunnel turns and moves the vessel clear before it holds (measured: S_b
+// 1.065 m from that face at about 57 s, its closest over every plant sub-step; the hull 4.88 m;
+// not docked, held).
+TEST(ThrusterFailures, CarriedAtAFaceWithTheTunnelAloneTheVesselStaysInside) {
+  const Scenario s = testing::reference_scenario();
+  SimulationSettings settings = s.simulation;
+  settings.time_limit = 1500.0;
+  settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
+  settings.disturbances.current = Eigen::Vector2d(0.1, 0.0);
+  Eigen::VectorXd start = s.initial_state;
+  start.head<3>() << 360.0, -100.0, kPi / 2;
+  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), settings, start);
+  const ClosedLoopSummary& summary = run.summary;
+  std::printf("carried at a face: docked %d, held %d, S_b %.3f m, hull %.3f m inside at the closest\n", summary.docked,
+              summary.held, summary.min_boundary_distance_m, summary.min_hull_distance_m);
+  EXPECT_TRUE(summary.held);
+  EXPECT_GE(summary.min_boundary_distance_m, 0.0);
+  EXPECT_GE(summary.min_hull_distance_m, 0.0);
+}
+
 // A berth beyond the horizon is not out of reach: with a 60 s horizon the reference plans cannot
 // end at the berth 381 m away, and after azimuth 1 is lost at 5 s the plans that only had to end
 // at the berth made the controller hold the vessel at its start (measured: 379.8 m off at 400 s);
