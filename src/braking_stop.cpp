@@ -44,6 +44,20 @@ double pushing_angle(double angle, double target, double lower, double upper) {
   return best;
 }
 
+// The face stop's goal: the turn of alpha* within the limits (pushing_angle), unless that turn
+// is the long way round (over a quarter turn: the limits are between the azimuth and alpha*, as
+// from +150 deg to -150 deg within +-170 deg, 300 deg through zero) and a limit already pushes
+// within 60 deg of alpha*: then the nearer such limit, reached in a fraction of the time and
+// pushing at cos(limit - alpha*) of full thrust all the way.
+double face_stop_angle(double angle, double target, double lower, double upper) {
+  const double goal = pushing_angle(angle, target, lower, upper);
+  if (std::abs(goal - angle) <= std::numbers::pi / 2.0) return goal;
+  double best = goal;
+  for (const double limit : {lower, upper})
+    if (std::cos(limit - target) > kFaceStopCosine && std::abs(limit - angle) < std::abs(best - angle)) best = limit;
+  return best;
+}
+
 }  // namespace
 
 Command braking_command(const VesselModel& model, const std::vector<ThrusterStatus>& status, const Eigen::VectorXd& state) {
@@ -141,7 +155,7 @@ Command face_stop_command(const VesselModel& model, const std::vector<ThrusterSt
   for (int a = 0; a < model.azimuth_count(); ++a) {
     const int i = model.azimuth_thruster(a);
     const double angle = model.thruster_angle(state, i);
-    const double goal = pushing_angle(angle, wanted, thrusters[i].min_angle, thrusters[i].max_angle);
+    const double goal = face_stop_angle(angle, wanted, thrusters[i].min_angle, thrusters[i].max_angle);
     command.azimuth_rates(a) = applied_rate(model, a, kBrakingTurnGain * (goal - angle), status[i]);
     const double force = std::cos(angle - wanted) > kFaceStopCosine ? thrusters[i].max_force : 0.0;
     command.forces(i) = applied_force(model, i, force, status[i]);

@@ -37,8 +37,10 @@ Command braking_command(const VesselModel& model, const std::vector<ThrusterStat
 // A stop towards one face (`face_normal`, NED, pointing out of the region): the motion along it is
 // taken out as fast as this simple law can, whatever it does across it. Every working azimuth
 // turns at up to kBrakingTurnGain per radian (its rate limit) towards pushing straight against
-// the normal (to the nearer angle limit where that lies beyond them) and pushes at full thrust
-// once within 60 deg of it; a stuck azimuth pushes likewise at its frozen angle; the fixed-angle
+// the normal (to the nearer angle limit where that lies beyond them; to the near limit instead
+// where the turn is the long way round the limits and that limit pushes within 60 deg of the
+// normal already) and pushes at full thrust once within 60 deg of it; a stuck azimuth pushes
+// likewise at its frozen angle; the fixed-angle
 // thrusters cancel the azimuths' yaw moment as far as they can. Zero once the vessel no longer
 // moves towards the face. What it is for: a stop that exists, so that the distance it takes is an
 // upper bound on the least stopping distance (src/fault_stop_sweep.hpp). The zero command for a

@@ -92,6 +92,31 @@ TEST(FaultStop, TheLawPushesOnlyAgainstTheFaceAndKeepsEveryLimit) {
   EXPECT_GT(idle, 500);
 }
 
+// An azimuth whose straight push lies the long way round its limits (at +155 deg, the push
+// wanted at -150 deg: 305 deg through zero within +-170 deg) turns instead to the near limit,
+// +170 deg, 40 deg off the push, pushing all the way (55 deg off now); one whose push is a short
+// turn away still turns to it. Nothing failed; the vessel moves at 30 deg in the body frame
+// towards a face of that normal, so the push wanted is at -150 deg. (The law before turned the
+// first azimuth the long way: the worst cases of `dockmpc braking`, docs/formulation.md.)
+TEST(FaultStop, AnAzimuthThatWouldTurnTheLongWayPushesFromItsNearLimit) {
+  const VesselModel model(northern_clipper());
+  const std::vector<ThrusterStatus> status(model.thruster_count(), ThrusterStatus::kWorking);
+  Eigen::VectorXd state = Eigen::VectorXd::Zero(model.state_size());
+  state(kSurge) = std::cos(30.0 * kDegree);
+  state(kSway) = std::sin(30.0 * kDegree);
+  state(kFirstAngle) = 155.0 * kDegree;       // the long way to -150 deg; +170 deg is 15 deg away
+  state(kFirstAngle + 1) = -120.0 * kDegree;  // a short turn to -150 deg
+  const Command command = internal::face_stop_command(model, status, state, Eigen::Vector2d(std::cos(30.0 * kDegree), std::sin(30.0 * kDegree)));
+  EXPECT_GT(command.azimuth_rates(0), 0.0);  // towards +170 deg, not down through zero
+  EXPECT_LT(command.azimuth_rates(1), 0.0);  // towards -150 deg
+  EXPECT_EQ(command.forces(model.azimuth_thruster(0)), model.parameters().thrusters[0].max_force);
+  // From +170 deg it stays there and pushes.
+  state(kFirstAngle) = 170.0 * kDegree;
+  const Command at_limit = internal::face_stop_command(model, status, state, Eigen::Vector2d(std::cos(30.0 * kDegree), std::sin(30.0 * kDegree)));
+  EXPECT_EQ(at_limit.azimuth_rates(0), 0.0);
+  EXPECT_EQ(at_limit.forces(model.azimuth_thruster(0)), model.parameters().thrusters[0].max_force);
+}
+
 // Northern Clipper on a coarse grid: every case of every single failure stops, no worst case is
 // shorter than all the thrust and the damping at the start speed could make it
 // (w^2 / (2 (sum f_max + d w) / m)), and the worst travel grows with speed. (A failure's worst
