@@ -702,15 +702,22 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
 // 0.043 m/s over the last 300 s; S_b at least 24.42 m inside, its start's clearance, at every
 // plant sub-step). A held vessel that cannot hold still keeps its region: the
 // plan under the estimated disturbance keeps the spatial rows.
-TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
+// Both azimuths lost at the start, the tunnel alone left, in a 0.1 m/s current towards the north.
+ClosedLoopRun tunnel_alone_in_current(const Eigen::Vector3d& start_pose, double time_limit) {
   const Scenario s = testing::reference_scenario();
   SimulationSettings settings = s.simulation;
-  settings.time_limit = 900.0;
+  settings.time_limit = time_limit;
   settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
   settings.disturbances.current = Eigen::Vector2d(0.1, 0.0);
-  ControllerOptions options = testing::generous_budget(s.controller);
-  ASSERT_TRUE(options.estimator.enabled);
-  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, options, settings, s.initial_state);
+  const ControllerOptions options = testing::generous_budget(s.controller);
+  EXPECT_TRUE(options.estimator.enabled);
+  Eigen::VectorXd start = s.initial_state;
+  start.head<3>() = start_pose;
+  return run_closed_loop(s.problem, s.solver, options, settings, start);
+}
+
+TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
+  const ClosedLoopRun run = tunnel_alone_in_current(testing::reference_scenario().initial_state.head<3>(), 900.0);
   const ClosedLoopSummary& summary = run.summary;
   EXPECT_FALSE(summary.docked);
   EXPECT_TRUE(summary.held);
@@ -737,14 +744,7 @@ TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
 // 1.065 m from that face at about 57 s, its closest over every plant sub-step; the hull 4.88 m;
 // not docked, held).
 TEST(ThrusterFailures, CarriedAtAFaceWithTheTunnelAloneTheVesselStaysInside) {
-  const Scenario s = testing::reference_scenario();
-  SimulationSettings settings = s.simulation;
-  settings.time_limit = 1500.0;
-  settings.faults = {{0, 0.0, ThrusterStatus::kLost}, {1, 0.0, ThrusterStatus::kLost}};
-  settings.disturbances.current = Eigen::Vector2d(0.1, 0.0);
-  Eigen::VectorXd start = s.initial_state;
-  start.head<3>() << 360.0, -100.0, kPi / 2;
-  const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), settings, start);
+  const ClosedLoopRun run = tunnel_alone_in_current(Eigen::Vector3d(360.0, -100.0, kPi / 2), 1500.0);
   const ClosedLoopSummary& summary = run.summary;
   std::printf("carried at a face: docked %d, held %d, S_b %.3f m, hull %.3f m inside at the closest\n", summary.docked,
               summary.held, summary.min_boundary_distance_m, summary.min_hull_distance_m);
