@@ -591,12 +591,11 @@ double worst_moment(const ClosedLoopRun& run, const DockingProblem& problem, dou
   *deceleration = 0.0;
   for (const Sample& sample : run.samples) {
     const Eigen::VectorXd& x = sample.state;
-    const double c = std::cos(x(kHeading)), s = std::sin(x(kHeading));
     for (const Eigen::Vector2d& b : boundary) {
       const Eigen::Vector2d position = placed(b, x.head<3>());
       // The vertex's velocity: the body velocity plus r x b, turned into the world frame.
-      const double surge = x(kSurge) - x(kYawRate) * b.y(), sway = x(kSway) + x(kYawRate) * b.x();
-      const Eigen::Vector2d velocity(c * surge - s * sway, s * surge + c * sway);
+      const Eigen::Vector2d velocity =
+          to_ned(x(kHeading), Eigen::Vector2d(x(kSurge) - x(kYawRate) * b.y(), x(kSway) + x(kYawRate) * b.x()));
       for (int f = 0; f < region.face_count(); ++f) {
         const Eigen::Vector2d normal = region.normals().row(f).transpose();
         const double towards = normal.dot(velocity), room = region.offsets()(f) - normal.dot(position);
@@ -638,8 +637,8 @@ TEST_P(WorstMomentFailure, FaultTolerantReferenceKeepsTheHullInside) {
 }
 
 // Without the envelope the same search finds a moment no stop after a failure can be sure of:
-// the reference case as stated asks 0.346 m/s^2 at 42 s (measured), beyond the 0.15 m/s^2 that
-// the envelope allows for what a single failure leaves.
+// the reference case as stated asks 0.346 m/s^2 at 42 s (measured), more than twice the 0.15 m/s^2
+// that the envelope allows for what a single failure leaves (the assertion: twice).
 TEST(WorstMoment, TheReferenceAsStatedAsksMoreOfAStopThanAFailureLeaves) {
   const Scenario s = testing::reference_scenario();
   const ClosedLoopRun run = run_closed_loop(s.problem, s.solver, testing::generous_budget(s.controller), s.simulation, s.initial_state);
@@ -695,13 +694,6 @@ TEST(ThrusterFailures, BerthOutOfReachHoldsTheVesselInsideTheRegion) {
   EXPECT_LT(std::hypot(end(3), end(4)), 0.05);
 }
 
-// The same in a current the tunnel alone cannot hold (0.1 m/s towards the north, along the hull
-// at the berth's heading): the controller makes way with the estimated current in its model,
-// holds where its plans stop making way, and the vessel then drifts, slower than the water,
-// inside the region (measured: held from 514 s, 51.0 m off the berth at the end, drifting
-// 0.043 m/s over the last 300 s; S_b at least 24.42 m inside, its start's clearance, at every
-// plant sub-step). A held vessel that cannot hold still keeps its region: the
-// plan under the estimated disturbance keeps the spatial rows.
 // Both azimuths lost at the start, the tunnel alone left, in a 0.1 m/s current towards the north.
 ClosedLoopRun tunnel_alone_in_current(const Eigen::Vector3d& start_pose, double time_limit) {
   const Scenario s = testing::reference_scenario();
@@ -716,6 +708,13 @@ ClosedLoopRun tunnel_alone_in_current(const Eigen::Vector3d& start_pose, double 
   return run_closed_loop(s.problem, s.solver, options, settings, start);
 }
 
+// The same in a current the tunnel alone cannot hold (0.1 m/s towards the north, along the hull
+// at the berth's heading): the controller makes way with the estimated current in its model,
+// holds where its plans stop making way, and the vessel then drifts, slower than the water,
+// inside the region (measured: held from 514 s, 51.0 m off the berth at the end, drifting
+// 0.043 m/s over the last 300 s; S_b at least 24.42 m inside, its start's clearance, at every
+// plant sub-step). A held vessel that cannot hold still keeps its region: the
+// plan under the estimated disturbance keeps the spatial rows.
 TEST(ThrusterFailures, HeldInACurrentItCannotHoldTheVesselStaysInside) {
   const ClosedLoopRun run = tunnel_alone_in_current(testing::reference_scenario().initial_state.head<3>(), 900.0);
   const ClosedLoopSummary& summary = run.summary;
